@@ -1,0 +1,46 @@
+# Order-picking task 3 of the seed paper (Appendix C.C). Tree and levels as in GPT-4's HTN
+# (Fig. 13), formulas from Table IV; idioms as in opp_task1.yaml (events, "go back to dock").
+name: opp_task3
+instruction: >-
+  Three robots are tasked with retrieving items from a market. Robot_1 is responsible for
+  collecting medicine, groceries, electronics, and pet supplies. These items can be gathered in
+  any sequence. Once Robot_1 has secured all the necessary items, it will proceed to the packing
+  area before heading to the docking zone. On the other hand, Robot_2 and Robot_3 operate under a
+  redundant configuration. This means that the task is considered successfully completed if either
+  Robot_2 or Robot_3 finishes all assigned tasks. However, both must actually attempt the task.
+  Their assignment is to first acquire outdoor products, then move to the packing area, and
+  finally proceed to the docking area.
+map: supermarket
+agents:
+  r1: {start: dock}
+  r2: {start: dock}
+  r3: {start: dock}
+root: t1
+nodes:
+  # Table IV: "Task_1.1, Task_1.2, and Task_1.3 can execute in parallel, and either Task_1.2 or
+  # Task_1.3 completing ensures the overall success of their shared objective."
+  # The instruction adds "However, both must actually attempt the task", which Table IV drops; the
+  # instruction wins: both robots must at least acquire outdoor products (the first step of their
+  # assignment), written with the root's own atomic propositions.
+  t1: "F t1_1 & (F t1_2 | F t1_3) & F outdoor_r2 & F outdoor_r3"
+  # Table IV: "Task_1.1.1, Task_1.1.2, Task_1.1.3, and Task_1.1.4 can execute in any order, but
+  # Task_1.1.5 must occur after all these tasks are completed, followed by Task_1.1.6."
+  t1_1: >-
+    (!t1_1_5 U t1_1_1) & (!t1_1_5 U t1_1_2) & (!t1_1_5 U t1_1_3) & (!t1_1_5 U t1_1_4)
+    & F(t1_1_5 & F t1_1_6)
+  t1_1_1: "F health_r1"          # medicine: the health section
+  t1_1_2: "F grocery_r1"
+  t1_1_3: "F electronics_r1"
+  t1_1_4: "F pet_r1"
+  t1_1_5: "F packing_r1"
+  t1_1_6: "F(!dock_r1 & F dock_r1)"
+  # Table IV: "Task_1.2.1 must be completed before Task_1.2.2 can start, and Task_1.2.2 must be
+  # completed before Task_1.2.3 can start." (Task_1.3 likewise.)
+  t1_2: "F(t1_2_1 & F(t1_2_2 & F t1_2_3))"
+  t1_2_1: "F outdoor_r2"
+  t1_2_2: "F packing_r2"
+  t1_2_3: "F(!dock_r2 & F dock_r2)"
+  t1_3: "F(t1_3_1 & F(t1_3_2 & F t1_3_3))"
+  t1_3_1: "F outdoor_r3"
+  t1_3_2: "F packing_r3"
+  t1_3_3: "F(!dock_r3 & F dock_r3)"
