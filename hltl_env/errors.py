@@ -22,17 +22,25 @@ class ParseError(HLTLError):
 
 
 class SpecError(HLTLError):
-    """An invalid hierarchical spec; the message names the file, the node and the position."""
+    """An invalid hierarchical spec.
+
+    ``line`` is the line in ``file`` where the offending entry starts; ``column`` is the 1-based
+    column inside the node's formula. The message reads ``file:line: node t1_2, column 14: ...``.
+    """
 
     def __init__(self, message: str, *, file: str | None = None, node: str | None = None,
                  line: int | None = None, column: int | None = None):
-        place = [f"node {node}"] if node else []
-        if column is not None:
-            place.append(f"line {line}, column {column}" if line and line > 1 else f"column {column}")
-        prefix = ": ".join(p for p in (file, ", ".join(place)) if p)
+        where = f"{file}:{line}" if file and line else (file or "")
+        place = ", ".join(([f"node {node}"] if node else [])
+                          + ([f"column {column}"] if column else []))
+        prefix = ": ".join(p for p in (where, place) if p)
         super().__init__(f"{prefix}: {message}" if prefix else message)
         self.file, self.node, self.line, self.column = file, node, line, column
         self.reason = message
+
+
+class SpecWarning(UserWarning):
+    """A spec that is valid but likely not what its author meant (H-LTL requirement 3)."""
 
 
 class MapError(HLTLError):

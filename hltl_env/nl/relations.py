@@ -1,0 +1,500 @@
+"""Relations among the children of one task, in a small vocabulary, compiled to LTLf.
+
+The relations stage (an LLM, or the rule-based reader below) says, for one parent, how its
+children relate; :func:`compile_relations` turns that into the parent's formula over child ids,
+deterministically. Child ids are *composite propositions*: completion events, true at one letter
+only (DESIGN.md section 5), which fixes the idioms.
+
+==============  ==========  =========  =============================================  ===========================
+kind            tasks       targets    meaning                                        LTLf
+==============  ==========  =========  =============================================  ===========================
+``any_order``   a, b, ...   --         each happens, in any order                     ``F a & F b``
+``sequence``    a, b, c     --         one after the other, in this order             ``F(a & F(b & F c))``
+``precedes``    A           B          each of B only after the tasks of A            ``F(a & F b)``; a task that
+                                                                                      waits for several:
+                                                                                      ``(!b U a1) & (!b U a2)``
+``avoid_until`` A           B          no task of A before every task of B is done    ``(!a U b)``
+``until``       a           b          a keeps on until b happens (for events the     ``F a & F b``
+                                       waiting belongs in a's own formula)
+``either``      a, b, ...   --         at least one of them (the others optional)     ``(F a | F b)``
+``together``    a, b, ...   --         at the same instant                            ``F(a & b)``
+``attempt``     a, b, ...   --         each is at least started: its first step       first leaf's formula
+                                       (first leaf in the outline) happens
+==============  ==========  =========  =============================================  ===========================
+
+Every child that is not in an ``either`` must happen; ordering forms a DAG (a cycle is an error).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from hltl_env.errors import TranslationError
+from hltl_env.nl.tree import TaskTree, node_id, task_refs
+
+KINDS = ("any_order", "sequence", "precedes", "avoid_until", "until", "either", "together",
+         "attempt")
+_NEEDS_TARGETS = {"precedes", "avoid_until", "until"}
+
+
+class RelationError(TranslationError):
+    """Relations that do not fit the children of their parent (unknown id, cycle, ...)."""
+
+    def __init__(self, message: str, *, parent: str | None = None):
+        super().__init__(f"relations of Task_{parent}: {message}" if parent else message)
+        self.parent = parent
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class Relation:
+    """One relation; ``tasks``/``targets`` are outline numbers (``"1.2"``) of sibling tasks."""
+
+    kind: str
+    tasks: tuple[str, ...]
+    targets: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        ts = ", ".join(f"Task_{t}" for t in self.tasks)
+        return f"{self.kind}({ts}" + (f" -> {', '.join(f'Task_{t}' for t in self.targets)})"
+                                      if self.targets else ")")
+
+    def to_json(self) -> dict:
+        return {"kind": self.kind, "tasks": [f"Task_{t}" for t in self.tasks],
+                "targets": [f"Task_{t}" for t in self.targets]}
+
+
+@dataclass(frozen=True)
+class ParentRelations:
+    """The relations stage's output for one parent: the paper's one-sentence description and
+    the relations it stands for."""
+
+    parent: str
+    relations: tuple[Relation, ...]
+    description: str = ""
+
+
+def check_relations(parent: str, children: Sequence[str], relations: Sequence[Relation]) -> None:
+    """Raise :class:`RelationError` for unknown kinds or ids, missing targets, or cyclic order."""
+    kids = set(children)
+    for r in relations:
+        if r.kind not in KINDS:
+            raise RelationError(f"unknown relation kind '{r.kind}' (allowed: {', '.join(KINDS)})",
+                                parent=parent)
+        for t in r.tasks + r.targets:
+            if t not in kids:
+                raise RelationError(f"Task_{t} is not a child of Task_{parent} (children: "
+                                    f"{', '.join('Task_' + c for c in children)})", parent=parent)
+        if r.kind in _NEEDS_TARGETS and not (r.tasks and r.targets):
+            raise RelationError(f"'{r.kind}' needs both 'tasks' and 'targets'", parent=parent)
+        if not r.tasks:
+            raise RelationError(f"'{r.kind}' lists no tasks", parent=parent)
+        if r.kind in _NEEDS_TARGETS and set(r.tasks) & set(r.targets):
+            raise RelationError(f"'{r.kind}' relates a task to itself", parent=parent)
+    succ = _edges(relations)
+    if cycle := _find_cycle(children, succ):
+        raise RelationError("ordering has a cycle: " + " -> ".join(f"Task_{c}" for c in cycle),
+                            parent=parent)
+    optional = {t for r in relations if r.kind == "either" for t in r.tasks}
+    ordered = {t for a, bs in succ.items() for t in (a, *bs)}
+    if optional & ordered:
+        raise RelationError("a task of 'either' cannot also be ordered against its siblings: "
+                            + ", ".join(f"Task_{t}" for t in sorted(optional & ordered)),
+                            parent=parent)
+
+
+def _edges(relations: Sequence[Relation]) -> dict[str, list[str]]:
+    succ: dict[str, list[str]] = {}
+    for r in relations:
+        pairs: list[tuple[str, str]] = []
+        if r.kind == "sequence":
+            pairs = list(zip(r.tasks, r.tasks[1:], strict=False))
+        elif r.kind == "precedes":
+            pairs = [(a, b) for a in r.tasks for b in r.targets]
+        for a, b in pairs:
+            if b not in succ.setdefault(a, []):
+                succ[a].append(b)
+    return succ
+
+
+def _find_cycle(nodes: Sequence[str], succ: dict[str, list[str]]) -> list[str] | None:
+    color: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(n: str) -> list[str] | None:
+        color[n] = 1
+        stack.append(n)
+        for m in succ.get(n, ()):
+            if color.get(m) == 1:
+                return stack[stack.index(m):] + [m]
+            if color.get(m) is None and (c := visit(m)):
+                return c
+        color[n] = 2
+        stack.pop()
+        return None
+
+    for n in list(nodes) + list(succ):
+        if color.get(n) is None and (c := visit(n)):
+            return c
+    return None
+
+
+def compile_relations(parent: str, children: Sequence[str], relations: Sequence[Relation],
+                      first_step: Callable[[str], str] | None = None) -> str:
+    """The parent's LTLf formula (Spot syntax, child node ids ``t1_2``) for its relations.
+
+    ``first_step(number)`` gives the formula of a child's first step (needed by ``attempt``).
+    """
+    check_relations(parent, children, relations)
+    index = {c: i for i, c in enumerate(children)}
+    terms: list[tuple[int, int, str]] = []          # (first child index, kind rank, text)
+    covered: set[str] = set()
+    succ = _edges(relations)
+    preds: dict[str, list[str]] = {}
+    for a, bs in succ.items():
+        for b in bs:
+            preds.setdefault(b, []).append(a)
+    # A task waiting for several others: strong until per predecessor (the task cannot happen
+    # before each of them, and each of them must happen).
+    for b, ps in preds.items():
+        if len(ps) >= 2:
+            for a in sorted(ps, key=index.__getitem__):
+                terms.append((index[a], 1, f"(!{node_id(b)} U {node_id(a)})"))
+                covered.add(a)
+                succ[a].remove(b)
+    for r in relations:
+        if r.kind == "avoid_until":
+            for a in r.tasks:
+                for b in r.targets:
+                    terms.append((min(index[a], index[b]), 1, f"(!{node_id(a)} U {node_id(b)})"))
+                    covered.add(b)
+    # What remains is a forest; each root-to-leaf path is one chain F(a & F(b & F c)).
+    has_pred = {b for bs in succ.values() for b in bs}
+    for root in sorted((a for a, bs in succ.items() if bs and a not in has_pred),
+                       key=index.__getitem__):
+        for path in _paths(root, succ):
+            terms.append((index[path[0]], 0, _chain([node_id(p) for p in path])))
+            covered.update(path)
+    for r in relations:
+        ids = [node_id(t) for t in r.tasks]
+        if r.kind == "together":
+            terms.append((min(index[t] for t in r.tasks), 0, f"F({' & '.join(ids)})"))
+            covered.update(r.tasks)
+        elif r.kind == "either":
+            alts = " | ".join(f"F {i}" for i in ids)
+            terms.append((min(index[t] for t in r.tasks), 2, f"({alts})" if len(ids) > 1 else alts))
+            covered.update(r.tasks)
+        elif r.kind == "attempt":
+            if first_step is None:
+                raise RelationError("'attempt' needs the formulas of the tasks' first steps",
+                                    parent=parent)
+            for t in r.tasks:
+                terms.append((index[t], 3, _wrap(first_step(t))))
+    for c in children:
+        if c not in covered:
+            terms.append((index[c], 0, f"F {node_id(c)}"))
+    terms.sort(key=lambda x: (x[0], x[1]))
+    seen: list[str] = []
+    for _, _, text in terms:
+        if text not in seen:
+            seen.append(text)
+    return " & ".join(seen) if seen else "true"
+
+
+def _paths(root: str, succ: dict[str, list[str]]) -> list[list[str]]:
+    kids = succ.get(root, [])
+    if not kids:
+        return [[root]]
+    return [[root, *p] for k in kids for p in _paths(k, succ)]
+
+
+def _chain(ids: list[str]) -> str:
+    text = f"F {ids[-1]}"
+    for i in reversed(ids[:-1]):
+        text = f"F({i} & {text})"
+    return text
+
+
+def _wrap(formula: str) -> str:
+    """Parenthesise a formula that has a binary operator at its top level."""
+    f, depth = formula.strip(), 0
+    for i, ch in enumerate(f):
+        depth += (ch == "(") - (ch == ")")
+        if depth == 0 and (ch in "&|" or f[i:i + 2] == "->" or f[i:i + 3] in (" U ", " R ", " W ", " M ")):
+            return f"({f})"
+    return f
+
+
+# --------------------------------------------------------------------------------------------
+# The rule-based reader: the paper's one-sentence descriptions and the outline's parentheses.
+# --------------------------------------------------------------------------------------------
+
+_REF = r"(?:Task[ _]?)?\d+(?:\.\d+)+"
+_LIST = re.compile(rf"{_REF}(?:\s*,\s*(?:and\s+|or\s+)?{_REF})*(?:,?\s+(?:and|or|&)\s+{_REF})?",
+                   re.IGNORECASE)
+_CONT = r"after which|followed by|then|and then|finally|and finally|after that|subsequently|afterwards"
+_SPLIT = re.compile(
+    rf"\s*[;.]\s+|,\s*(?=(?:{_CONT})\b)|,?\s+(?=(?:and then|and finally)\b)"
+    r"|,\s*(?:and|but|while|whereas|yet)\s+|\s+(?:and|while|but)\s+(?=(?:eventually|always|either)\b)"
+    rf"|\s+(?=then\s+(?:{_REF}|\u27e8))",
+    re.IGNORECASE)
+_PRONOUN = re.compile(r"\b(?:all\s+)?(?:these|those|them|the above|the others|the previous)"
+                      r"(?:\s+(?:tasks|ones|steps))?\b|\bthey\b|\bboth\b|\ball of them\b", re.IGNORECASE)
+_ANY = re.compile(r"any (?:order|time|sequence)|independent|in parallel|concurrently|"
+                  r"no (?:particular|specific) order|regardless of order|eventually|both should",
+                  re.IGNORECASE)
+_BEFORE = re.compile(r"\b(?:before|precedes?|prior to|ahead of|earlier than)\b", re.IGNORECASE)
+_AFTER = re.compile(r"\b(?:after|once|following|later than|not until|only when)\b", re.IGNORECASE)
+_UNTIL = re.compile(r"\buntil\b", re.IGNORECASE)
+_NEG = re.compile(r"\b(?:not|never|no)\b|n't\b", re.IGNORECASE)
+_EITHER = re.compile(r"\beither\b|\bor\b|\balternatively\b|\bat least one\b", re.IGNORECASE)
+_FIRST = re.compile(r"\b(?:can|may|could) be (?:executed|performed|done|completed|started) first\b|"
+                    r"\bwhichever\b|\bfirst\b.*\bindependent", re.IGNORECASE)
+_TOGETHER = re.compile(r"\btogether\b|\bat the same time\b|\bsimultaneous", re.IGNORECASE)
+_ATTEMPT = re.compile(r"\battempt|\bat least (?:start|begin)|\bbe started\b|\btry\b", re.IGNORECASE)
+_SEQ = re.compile(rf"^(?:{_CONT})\b", re.IGNORECASE)
+
+
+@dataclass
+class _Clause:
+    text: str                  # with lists replaced by markers
+    refs: list[list[str]]      # task numbers per marker, in order
+    marks: list[int]           # marker positions in text
+
+
+def _tokenize(sentence: str, lift: Callable[[str], str]) -> list[_Clause]:
+    lists: list[list[str]] = []
+
+    def sub(m: re.Match) -> str:
+        lists.append([lift(n) for n in task_refs(m.group(0))])
+        return f"\u27e8{len(lists) - 1}\u27e9"
+
+    marked = _LIST.sub(sub, sentence.replace("\\_", "_"))
+    clauses = []
+    for piece in _SPLIT.split(marked):
+        piece = piece.strip(" ,")
+        if not piece:
+            continue
+        ms = list(re.finditer(r"\u27e8(\d+)\u27e9", piece))
+        clauses.append(_Clause(piece, [lists[int(m.group(1))] for m in ms], [m.start() for m in ms]))
+    return clauses
+
+
+def read_relations(text: str, children: Sequence[str], *, lift: Callable[[str], str] | None = None,
+                   subject: str | None = None, scope: Sequence[str] = ()) -> list[Relation]:
+    """Read relations among ``children`` (outline numbers) from one sentence or a few.
+
+    The paper's descriptions (Tables I-IV) and the outline's parentheses are both read: a
+    parenthesis after a task reads with that task as ``subject`` ("after 1.1 is finished"); a
+    note reads with its ``scope`` standing in for clauses that name no task ("either Robot_2 or
+    Robot_3 finishes"). ``lift`` maps a mentioned number to a child (e.g. 1.1.3 -> 1.1);
+    references that lift to nothing raise :class:`RelationError`.
+    """
+    kids = list(children)
+
+    def _lift(n: str) -> str:
+        got = lift(n) if lift else n
+        if got not in kids:
+            raise RelationError(f"mentions Task_{n}, which is not among the tasks "
+                                f"{', '.join('Task_' + c for c in kids)}")
+        return got
+
+    rels: list[Relation] = []
+    prev: list[str] = list(scope)
+    seen: list[str] = []
+    for clause in _tokenize(text, _lift):
+        found = _read_clause(clause, prev, subject, list(scope))
+        if found is None:
+            continue
+        new, mentioned = found
+        rels.extend(new)
+        seen += [t for t in mentioned if t not in seen]
+        if mentioned:
+            prev = mentioned
+    if not rels and len(seen) >= 2:      # "Eventually Task_1.1 is executed and eventually ..."
+        rels.append(Relation("any_order", tuple(seen)))
+    return _dedupe(rels)
+
+
+def _flat(lists: list[list[str]]) -> list[str]:
+    out: list[str] = []
+    for ls in lists:
+        out += [t for t in ls if t not in out]
+    return out
+
+
+def _read_clause(c: _Clause, prev: list[str], subject: str | None,
+                 scope: list[str]) -> tuple[list[Relation], list[str]] | None:
+    text = c.text
+    lists = [list(x) for x in c.refs]
+    marks = list(c.marks)
+    if subject is not None and not _SEQ.match(text):
+        # A parenthesis is about its own task: make it the clause's subject.
+        lists.insert(0, [subject])
+        marks.insert(0, -1)
+    pron = _PRONOUN.search(text)
+
+    def left_right(kw: re.Match) -> tuple[list[str], list[str]]:
+        left = _flat([ls for ls, p in zip(lists, marks, strict=True) if p < kw.start()])
+        right = _flat([ls for ls, p in zip(lists, marks, strict=True) if p > kw.start()])
+        if pron and not right and pron.start() > kw.start():
+            right = list(prev)
+        if pron and not left and pron.start() < kw.start():
+            left = list(prev)
+        return left, right
+
+    everything = _flat(lists)
+    if _SEQ.match(text):
+        # "..., followed by Task_1.3.2" / "after which Task_1.1.3 will eventually happen"
+        if prev and everything:
+            return [Relation("precedes", (prev[-1],), tuple(everything))], everything[-1:]
+        return None
+    if not everything:
+        if scope and _EITHER.search(text) and not _FIRST.search(text):
+            return [Relation("either", tuple(scope))], list(scope)
+        if scope and _ATTEMPT.search(text):
+            return [Relation("attempt", tuple(scope))], list(scope)
+        if pron and prev and _ATTEMPT.search(text):
+            return [Relation("attempt", tuple(prev))], list(prev)
+        return None
+    if _ATTEMPT.search(text) and not _BEFORE.search(text):
+        return [Relation("attempt", tuple(everything))], everything
+    if (m := _UNTIL.search(text)) is not None:
+        left, right = left_right(m)
+        if left and right:
+            if _NEG.search(text[:m.start()]):        # "1.2 must not start until 1.1 is done"
+                return [Relation("precedes", tuple(right), tuple(left))], left
+            return [Relation("until", tuple(left), tuple(right))], left + right
+    if (m := _BEFORE.search(text)) is not None:
+        left, right = left_right(m)
+        if left and right:
+            return [Relation("precedes", tuple(left), tuple(right))], left + right
+    if (m := _AFTER.search(text)) is not None:
+        left, right = left_right(m)
+        if left and right:
+            return [Relation("precedes", tuple(right), tuple(left))], right + left
+    if _TOGETHER.search(text) and len(everything) >= 2:
+        return [Relation("together", tuple(everything))], everything
+    if _EITHER.search(text) and len(everything) >= 2:
+        kind = "any_order" if _FIRST.search(text) else "either"
+        return [Relation(kind, tuple(everything))], everything
+    if re.search(r"\bfirst\b", text, re.IGNORECASE) and len(everything) >= 2:
+        return [Relation("sequence", tuple(everything))], everything[-1:]
+    if re.search(r"\bfirst\b", text, re.IGNORECASE):
+        return [], everything[-1:]
+    if _ANY.search(text) or len(everything) >= 1:
+        return ([Relation("any_order", tuple(everything))] if len(everything) >= 2 else []), everything
+    return None
+
+
+def _dedupe(rels: list[Relation]) -> list[Relation]:
+    out: list[Relation] = []
+    for r in rels:
+        if r not in out:
+            out.append(r)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Offline relations of a parent, from the outline alone.
+# --------------------------------------------------------------------------------------------
+
+_THEN_WORDS = re.compile(r",?\s*\b(?:and then|then|and finally|finally|followed by|and subsequently|"
+                         r"subsequently|before heading to|before moving on to|after that)\b",
+                         re.IGNORECASE)
+_REMAIN = re.compile(r"(Robot[ _]?\d+)\s+(?:will|should|must|shall)?\s*(?:remain|stay|wait|keep)"
+                     r"\w*\b.*?\buntil\s+(Robot[ _]?\d+)\s+(?:arrives|comes|gets there|joins)",
+                     re.IGNORECASE)
+
+
+def outline_relations(tree: TaskTree, parent: str) -> ParentRelations:
+    """The offline relations stage: read a parent's relations from the outline's own words.
+
+    Sources, merged: the parent's parenthesis when it names its children ("1.1, 1.2, 1.3 can
+    be done in any order"), each child's parenthesis ("after 1.1.3 is completed" -- lifted to
+    the sibling that contains 1.1.3), ``Condition:`` notes about the children, a parent whose
+    instruction lists its steps with "then"/"finally" (one step per child: a sequence), and
+    "X remains in R until Y arrives" (X's arrival waits in X's leaf; a "together" child comes
+    after Y's arrival). A parent with none of these: its children in any order.
+    """
+    task = tree[parent]
+    kids = list(task.children)
+
+    def lift(n: str) -> str:
+        got = tree.lift(n, parent)
+        if got is None:
+            raise RelationError(f"mentions Task_{n}, which is not under Task_{parent}",
+                                parent=parent)
+        return got
+
+    rels: list[Relation] = []
+    texts: list[str] = []
+    if task.condition and {tree.lift(n, parent) for n in task_refs(task.condition)} - {None}:
+        rels += read_relations(task.condition, kids, lift=lift)
+        texts.append(task.condition)
+    for k in kids:
+        cond = tree[k].condition
+        if cond and task_refs(cond):
+            rels += read_relations(cond, kids, lift=lift, subject=k)
+            texts.append(f"Task_{k}: {cond}")
+    for note in tree.notes_about(parent):
+        scope = _flat([[lift(n)] for n in task_refs(note)])
+        rels += read_relations(note, kids, lift=lift, scope=scope)
+        texts.append(note)
+    steps = [s for s in _THEN_WORDS.split(task.instruction) if s.strip(" ,.")]
+    if len(steps) >= 2 and len(steps) == len(kids):
+        rels.append(Relation("sequence", tuple(kids)))
+        texts.append(task.instruction)
+    if (m := _REMAIN.search(task.condition)) is not None:
+        waiter, comer = _robot(m.group(1)), _robot(m.group(2))
+        goes = [k for k in kids if _robots_in(tree[k].instruction) == [waiter]]
+        comes = [k for k in kids if _robots_in(tree[k].instruction) == [comer]]
+        both = [k for k in kids if _TOGETHER.search(tree[k].instruction)]
+        if goes and comes:
+            rels.append(Relation("until", (goes[0],), (comes[0],)))
+            rels += [Relation("precedes", (comes[0],), (b,)) for b in both]
+            texts.append(task.condition)
+    if not rels:
+        rels.append(Relation("any_order", tuple(kids)))
+    rels = _dedupe(rels)
+    check_relations(parent, kids, rels)
+    return ParentRelations(parent, tuple(rels), describe(rels))
+
+
+def _robot(text: str) -> str:
+    return re.sub(r"\D", "", text)
+
+
+def _robots_in(text: str) -> list[str]:
+    return [_robot(m) for m in re.findall(r"Robot[ _]?\d+", text, re.IGNORECASE)]
+
+
+def describe(relations: Sequence[Relation]) -> str:
+    """A one-sentence reading of the relations (what the paper's Tables I-IV print)."""
+    def names(ts: Sequence[str]) -> str:
+        ns = [f"Task_{t}" for t in ts]
+        return ns[0] if len(ns) == 1 else ", ".join(ns[:-1]) + " and " + ns[-1]
+
+    parts = []
+    for r in relations:
+        match r.kind:
+            case "any_order":
+                parts.append(f"eventually {names(r.tasks)} happen, in any order")
+            case "sequence":
+                parts.append(", then ".join(f"Task_{t}" for t in r.tasks) + " happen in this order")
+            case "precedes":
+                parts.append(f"{names(r.targets)} happen only after {names(r.tasks)}")
+            case "avoid_until":
+                parts.append(f"{names(r.tasks)} must not happen until {names(r.targets)} happen")
+            case "until":
+                parts.append(f"{names(r.tasks)} keeps on until {names(r.targets)} happens")
+            case "either":
+                parts.append("either " + " or ".join(f"Task_{t}" for t in r.tasks) + " happens")
+            case "together":
+                parts.append(f"{names(r.tasks)} happen at the same time")
+            case "attempt":
+                parts.append(f"{names(r.tasks)} are each at least started")
+    s = "; ".join(parts)
+    return (s[:1].upper() + s[1:] + ".") if s else ""

@@ -1,0 +1,20 @@
+"""Hierarchical LTL specs: the model, validation, and the monitor that tracks every node."""
+
+from hltl_env.errors import SpecError, SpecWarning
+from hltl_env.spec.model import Agent, Proposition, Role, Spec, load_spec, save_spec, validate
+from hltl_env.spec.monitor import (
+    DONE,
+    FAILED,
+    PENDING,
+    REWARDS,
+    STATUS_NAMES,
+    BatchMonitor,
+    CompiledSpec,
+    Monitor,
+)
+
+__all__ = [
+    "DONE", "FAILED", "PENDING", "REWARDS", "STATUS_NAMES", "Agent", "BatchMonitor",
+    "CompiledSpec", "Monitor", "Proposition", "Role", "Spec", "SpecError", "SpecWarning",
+    "load_spec", "save_spec", "validate",
+]

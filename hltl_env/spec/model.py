@@ -1,0 +1,464 @@
+"""The hierarchical spec: a tree of co-safe LTLf nodes, loaded from YAML and validated.
+
+A spec file (one task per file, see ``specs/``)::
+
+    name: opp_task2
+    instruction: "Robot_1 is tasked with ..."      # the human text, when there is one
+    map: supermarket                               # omit for specs with only declared propositions
+    agents: {r1: {start: dock, type: picker}}
+    roles: {a: {type: picker}}                     # optional: robots chosen by the planner
+    propositions: {packing: {region: packing}}     # optional: more propositions (see Proposition)
+    root: t1
+    nodes:
+      t1: "F(t1_1 & F t1_2)"
+      t1_1: "F furniture_r1"
+      t1_2: "F(!dock_r1 & F dock_r1)"
+
+A node's children are the node ids its formula mentions (composite propositions). Validation
+(``validate``) checks every rule of DESIGN.md section 5 and raises ``SpecError`` naming the file,
+the line, the node and the column.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hltl_env import data
+from hltl_env.errors import HLTLError, ParseError, SpecError, SpecWarning, did_you_mean
+from hltl_env.logic import Formula, atom_positions, parse
+
+ID = re.compile(r"[a-z][a-z0-9_]*\Z")
+TOP_KEYS = ("name", "instruction", "description", "map", "agents", "roles", "propositions",
+            "root", "nodes")
+
+
+@dataclass(frozen=True)
+class Agent:
+    """A robot: the region it starts in and, for task allocation, its type."""
+
+    start: str | None = None
+    type: str | None = None
+
+
+@dataclass(frozen=True)
+class Role:
+    """A robot slot the planner fills with an agent of ``type`` (one role is one robot)."""
+
+    type: str | None = None
+
+
+@dataclass(frozen=True)
+class Proposition:
+    """A declared proposition: true when one of ``agents`` (None: any agent) is in ``region``.
+
+    Without a region the proposition is *free*: only a label-driven monitor can evaluate it
+    (the dishwasher example has no map).
+    """
+
+    region: str | None = None
+    agents: tuple[str, ...] | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Spec:
+    """A validated hierarchical LTL spec. Build it with ``load_spec``; treat it as immutable."""
+
+    name: str
+    root: str
+    nodes: Mapping[str, str]
+    instruction: str = ""
+    map: str | None = None
+    agents: Mapping[str, Agent] = field(default_factory=dict)
+    roles: Mapping[str, Role] = field(default_factory=dict)
+    propositions: Mapping[str, Proposition] = field(default_factory=dict)
+    source: str | None = None
+    lines: Mapping[str, int] = field(default_factory=dict, repr=False)
+    # derived by validate()
+    formulas: Mapping[str, Formula] = field(default_factory=dict, repr=False)
+    children: Mapping[str, tuple[str, ...]] = field(default_factory=dict, repr=False)
+    parent: Mapping[str, str | None] = field(default_factory=dict, repr=False)
+    level: Mapping[str, int] = field(default_factory=dict, repr=False)
+    node_ids: tuple[str, ...] = ()
+
+    @property
+    def agent_ids(self) -> tuple[str, ...]:
+        return tuple(self.agents)
+
+    @property
+    def bottom_up(self) -> tuple[str, ...]:
+        """Nodes deepest level first: the order in which a step updates them."""
+        return tuple(sorted(self.node_ids, key=lambda n: -self.level[n]))
+
+    @property
+    def leaves(self) -> tuple[str, ...]:
+        return tuple(n for n in self.node_ids if not self.children[n])
+
+    @property
+    def depth(self) -> int:
+        return max(self.level.values())
+
+    def atoms(self, node: str) -> set[str]:
+        """The atomic (non-composite) propositions of ``node``."""
+        return set(self.formulas[node].aps) - set(self.nodes)
+
+    @property
+    def atomic_propositions(self) -> tuple[str, ...]:
+        return tuple(sorted(set().union(*(self.atoms(n) for n in self.node_ids))))
+
+    def bind(self, binding: Mapping[str, str]) -> Spec:
+        """This spec with roles replaced by robots: ``<region>_<role>`` becomes ``<region>_<agent>``."""
+        unknown = set(binding) - set(self.roles)
+        if unknown:
+            raise SpecError(f"cannot bind unknown role(s) {sorted(unknown)} "
+                            f"{did_you_mean(sorted(unknown)[0], self.roles)}", file=self.source)
+        missing = set(self.roles) - set(binding)
+        if missing:
+            raise SpecError(f"binding leaves role(s) {sorted(missing)} without a robot",
+                            file=self.source)
+        for role, agent in binding.items():
+            if agent not in self.agents:
+                raise SpecError(f"role {role} bound to unknown agent {agent!r} "
+                                f"{did_you_mean(agent, self.agents)}", file=self.source)
+        nodes = {}
+        for n, f in self.formulas.items():
+            sub = {}
+            for ap in f.aps:
+                region, _, who = ap.partition("_")
+                if who in binding:
+                    sub[ap] = f"{region}_{binding[who]}"
+            nodes[n] = str(f.substitute(sub)) if sub else self.nodes[n]
+        props = {k: replace(p, agents=tuple(binding.get(a, a) for a in p.agents))
+                 if p.agents else p for k, p in self.propositions.items()}
+        return validate(replace(self, nodes=nodes, roles={}, propositions=props,
+                                source=None, lines={}))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as plain data, in the file format (``load_spec`` reads it back)."""
+        d: dict[str, Any] = {"name": self.name}
+        if self.instruction:
+            d["instruction"] = self.instruction
+        if self.map:
+            d["map"] = self.map
+        if self.agents:
+            d["agents"] = {a: {k: v for k, v in vars(g).items() if v is not None}
+                           for a, g in self.agents.items()}
+        if self.roles:
+            d["roles"] = {r: {k: v for k, v in vars(g).items() if v is not None}
+                          for r, g in self.roles.items()}
+        if self.propositions:
+            d["propositions"] = {
+                p: {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(q).items()
+                    if v not in (None, "")}
+                for p, q in self.propositions.items()}
+        d["root"] = self.root
+        d["nodes"] = dict(self.nodes)
+        return d
+
+
+# ---------------------------------------------------------------------------------------------
+# loading
+
+
+def load_spec(spec: str | Path | Mapping[str, Any] | Spec, world: Any = None) -> Spec:
+    """Load and validate a spec: a shipped name (``"opp_task1"``), a path, a dict, or a Spec.
+
+    Propositions ``<region>_<agent>`` are checked against ``world`` (a ``WorldMap``), or against
+    the map the spec names when ``world`` is None.
+    """
+    if isinstance(spec, Spec):
+        return spec if world is None else validate(spec, world)
+    if isinstance(spec, Mapping):
+        return _from_data(dict(spec), source=None, lines={}, world=world)
+    path = data.resolve("specs", spec)
+    if path is None:
+        raise SpecError(f"no spec file {str(spec)!r} "
+                        f"{did_you_mean(str(spec), data.shipped('specs'))}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise SpecError(f"cannot read spec: {e}", file=str(path)) from None
+    raw, lines = _read_yaml(text, str(path))
+    return _from_data(raw, source=str(path), lines=lines, world=world)
+
+
+def save_spec(spec: Spec, path: str | Path) -> Path:
+    """Write ``spec`` as YAML, atomically (a reader never sees a half-written file)."""
+    path = Path(path)
+    text = yaml.safe_dump(spec.to_dict(), sort_keys=False, allow_unicode=True, width=100)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _read_yaml(text: str, file: str) -> tuple[dict[str, Any], dict[str, int]]:
+    """Parse YAML, keeping the line of every entry under ``nodes`` for error messages."""
+    try:
+        tree = yaml.compose(text, Loader=yaml.SafeLoader)
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        problem = getattr(e, "problem", None) or str(e)
+        raise SpecError(f"not valid YAML{where}: {problem}", file=file,
+                        line=mark.line + 1 if mark else None) from None
+    if not isinstance(raw, dict):
+        raise SpecError("a spec file must be a YAML mapping with 'root' and 'nodes'", file=file)
+    lines: dict[str, int] = {}
+    for key, value in tree.value:
+        if key.value in ("nodes", "agents", "roles", "propositions", "root", "map"):
+            lines[f"@{key.value}"] = key.start_mark.line + 1
+        if key.value == "nodes" and isinstance(value, yaml.MappingNode):
+            for k, v in value.value:
+                lines[str(k.value)] = v.start_mark.line + 1
+    return raw, lines
+
+
+def _from_data(raw: dict[str, Any], source: str | None, lines: dict[str, int],
+               world: Any) -> Spec:
+    def err(msg: str, key: str | None = None) -> SpecError:
+        return SpecError(msg, file=source, line=lines.get(f"@{key}") if key else None)
+
+    unknown = [k for k in raw if k not in TOP_KEYS]
+    if unknown:
+        raise err(f"unknown key {unknown[0]!r} (allowed: {', '.join(TOP_KEYS)})")
+    for key in ("root", "nodes"):
+        if key not in raw:
+            raise err(f"missing required key {key!r}")
+    nodes = raw["nodes"]
+    if not isinstance(nodes, dict) or not nodes:
+        raise err("'nodes' must map node ids to formulas", "nodes")
+    for n, text in nodes.items():
+        if not isinstance(n, str) or not ID.match(n):
+            raise SpecError(f"node id {n!r} must match [a-z][a-z0-9_]*", file=source,
+                            line=lines.get(str(n)))
+        if not isinstance(text, str | bool | int):
+            raise SpecError("a node's formula must be a string", file=source, node=n,
+                            line=lines.get(n))
+    spec = Spec(
+        name=str(raw.get("name") or (Path(source).stem if source else "spec")),
+        root=str(raw["root"]),
+        nodes={n: _formula_text(t) for n, t in nodes.items()},
+        instruction=str(raw.get("instruction") or "").strip(),
+        map=str(raw["map"]) if raw.get("map") else None,
+        agents=_table(raw, "agents", Agent, ("start", "type"), err),
+        roles=_table(raw, "roles", Role, ("type",), err),
+        propositions=_propositions(raw, err),
+        source=source,
+        lines=lines,
+    )
+    return validate(spec, world)
+
+
+def _formula_text(t: Any) -> str:
+    if isinstance(t, bool):  # YAML reads a bare `true` as a boolean
+        return "true" if t else "false"
+    return " ".join(str(t).split())
+
+
+def _table(raw: dict, key: str, cls: type, fields: tuple[str, ...], err) -> dict:
+    table = raw.get(key) or {}
+    if not isinstance(table, dict):
+        raise err(f"'{key}' must be a mapping of ids to {{{', '.join(fields)}}}", key)
+    out = {}
+    for name, entry in table.items():
+        if not isinstance(name, str) or not ID.match(name) or "_" in name:
+            raise err(f"{key[:-1]} id {name!r} must match [a-z][a-z0-9]* (no '_': propositions "
+                      f"are <region>_<{key[:-1]}>)", key)
+        entry = entry or {}
+        if not isinstance(entry, dict) or set(entry) - set(fields):
+            bad = sorted(set(entry) - set(fields)) if isinstance(entry, dict) else entry
+            raise err(f"{key[:-1]} {name}: unknown field {bad!r} (allowed: {', '.join(fields)})",
+                      key)
+        out[name] = cls(**{k: (str(v) if v is not None else None) for k, v in entry.items()})
+    return out
+
+
+def _propositions(raw: dict, err) -> dict[str, Proposition]:
+    table = raw.get("propositions") or {}
+    if not isinstance(table, dict):
+        raise err("'propositions' must map names to {region, agents, description}",
+                  "propositions")
+    out = {}
+    for name, entry in table.items():
+        if not isinstance(name, str) or not ID.match(name):
+            raise err(f"proposition name {name!r} must match [a-z][a-z0-9_]*", "propositions")
+        entry = entry or {}
+        if isinstance(entry, str):
+            entry = {"description": entry}
+        allowed = {"region", "agents", "description"}
+        if not isinstance(entry, dict) or set(entry) - allowed:
+            raise err(f"proposition {name}: allowed fields are region, agents, description",
+                      "propositions")
+        agents = entry.get("agents")
+        if isinstance(agents, str):
+            agents = [agents]
+        out[name] = Proposition(region=entry.get("region"),
+                                agents=tuple(agents) if agents else None,
+                                description=str(entry.get("description") or ""))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# validation
+
+
+def _natural(s: str) -> list:
+    return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", s)]
+
+
+def validate(spec: Spec, world: Any = None) -> Spec:
+    """Check every rule of DESIGN.md section 5; return the spec with its tree filled in."""
+    file, lines = spec.source, spec.lines
+
+    def err(msg: str, node: str | None = None, column: int | None = None) -> SpecError:
+        return SpecError(msg, file=file, node=node, line=lines.get(node) if node else None,
+                         column=column)
+
+    def first_column(node: str, name: str) -> int | None:
+        pos = atom_positions(spec.nodes[node]).get(name)
+        return pos[0][1] if pos else None
+
+    formulas: dict[str, Formula] = {}
+    for n, text in spec.nodes.items():
+        try:
+            formulas[n] = parse(text)
+        except ParseError as e:
+            raise err(str(e.args[0]).split(": ", 1)[-1] if e.column else str(e), n,
+                      e.column or None) from None
+    if spec.root not in spec.nodes:
+        raise SpecError(f"root {spec.root!r} is not a node {did_you_mean(spec.root, spec.nodes)}",
+                        file=file, line=lines.get("@root"))
+
+    # the map, when the spec has one and the caller gave none
+    if world is None and spec.map:
+        from hltl_env.world import load_map  # the layer below
+
+        try:
+            world = load_map(spec.map)
+        except HLTLError as e:
+            raise SpecError(f"map {spec.map!r}: {e}", file=file, line=lines.get("@map")) from None
+    regions = set(world.region_names) if world is not None else set()
+    who = set(spec.agents) | set(spec.roles)
+
+    for a, agent in spec.agents.items():
+        if agent.start is not None and world is not None and agent.start not in regions:
+            raise SpecError(f"agent {a} starts in unknown region {agent.start!r} "
+                            f"{did_you_mean(agent.start, regions)}", file=file,
+                            line=lines.get("@agents"))
+    for p, prop in spec.propositions.items():
+        if prop.region is not None and world is not None and prop.region not in regions:
+            raise SpecError(f"proposition {p}: unknown region {prop.region!r} "
+                            f"{did_you_mean(prop.region, regions)}", file=file,
+                            line=lines.get("@propositions"))
+        for a in prop.agents or ():
+            if a not in who:
+                raise SpecError(f"proposition {p}: unknown agent {a!r} {did_you_mean(a, who)}",
+                                file=file, line=lines.get("@propositions"))
+        if p in spec.nodes:
+            raise SpecError(f"proposition {p} has the name of a node", file=file,
+                            line=lines.get("@propositions"))
+
+    # propositions: composite (node ids), declared, or <region>_<agent|role>
+    known_atoms = set(spec.propositions)
+    if world is not None:
+        known_atoms |= {f"{r}_{a}" for r in regions for a in who}
+    children: dict[str, tuple[str, ...]] = {}
+    for n, f in formulas.items():
+        for ap in sorted(f.aps):
+            if ap in spec.nodes or ap in known_atoms:
+                continue
+            region, _, agent = ap.partition("_")
+            if world is None and not spec.map:
+                hint = ("declare it under 'propositions', or name a map" +
+                        f" {did_you_mean(ap, set(spec.nodes) | known_atoms)}")
+            elif region in regions and agent:
+                hint = f"unknown robot {agent!r} {did_you_mean(agent, who)}"
+            elif agent in who:
+                hint = f"unknown region {region!r} {did_you_mean(region, regions)}"
+            else:
+                hint = did_you_mean(ap, set(spec.nodes) | known_atoms)
+            raise err(f"unknown proposition {ap!r} {hint}", n, first_column(n, ap))
+        kids = [c for c in f.aps if c in spec.nodes]
+        children[n] = tuple(sorted(kids, key=_natural))
+
+    # tree shape: one parent each, no cycles, everything reachable from the root
+    parent: dict[str, str | None] = {spec.root: None}
+    for n in sorted(spec.nodes, key=_natural):
+        for c in children[n]:
+            if c == spec.root:
+                raise err(f"the root {c} cannot be a child (of {n})", n, first_column(n, c))
+            if c in parent and parent[c] is not None and parent[c] != n:
+                raise err(f"node {c} has two parents, {parent[c]} and {n} (each node has "
+                          f"exactly one parent)", n, first_column(n, c))
+            if c == n:
+                raise err(f"node {n} refers to itself", n, first_column(n, c))
+            parent[c] = n
+    level = {spec.root: 1}
+    order: list[str] = []
+    stack = [spec.root]
+    while stack:
+        n = stack.pop()
+        order.append(n)
+        for c in reversed(children[n]):
+            level[c] = level[n] + 1
+            stack.append(c)
+    unreached = [n for n in spec.nodes if n not in level]
+    if unreached:
+        # a cycle among unreached nodes, or nodes no one refers to
+        for n in unreached:
+            seen, m = [], n
+            while m is not None and m not in seen and m in parent:
+                seen.append(m)
+                m = parent[m]
+            if m in seen:
+                cyc = seen[seen.index(m):] + [m]
+                raise err(f"cycle: {' -> '.join(reversed(cyc))}", n)
+        raise err(f"node {unreached[0]} is not reachable from the root {spec.root}",
+                  unreached[0])
+
+    # co-safe nodes, and requirement 3 (warn)
+    for n in order:
+        f = formulas[n]
+        if not f.is_cosafe():
+            raise err(f"formula is not co-safe: {f} (H-LTL nodes are built from atoms, negated "
+                      "atoms, &, |, X, F, U and M after pushing negations in)", n)
+        same = _composites_at_same_instant(f.nnf(), set(children[n]))
+        if same:
+            warnings.warn(str(SpecError(
+                f"{same[0]} is conjoined with {same[1]} at the same instant; a child's event is "
+                "true at one step only, so this rarely holds (H-LTL requirement 3)",
+                file=file, node=n, line=lines.get(n))), SpecWarning, stacklevel=3)
+
+    return replace(spec, formulas=formulas, children=children, parent=parent, level=level,
+                   node_ids=tuple(order))
+
+
+def _composites_at_same_instant(f: Formula, composites: set[str]) -> tuple[str, str] | None:
+    """A composite proposition conjoined with another literal at one instant, if any."""
+    for sub in f.subformulas():
+        if sub.op == "&":
+            lits = [a.name if a.op == "ap" else a.args[0].name
+                    for a in sub.args
+                    if a.op == "ap" or (a.op == "!" and a.args[0].op == "ap")]
+            comps = [x for x in lits if x in composites]
+            if comps and len(lits) > 1:
+                other = next(x for x in lits if x != comps[0])
+                return comps[0], other
+    return None

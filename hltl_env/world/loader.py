@@ -1,0 +1,43 @@
+"""``load_map``: a shipped map name or a path -> a cached, immutable :class:`WorldMap`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hltl_env import data
+from hltl_env.errors import MapError, did_you_mean
+from hltl_env.world.mapfile import read_map
+from hltl_env.world.worldmap import WorldMap, build_world
+
+_CACHE: dict[tuple[str, int, int], WorldMap] = {}
+
+
+def load_map(name_or_path: str | Path) -> WorldMap:
+    """Load a map by shipped name (``"supermarket"``, ``"supermarket_regions"``) or file path.
+
+    Loads are cached by resolved path (and file mtime/size), so every caller shares one
+    immutable ``WorldMap``.
+    """
+    if isinstance(name_or_path, WorldMap):
+        return name_or_path
+    path = data.resolve("maps", name_or_path)
+    if path is None:
+        known = data.shipped("maps")
+        raise MapError(f"unknown map '{name_or_path}': no such file and no shipped map of that "
+                       f"name {did_you_mean(str(name_or_path), known)}")
+    path = path.resolve()
+    st = path.stat()
+    key = (str(path), st.st_mtime_ns, st.st_size)
+    world = _CACHE.get(key)
+    if world is None:
+        world = build_world(read_map(_display(path)))
+        _CACHE[key] = world
+    return world
+
+
+def _display(path: Path) -> Path:
+    """The path relative to the working directory when possible, for shorter error messages."""
+    try:
+        return path.relative_to(Path.cwd())
+    except ValueError:
+        return path

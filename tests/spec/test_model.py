@@ -1,0 +1,185 @@
+"""Spec loading and validation: every rule of DESIGN.md section 5, each error message checked."""
+
+import os
+import warnings
+
+import pytest
+
+from hltl_env.errors import SpecError, SpecWarning
+from hltl_env.spec import load_spec, save_spec
+
+SHIPPED = ["opp_task1", "opp_task2", "opp_task3", "dishwasher"]
+
+
+def mapless(nodes, root="t1", **extra):
+    props = {p: {"description": p} for p in ("a", "b", "c", "d")}
+    return {"name": "t", "propositions": props, "root": root, "nodes": nodes, **extra}
+
+
+def write(tmp_path, text, name="bad.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_specs_load_by_name_from_any_directory(name, tmp_path):
+    old = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        spec = load_spec(name)
+    finally:
+        os.chdir(old)
+    assert spec.name == name and spec.root == "t1"
+    assert spec.level["t1"] == 1 and all(spec.level[c] == 2 for c in spec.children["t1"])
+
+
+def test_opp_task2_tree_has_gpt4_levels():
+    spec = load_spec("opp_task2")
+    assert spec.depth == 4
+    assert spec.children["t1"] == ("t1_1", "t1_2", "t1_3")
+    assert spec.children["t1_1_1"] == ("t1_1_1_1", "t1_1_1_2")
+    assert spec.leaves == ("t1_1_1_1", "t1_1_1_2", "t1_1_2_1", "t1_1_2_2", "t1_1_3_1",
+                           "t1_1_3_2", "t1_2", "t1_3")
+    assert spec.bottom_up[-1] == "t1"
+
+
+def test_save_then_load_gives_the_same_spec(tmp_path):
+    spec = load_spec("opp_task3")
+    out = save_spec(spec, tmp_path / "sub" / "copy.yaml")
+    again = load_spec(out)
+    assert again.to_dict() == spec.to_dict()
+    assert not list(out.parent.glob(".*tmp"))  # atomic write leaves no temporary file
+
+
+def test_dict_spec_and_spec_object_are_accepted():
+    spec = load_spec(mapless({"t1": "F(t1_1 & F t1_2)", "t1_1": "F a", "t1_2": "F b"}))
+    assert load_spec(spec) is spec
+    assert spec.children["t1"] == ("t1_1", "t1_2") and spec.parent["t1_2"] == "t1"
+
+
+def test_unknown_spec_name_suggests_shipped_ones():
+    with pytest.raises(SpecError, match=r"no spec file 'opp_tsk1' \(did you mean 'opp_task1'"):
+        load_spec("opp_tsk1")
+
+
+def test_yaml_syntax_error_names_file_and_line(tmp_path):
+    p = write(tmp_path, "root: t1\nnodes:\n  t1: [unclosed\n")
+    with pytest.raises(SpecError, match=r"bad.yaml:\d+: not valid YAML \(line \d+, column \d+\)"):
+        load_spec(p)
+
+
+def test_unknown_top_level_key_lists_allowed_keys():
+    with pytest.raises(SpecError, match=r"unknown key 'nodse' \(allowed: name, instruction"):
+        load_spec({"root": "t1", "nodse": {}, "nodes": {"t1": "F a"}})
+
+
+def test_missing_root_is_an_error():
+    with pytest.raises(SpecError, match="missing required key 'root'"):
+        load_spec({"nodes": {"t1": "true"}})
+
+
+def test_parse_error_names_node_line_and_column(tmp_path):
+    text = ("propositions: {a: {}}\nroot: t1\nnodes:\n  t1: \"F t1_1\"\n"
+            "  t1_1: \"F (a &)\"\n")
+    with pytest.raises(SpecError) as e:
+        load_spec(write(tmp_path, text))
+    msg = str(e.value)
+    assert msg.startswith(f"{tmp_path / 'bad.yaml'}:5: node t1_1, column 7:"), msg
+    assert e.value.node == "t1_1" and e.value.column == 7
+
+
+def test_unknown_proposition_suggests_the_closest_name(tmp_path):
+    text = ("map: supermarket\nagents: {r1: {start: dock}}\nroot: t1\nnodes:\n"
+            "  t1: \"F t1_1\"\n  t1_1: \"F furnture_r1\"\n")
+    with pytest.raises(SpecError) as e:
+        load_spec(write(tmp_path, text))
+    msg = str(e.value)
+    assert ":6: node t1_1, column 3: unknown proposition 'furnture_r1'" in msg
+    assert "unknown region 'furnture' (did you mean 'furniture'?" in msg
+
+
+def test_unknown_robot_is_named():
+    spec = {"map": "supermarket", "agents": {"r1": {}}, "root": "t1", "nodes": {"t1": "F dock_r4"}}
+    with pytest.raises(SpecError, match=r"node t1, column 3: unknown proposition 'dock_r4' "
+                                        r"unknown robot 'r4' \(did you mean 'r1'"):
+        load_spec(spec)
+
+
+def test_mapless_spec_must_declare_its_propositions():
+    with pytest.raises(SpecError, match="unknown proposition 'e' declare it under 'propositions'"):
+        load_spec(mapless({"t1": "F e"}))
+
+
+def test_node_with_two_parents_is_rejected():
+    with pytest.raises(SpecError, match="node t1_2: node t1_1 has two parents, t1 and t1_2"):
+        load_spec(mapless({"t1": "F t1_1 & F t1_2", "t1_1": "F a", "t1_2": "F t1_1"}))
+
+
+def test_cycle_is_reported():
+    with pytest.raises(SpecError, match=r"cycle: t1_1 -> t1_2 -> t1_1|cycle: t1_2 -> t1_1 -> t1_2"):
+        load_spec(mapless({"t1": "F a", "t1_1": "F t1_2", "t1_2": "F t1_1"}))
+
+
+def test_unreachable_node_is_reported():
+    with pytest.raises(SpecError, match="node t1_9: node t1_9 is not reachable from the root t1"):
+        load_spec(mapless({"t1": "F a", "t1_9": "F b"}))
+
+
+def test_root_must_be_a_node():
+    with pytest.raises(SpecError, match=r"root 't2' is not a node \(did you mean 't1'"):
+        load_spec(mapless({"t1": "F a"}, root="t2"))
+
+
+def test_root_cannot_be_a_child():
+    with pytest.raises(SpecError, match="the root t1 cannot be a child"):
+        load_spec(mapless({"t1": "F t1_1", "t1_1": "F t1"}))
+
+
+def test_non_cosafe_formula_is_rejected():
+    with pytest.raises(SpecError, match="node t1: formula is not co-safe: G"):
+        load_spec(mapless({"t1": "G a"}))
+
+
+def test_composite_conjoined_at_same_instant_warns():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load_spec(mapless({"t1": "F(t1_1 & a)", "t1_1": "F b"}))
+    msgs = [str(w.message) for w in caught if w.category is SpecWarning]
+    assert msgs and "t1_1 is conjoined with a at the same instant" in msgs[0]
+
+
+def test_bad_node_id_is_rejected():
+    with pytest.raises(SpecError, match=r"node id 'T1' must match"):
+        load_spec(mapless({"T1": "F a"}, root="T1"))
+
+
+def test_unknown_start_region_is_named():
+    spec = {"map": "supermarket", "agents": {"r1": {"start": "dok"}}, "root": "t1",
+            "nodes": {"t1": "F dock_r1"}}
+    with pytest.raises(SpecError, match=r"agent r1 starts in unknown region 'dok' \(did you mean"):
+        load_spec(spec)
+
+
+def test_unknown_map_is_named():
+    with pytest.raises(SpecError, match="map 'supermarkt'"):
+        load_spec({"map": "supermarkt", "root": "t1", "nodes": {"t1": "F a"}})
+
+
+def test_declared_region_proposition_is_known():
+    spec = load_spec({"map": "supermarket", "agents": {"r1": {}, "r2": {}},
+                      "propositions": {"packed": {"region": "packing"}},
+                      "root": "t1", "nodes": {"t1": "F packed"}})
+    assert spec.atomic_propositions == ("packed",)
+
+
+def test_bind_replaces_roles_with_robots():
+    spec = load_spec({"map": "supermarket",
+                      "agents": {"r1": {"type": "a"}, "r2": {"type": "b"}},
+                      "roles": {"picker": {"type": "a"}},
+                      "root": "t1", "nodes": {"t1": "F(furniture_picker & F dock_picker)"}})
+    bound = spec.bind({"picker": "r1"})
+    assert not bound.roles
+    assert bound.atomic_propositions == ("dock_r1", "furniture_r1")
+    with pytest.raises(SpecError, match="bound to unknown agent 'r9'"):
+        spec.bind({"picker": "r9"})

@@ -1,0 +1,247 @@
+"""The hierarchy monitor on hand-written traces: every semantic rule of DESIGN.md section 5."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hltl_env.errors import HLTLError, SpecError
+from hltl_env.spec import DONE, FAILED, PENDING, BatchMonitor, Monitor, load_spec
+from hltl_env.world import load_map
+
+PROPS = {p: {"description": p} for p in ("a", "b", "c", "d")}
+
+
+def monitor(nodes, reward="progress", **kw):
+    return Monitor(load_spec({"name": "t", "propositions": PROPS, "root": "t1", "nodes": nodes}),
+                   reward=reward, **kw)
+
+
+def run(m, trace):
+    """Reset on trace[0], step through the rest; returns the rewards."""
+    m.reset_label(trace[0])
+    return [m.step_label(x) for x in trace[1:]]
+
+
+SEQ = {"t1": "F(t1_1 & F t1_2)", "t1_1": "F a", "t1_2": "F b"}
+
+
+def test_child_event_fires_in_same_step_as_parent_sees_it():
+    m = monitor(SEQ)
+    run(m, [set(), {"a"}, {"b"}])
+    assert m.done_step == {"t1_1": 1, "t1_2": 2, "t1": 2}
+    assert m.success and m.terminated and not m.failed
+    assert m.events == [("t1_2", "done"), ("t1", "done")]
+
+
+def test_both_children_in_one_letter_complete_the_sequence():
+    m = monitor(SEQ)
+    run(m, [set(), {"a", "b"}])
+    assert m.done_step == {"t1_1": 1, "t1_2": 1, "t1": 1} and m.success
+
+
+def test_letter_zero_counts():
+    m = monitor(SEQ)
+    m.reset_label({"a"})
+    assert m.done_step == {"t1_1": 0}
+    m.step_label({"b"})
+    assert m.success and m.done_step["t1"] == 1
+
+
+def test_done_node_is_frozen_and_never_fires_again():
+    m = monitor({"t1": "F(t1_1 & X t1_1)", "t1_1": "F a"})
+    run(m, [set(), {"a"}, {"a"}, {"a"}])
+    # t1_1 fired once (step 1); the parent needs it at two consecutive letters: impossible
+    assert m.status[m.node_ids.index("t1_1")] == DONE
+    assert m.failed and m.failed_step["t1"] == 1
+
+
+def test_finishing_the_second_child_first_fails_the_parent():
+    m = monitor(SEQ)
+    run(m, [set(), {"b"}])
+    assert m.done_step == {"t1_2": 1}
+    assert m.failed and m.failed_step == {"t1": 1}
+    assert m.events == [("t1_2", "done"), ("t1", "failed")]
+
+
+def test_failure_propagates_through_a_failed_child():
+    m = monitor({"t1": "F t1_1", "t1_1": "F t1_1_1 & F t1_1_2", "t1_1_1": "!b U a",
+                 "t1_1_2": "F c"})
+    run(m, [set(), {"b"}])
+    assert m.failed_step == {"t1_1_1": 1, "t1_1": 1, "t1": 1}
+    assert m.failed
+
+
+def test_alternative_succeeds_with_one_branch_and_fails_when_both_fail():
+    nodes = {"t1": "F t1_1 | F t1_2", "t1_1": "!c U a", "t1_2": "!d U b"}
+    m = monitor(nodes)
+    run(m, [set(), {"c"}, {"b"}])
+    assert m.failed_step == {"t1_1": 1} and m.done_step == {"t1_2": 2} and m.success
+    m = monitor(nodes)
+    run(m, [set(), {"c"}, {"d"}])
+    assert m.failed_step == {"t1_1": 1, "t1_2": 2, "t1": 2} and m.failed
+
+
+def test_pending_node_whose_sibling_event_passed_cannot_wait_forever():
+    # t1 needs t1_1 and t1_2 at the same letter; once t1_1 is done alone, t1 fails
+    m = monitor({"t1": "F(t1_1 & t1_2)", "t1_1": "F a", "t1_2": "F b"})
+    run(m, [set(), {"a"}])
+    assert m.failed_step == {"t1": 1}
+
+
+def test_distance_and_progress_track_the_automaton():
+    m = monitor({"t1": "F(t1_1 & F(t1_2 & F t1_3))", "t1_1": "F a", "t1_2": "F b",
+                 "t1_3": "F c"})
+    m.reset_label(set())
+    k = m.node_ids.index("t1")
+    assert m.distance[k] == 1  # all three children may fire in the same letter
+    m.step_label({"a"})
+    assert m.status[k] == PENDING and m.distance[k] == 1
+    m.step_label({"b"})
+    assert m.progress[m.node_ids.index("t1_2")] == 1.0
+
+
+def test_progress_reward_telescopes_to_one_per_done_node_plus_success():
+    m = monitor({"t1": "F(t1_1 & F t1_2)", "t1_1": "F(a & F(b & F c))", "t1_2": "F d"})
+    rewards = run(m, [set(), {"a"}, {"b"}, {"a"}, {"c"}, {"d"}])
+    assert m.success
+    assert math.isclose(sum(rewards), 3 + 1)
+
+
+def test_failed_node_pays_back_what_it_earned():
+    # t1_1 needs three letters (strong X): it earns 1/3 per letter, then d breaks its until
+    m = monitor({"t1": "F t1_1 | F t1_2", "t1_1": "F(a & X F(b & X F c)) & (!d U c)",
+                 "t1_2": "F(c & X d)"})
+    rewards = run(m, [set(), {"a"}, {"b"}, {"d"}])
+    assert m.status[m.node_ids.index("t1_1")] == FAILED and not m.terminated
+    assert rewards == [pytest.approx(1 / 3), pytest.approx(1 / 3), pytest.approx(-2 / 3)]
+
+
+def test_sparse_reward_pays_only_at_the_end():
+    m = monitor(SEQ, reward="sparse")
+    assert run(m, [set(), {"a"}, set(), {"b"}]) == [0.0, 0.0, 1.0]
+    m = monitor(SEQ, reward="sparse")
+    assert run(m, [set(), {"b"}]) == [-1.0]
+
+
+def test_potential_reward_is_shaped_difference_of_distances():
+    m = monitor(SEQ, reward="potential", gamma=0.5)
+    rewards = run(m, [set(), {"a"}, {"b"}])
+    # Phi: reset -(1+1+1) = -3; after a: -(0+1+1) = -2; terminal Phi = 0
+    assert rewards == [pytest.approx(0.5 * -2 + 3), pytest.approx(1.0 + 0 + 2)]
+
+
+def test_terminated_monitor_pays_nothing_more():
+    m = monitor(SEQ)
+    run(m, [set(), {"a", "b"}])
+    assert m.step_label({"a"}) == 0.0 and m.events == []
+
+
+def test_unknown_reward_mode_and_label_are_errors():
+    with pytest.raises(HLTLError, match=r"unknown reward mode 'dense' \(allowed: progress"):
+        monitor(SEQ, reward="dense")
+    m = monitor(SEQ)
+    with pytest.raises(HLTLError, match="unknown proposition"):
+        m.reset_label({"zz"})
+
+
+def test_unbound_roles_must_be_bound_first():
+    spec = load_spec({"map": "supermarket", "agents": {"r1": {"type": "a"}},
+                      "roles": {"p": {"type": "a"}}, "root": "t1", "nodes": {"t1": "F dock_p"}})
+    with pytest.raises(SpecError, match="unbound roles"):
+        Monitor(spec)
+
+
+def test_positions_drive_the_monitor_on_the_map():
+    world = load_map("supermarket")
+    spec = load_spec("opp_task2")
+    m = Monitor(spec, world)
+    dock, furniture = world.regions["dock"][0], world.regions["furniture"][0]
+    m.reset([dock])
+    m.step([furniture])
+    assert m.done_step == {"t1_1_1_1": 1}
+
+
+def test_info_carries_the_per_node_breakdown():
+    m = monitor(SEQ)
+    run(m, [set(), {"a"}])
+    info = m.info()
+    assert info["node_ids"] == m.node_ids
+    assert info["node_status"].tolist() == m.status
+    assert info["events"] == [("t1_1", "done")]
+    assert not info["success"] and not info["violation"]
+
+
+def test_opp_task1_designed_plan_succeeds_in_region_order():
+    world = load_map("supermarket_regions")
+    spec = load_spec("opp_task1")
+    m = Monitor(spec, world)
+    node = {r: int(world.regions[r][0]) for r in world.region_names}
+    corridor = next(n for n in range(world.num_nodes) if not world.regions_of(n))
+    r1 = ["dock", "furniture", "furniture", "outdoor", "pet", "packing", "x", "dock"]
+    r2 = ["dock", "health", "grocery", "packing", "x", "dock", "dock", "dock"]
+    r3 = ["dock", "x", "furniture", "packing", "x", "dock", "dock", "dock"]
+    steps = [[node.get(r, corridor) for r in col] for col in zip(r1, r2, r3, strict=True)]
+    m.reset(steps[0])
+    for s in steps[1:]:
+        m.step(s)
+    assert m.success, m.summary()
+    assert m.done_step["t1_1"] == 2 and m.done_step["t1"] == 7
+
+
+# ------------------------------------------------------------------ Monitor vs BatchMonitor
+
+
+@pytest.mark.parametrize("name", ["opp_task1", "opp_task2", "opp_task3"])
+@pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
+def test_batch_monitor_matches_single_monitors(name, reward):
+    world = load_map("supermarket_regions")
+    spec = load_spec(name)
+    rng = np.random.default_rng(7)
+    n, horizon = 64, 60
+    interesting = np.concatenate([world.regions[r] for r in world.region_names])
+    trace = rng.choice(interesting, size=(horizon, n, len(spec.agent_ids)))
+    batch = BatchMonitor(spec, world, n, reward=reward, gamma=0.9)
+    singles = [Monitor(spec, world, reward=reward, gamma=0.9) for _ in range(n)]
+    batch.reset(trace[0])
+    for i, m in enumerate(singles):
+        m.reset(trace[0, i].tolist())
+    for t in range(1, horizon):
+        rb = batch.step(trace[t])
+        rs = [m.step(trace[t, i].tolist()) for i, m in enumerate(singles)]
+        np.testing.assert_allclose(rb, rs, atol=1e-12)
+        assert batch.status.tolist() == [m.status for m in singles]
+        assert batch.state.tolist() == [m.state for m in singles]
+        np.testing.assert_array_equal(batch.distance, [m.distance for m in singles])
+        np.testing.assert_allclose(batch.progress, [m.progress for m in singles])
+        assert batch.terminated.tolist() == [m.terminated for m in singles]
+
+
+def test_batch_monitor_resets_only_the_given_rows():
+    world = load_map("supermarket_regions")
+    spec = load_spec("opp_task2")
+    b = BatchMonitor(spec, world, 3)
+    dock, furn = world.regions["dock"][0], world.regions["furniture"][0]
+    b.reset(np.full((3, 1), dock))
+    b.step(np.full((3, 1), furn))
+    before = b.state.copy()
+    b.reset(np.full((3, 1), dock), rows=np.array([False, True, False]))
+    assert (b.state[[0, 2]] == before[[0, 2]]).all()
+    assert (b.status[1] == PENDING).all() and b.t[1] == 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.sets(st.sampled_from("abcd")), min_size=1, max_size=12))
+def test_monitor_agrees_with_ltlf_semantics_on_leaves(trace):
+    # a leaf's DFA accepts a prefix iff the LTLf evaluator accepts it; done at the first such
+    from hltl_env.logic import evaluate, parse
+
+    f = "(!d U a) & F(b & X c)"
+    m = monitor({"t1": f})
+    m.reset_label(trace[0])
+    for x in trace[1:]:
+        m.step_label(x)
+    first = next((i for i in range(len(trace)) if evaluate(parse(f), trace[: i + 1])), None)
+    assert m.done_step.get("t1") == first
