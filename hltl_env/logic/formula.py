@@ -25,7 +25,7 @@ _BINARY_TEMPORAL = ("U", "R", "W", "M")
 _BINARY_BOOL = ("->", "<->", "xor")
 _NARY = ("&", "|")
 _RANK = {op: i for i, op in enumerate(
-    ("false", "true", "ap", "!", "&", "|", "->", "<->", "xor", "X", "WX", "F", "G", "U", "R", "W", "M"))}
+    ("false", "true", "ap", "!", "X", "WX", "F", "G", "U", "R", "W", "M", "->", "<->", "xor", "&", "|"))}
 
 # Names Spot (and we) would not read as an atomic proposition without quotes.
 _BARE_ATOM = re.compile(r"[a-z_][a-zA-Z0-9_]*\Z")
@@ -387,9 +387,7 @@ def _nnf(f: Formula, neg: bool, memo: dict[tuple[Formula, bool], Formula]) -> Fo
     if r is not None:
         return r
     op = f.op
-    if op == "ap":
-        r = Not(f) if neg else f
-    elif op in ("true", "false"):
+    if op in ("ap", "true", "false"):
         r = Not(f) if neg else f
     elif op == "!":
         r = _nnf(f.args[0], not neg, memo)
@@ -460,16 +458,7 @@ def _to_str(f: Formula, ltlf: bool) -> str:
         return "!" + _unary("X", Not(f.args[0]), ltlf)
     if op in ("F", "G"):
         return _unary(op, f.args[0], ltlf)
-    if op in _NARY:
-        p = _PREC[op]
-        return f" {op} ".join(_wrap(a, p + 1, ltlf) for a in f.args)
-    a, b = f.args
-    p = _PREC[op]
-    if op in ("->", "<->"):
-        # Right-associative; parenthesise a nested ->/<-> of the other kind for readability.
-        right = _wrap(b, p + (0 if b.op == op else 1), ltlf)
-        return f"{_wrap(a, p + 1, ltlf)} {op} {right}"
-    if op == "xor":
-        return f"{_wrap(a, p, ltlf)} xor {_wrap(b, p + 1, ltlf)}"
-    # U R W M: right-associative.
-    return f"{_wrap(a, p + 1, ltlf)} {op} {_wrap(b, p, ltlf)}"
+    # Like Spot's printer: every operand that is itself a binary operation gets parentheses,
+    # so the text never depends on the reader knowing the precedence table.
+    sep = f" {op} "
+    return sep.join(_wrap(a, _TOP, ltlf) for a in f.args)

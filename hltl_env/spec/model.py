@@ -389,12 +389,12 @@ def validate(spec: Spec, world: Any = None) -> Spec:
                 hint = ("declare it under 'propositions', or name a map" +
                         f" {did_you_mean(ap, set(spec.nodes) | known_atoms)}")
             elif region in regions and agent:
-                hint = f"unknown robot {agent!r} {did_you_mean(agent, who)}"
+                hint = f"no robot {agent!r} {did_you_mean(agent, who)}"
             elif agent in who:
-                hint = f"unknown region {region!r} {did_you_mean(region, regions)}"
+                hint = f"no region {region!r} {did_you_mean(region, regions)}"
             else:
                 hint = did_you_mean(ap, set(spec.nodes) | known_atoms)
-            raise err(f"unknown proposition {ap!r} {hint}", n, first_column(n, ap))
+            raise err(f"unknown proposition {ap!r}: {hint}", n, first_column(n, ap))
         kids = [c for c in f.aps if c in spec.nodes]
         children[n] = tuple(sorted(kids, key=_natural))
 

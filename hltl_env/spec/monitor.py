@@ -174,6 +174,8 @@ class Monitor:
         self._dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
         self._letters: dict[int, tuple[int, ...]] = {}
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
+        self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
+                       c.parent[k], c.bit_in_parent[k]) for k in c.order]
         self.t = -1
 
     # -- driving -------------------------------------------------------------------------------
@@ -184,7 +186,13 @@ class Monitor:
 
     def step(self, positions: Sequence[int]) -> float:
         """Advance one letter (the positions after a step); returns the reward."""
-        return self._advance(self._mask_of_positions(positions))
+        bits = self._agent_bits
+        if bits is None:
+            return self._advance(self._mask_of_positions(positions))
+        g = 0
+        for row, p in zip(bits, positions, strict=False):
+            g |= row[p]
+        return self._advance(g)
 
     def reset_label(self, true_atoms: Iterable[str]) -> None:
         """Like ``reset``, from the set of true atomic propositions (no map needed)."""
@@ -213,6 +221,7 @@ class Monitor:
         self.done_step: dict[str, int] = {}
         self.failed_step: dict[str, int] = {}
         self.terminated = self.success = self.failed = False
+        self._quiet = -1
         self._advance(atoms_mask)
         self.reset_distance = list(self.distance)
         self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
@@ -225,45 +234,56 @@ class Monitor:
             return 0.0
         c = self.compiled
         self.t += 1
+        if atoms_mask == self._quiet:
+            # the last letter changed no node and this one is the same: it changes none either
+            self.events = []
+            r = (self.gamma - 1.0) * self._phi if self.reward_mode == "potential" else 0.0
+            self.episode_reward += r
+            return r
         letters = self._letters.get(atoms_mask)
         if letters is None:
             letters = self._letters[atoms_mask] = c.letters_of(atoms_mask)
-        state, status, frozen, distance, norm = (self.state, self.status, self.frozen,
-                                                 self.distance, self.norm)
-        fired = 0
+        state, status, frozen, distance = self.state, self.status, self.frozen, self.distance
+        fired = touched = 0  # bitmasks over nodes: done this letter; frozen-children mask grew
+        changed = False
         events = []
         progress = 0.0
-        for k in c.order:
+        for k, table, accepting, kids, dists, parent, bit in self._plan:
             if status[k]:
                 continue
             letter = letters[k]
-            for bit, child in c.child_bits[k]:
-                if fired >> child & 1:
-                    letter |= bit
-            q = state[k] = self._tables[k][state[k]][letter]
+            if fired and kids:
+                for b, child in kids:
+                    if fired >> child & 1:
+                        letter |= b
+            q0 = state[k]
+            q = table[q0][letter]
+            if q == q0 and not touched >> k & 1:
+                continue  # same state, same reachable letters: nothing changes
+            changed = True
+            state[k] = q
             before = distance[k]
-            if self._accepting[k][q]:
+            if accepting[q]:
                 status[k], d = DONE, 0.0
                 fired |= 1 << k
                 events.append((self.node_ids[k], "done"))
                 self.done_step[self.node_ids[k]] = self.t
             else:
-                d = self._dist[k][frozen[k]][q]
+                d = dists[frozen[k]][q]
                 if d == INF:
                     status[k] = FAILED
                     events.append((self.node_ids[k], "failed"))
                     self.failed_step[self.node_ids[k]] = self.t
-            if status[k]:
-                p = c.parent[k]
-                if p >= 0:
-                    frozen[p] |= c.bit_in_parent[k]
+            if status[k] and parent >= 0:
+                frozen[parent] |= bit
+                touched |= 1 << parent
             distance[k] = d
-            if self.t:
-                d_eff = self.reset_distance[k] if d == INF else d
-                b_eff = self.reset_distance[k] if before == INF else before
-                if d_eff != b_eff:
-                    progress += (b_eff - d_eff) / norm[k]
+            if self.t and d != before:
+                rd = self.reset_distance[k]
+                progress += ((rd if before == INF else before) - (rd if d == INF else d)) \
+                    / self.norm[k] if rd != INF else 0.0
         self.events = events
+        self._quiet = atoms_mask if not changed else -1
         root = status[c.root]
         terminal = 0.0
         if root:
@@ -341,46 +361,49 @@ class BatchMonitor:
         self.compiled, self.spec, self.node_ids = c, c.spec, c.node_ids
         self.num_envs, self.reward_mode, self.gamma = num_envs, _reward_mode(reward), float(gamma)
         K = c.num_nodes
-        S = np.array(c.num_states)
-        L = np.array([t.shape[1] for t in c.tables])
-        self._toff = np.concatenate([[0], np.cumsum(S * L)[:-1]])
-        self._T = np.concatenate([t.ravel() for t in c.tables]).astype(np.int64)
-        self._L = L
-        self._aoff = np.concatenate([[0], np.cumsum(S)[:-1]])
+        i32 = np.int32
+        S = np.array(c.num_states, dtype=np.int64)
+        L = np.array([t.shape[1] for t in c.tables], dtype=np.int64)
+        toff = np.concatenate([[0], np.cumsum(S * L)[:-1]])
+        aoff = np.concatenate([[0], np.cumsum(S)[:-1]])
+        self._T = np.concatenate([t.ravel() for t in c.tables]).astype(i32)
         self._A = np.concatenate(c.accepting)
-        # distances for every (node, frozen mask, state); masks index a dense range per node
-        width = [1 << len(d.aps) for d in c.dfas]
-        self._doff = np.zeros(K, dtype=np.int64)
-        chunks, off = [], 0
+        # distances for every (node, frozen-children mask, state)
+        tables, doff, off = [], np.zeros(K, dtype=np.int64), 0
         for k in range(K):
-            table = np.full((width[k], S[k]), INF)
+            table = np.full((L[k], S[k]), INF)
             for m, d in c.distances[k].items():
                 table[m] = d
-            chunks.append(table.ravel())
-            self._doff[k] = off
-            off += table.size
-        self._D = np.concatenate(chunks)
-        self._S = S
-        levels = sorted({c.spec.level[n] for n in c.node_ids}, reverse=True)
-        self._groups = [np.array([k for k in range(K) if c.spec.level[c.node_ids[k]] == lv])
-                        for lv in levels]
-        # composite bits: fired (N,K) @ C -> local child bits of each node (exact in float)
-        self._C = np.zeros((K, K))
+            tables.append(table.ravel())
+            doff[k], off = off, off + table.size
+        self._D = np.concatenate(tables)
+        self._initial_distance = np.array([c.distances[k][0][0] for k in range(K)])
+        # one group per level, deepest first; per group the constants of its nodes
+        C = np.zeros((K, K), dtype=np.float32)  # fired child -> its bit in the parent's letter
         for k, cb in enumerate(c.child_bits):
             for bit, child in cb:
-                self._C[child, k] = bit
-        self._P = np.zeros((K, K))  # frozen child k -> its bit in its parent
+                C[child, k] = bit
+        P = np.zeros((K, K), dtype=np.float32)  # frozen child -> its bit in the parent's mask
         for k in range(K):
             if c.parent[k] >= 0:
-                self._P[k, c.parent[k]] = c.bit_in_parent[k]
-        self._node_letters = c.node_letters
+                P[k, c.parent[k]] = c.bit_in_parent[k]
+        self._groups = []
+        for lv in sorted({c.spec.level[n] for n in c.node_ids}, reverse=True):
+            ks = np.array([k for k in range(K) if c.spec.level[c.node_ids[k]] == lv])
+            has_kids = any(c.child_bits[k] for k in ks)
+            self._groups.append((ks, toff[ks].astype(i32), L[ks].astype(i32),
+                                 aoff[ks].astype(i32), doff[ks], S[ks],
+                                 C[:, ks] if has_kids else None,
+                                 P[ks] if lv > 1 else None))
+        self._node_letters = c.node_letters.astype(i32)
         shape = (num_envs, K)
-        self.state = np.zeros(shape, dtype=np.int64)
+        self.state = np.zeros(shape, dtype=i32)
         self.status = np.zeros(shape, dtype=np.int8)
         self.frozen = np.zeros(shape, dtype=np.int64)
         self.distance = np.zeros(shape)
         self.reset_distance = np.zeros(shape)
-        self.norm = np.ones(shape)
+        self._deff = np.zeros(shape)       # distance, a failed node counting its reset distance
+        self._inv_norm = np.ones(shape)
         self.done_now = np.zeros(shape, dtype=bool)
         self.failed_now = np.zeros(shape, dtype=bool)
         self.t = np.zeros(num_envs, dtype=np.int64)
@@ -388,49 +411,45 @@ class BatchMonitor:
         self.success = np.zeros(num_envs, dtype=bool)
         self.failed = np.zeros(num_envs, dtype=bool)
 
-    def _atomic_letters(self, positions: np.ndarray) -> np.ndarray:
+    def _advance(self, rows: np.ndarray | slice, positions: np.ndarray) -> None:
+        """Read one letter (from ``positions``) in ``rows``; updates every per-node array."""
+        full = isinstance(rows, slice)
+        state = self.state if full else self.state[rows]
+        status = self.status if full else self.status[rows]
+        frozen = self.frozen if full else self.frozen[rows]
+        dist = self.distance if full else self.distance[rows]
         nl = self._node_letters
         letters = nl[0][positions[:, 0]]
         for i in range(1, nl.shape[0]):
-            letters = letters | nl[i][positions[:, i]]
-        return letters
-
-    def _advance(self, rows: np.ndarray | slice, positions: np.ndarray, first: bool) -> np.ndarray:
-        """Step ``rows`` (letter from ``positions``); returns the progress and potential terms."""
-        state, status, frozen = self.state[rows], self.status[rows], self.frozen[rows]
-        dist = self.distance[rows]
-        letters = self._atomic_letters(positions)
-        n = letters.shape[0]
-        fired = np.zeros(state.shape)
+            letters |= nl[i][positions[:, i]]
         done_now = np.zeros(state.shape, dtype=bool)
         failed_now = np.zeros(state.shape, dtype=bool)
-        before = dist.copy()
-        for ks in self._groups:
-            pend = status[:, ks] == PENDING
-            letter = letters[:, ks] | (fired @ self._C[:, ks]).astype(np.int64)
-            idx = self._toff[ks] + state[:, ks] * self._L[ks] + letter
-            nxt = np.where(pend, self._T[idx], state[:, ks])
-            state[:, ks] = nxt
-            acc = pend & self._A[self._aoff[ks] + nxt]
-            d = self._D[self._doff[ks] + frozen[:, ks] * self._S[ks] + nxt]
-            fail = pend & ~acc & np.isinf(d)
-            dist[:, ks] = np.where(pend, np.where(acc, 0.0, d), dist[:, ks])
-            status[:, ks] = np.where(acc, DONE, np.where(fail, FAILED, status[:, ks]))
+        fired = np.zeros(state.shape, dtype=np.float32)
+        any_fired = False
+        for ks, toff, L, aoff, doff, S, C, P in self._groups:
+            st, sts = state[:, ks], status[:, ks]
+            letter = letters[:, ks]
+            if C is not None and any_fired:
+                letter |= (fired @ C).astype(np.int32)
+            pend = sts == PENDING
+            nxt = np.where(pend, self._T[toff + st * L + letter], st)
+            acc = pend & self._A[aoff + nxt]
+            d = self._D[doff + frozen[:, ks] * S + nxt]  # 0 when accepting; frozen stays put
+            fail = pend & np.isinf(d)
+            state[:, ks], dist[:, ks] = nxt, d
+            status[:, ks] = sts + acc + 2 * fail.astype(np.int8)
             done_now[:, ks], failed_now[:, ks] = acc, fail
-            fired[:, ks] = acc
-            newly = (acc | fail).astype(np.float64)
-            if newly.any():
-                frozen += (newly @ self._P[ks]).astype(np.int64)
-        self.state[rows], self.status[rows], self.frozen[rows] = state, status, frozen
-        self.distance[rows] = dist
+            if acc.any():
+                fired[:, ks] = acc
+                any_fired = True
+            if P is not None:
+                newly = acc | fail
+                if newly.any():
+                    frozen += (newly.astype(np.float32) @ P).astype(np.int64)
+        if not full:
+            self.state[rows], self.status[rows], self.frozen[rows] = state, status, frozen
+            self.distance[rows] = dist
         self.done_now[rows], self.failed_now[rows] = done_now, failed_now
-        if first:
-            return np.zeros(n)
-        rd = self.reset_distance[rows]
-        d_eff = np.where(np.isinf(dist), rd, dist)
-        b_eff = np.where(np.isinf(before), rd, before)
-        drop = np.where(d_eff == b_eff, 0.0, b_eff - d_eff)
-        return drop
 
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).
@@ -443,60 +462,60 @@ class BatchMonitor:
         if rows.size == 0:
             return
         positions = np.asarray(positions)[rows]
-        c = self.compiled
         self.state[rows] = 0
         self.status[rows] = PENDING
         self.frozen[rows] = 0
-        self.distance[rows] = np.array([c.distances[k][0][0] for k in range(c.num_nodes)])
+        self.distance[rows] = self._initial_distance
         self.t[rows] = 0
-        self._advance(rows, positions, first=True)
+        self._advance(rows, positions)
         d = self.distance[rows]
         self.reset_distance[rows] = d
-        self.norm[rows] = np.where((d > 0) & np.isfinite(d), d, 1.0)
-        root = self.status[rows, c.root]
+        self._deff[rows] = np.where(np.isinf(d), 0.0, d)
+        self._inv_norm[rows] = 1.0 / np.where((d > 0) & np.isfinite(d), d, 1.0)
+        self._finish(rows)
+
+    def _finish(self, rows: np.ndarray | slice) -> np.ndarray:
+        root = self.status[rows, self.compiled.root]
         self.terminated[rows] = root != PENDING
         self.success[rows] = root == DONE
         self.failed[rows] = root == FAILED
+        return np.where(root == DONE, 1.0, np.where(root == FAILED, -1.0, 0.0))
 
     def step(self, positions: np.ndarray) -> np.ndarray:
         """Advance every running row; terminated rows stay frozen and get 0."""
         live = ~self.terminated
-        rows = np.flatnonzero(live) if not live.all() else slice(None)
-        pos = np.asarray(positions)[rows]
+        full = bool(live.all())
+        rows = slice(None) if full else np.flatnonzero(live)
         reward = np.zeros(self.num_envs)
-        if isinstance(rows, np.ndarray) and rows.size == 0:
-            self.done_now[:] = False
-            self.failed_now[:] = False
-            return reward
-        phi_before = self._phi()[rows]
-        drop = self._advance(rows, pos, first=False)
-        self.done_now[~live] = False
-        self.failed_now[~live] = False
+        if not full:
+            self.done_now[~live] = False
+            self.failed_now[~live] = False
+            if rows.size == 0:
+                return reward
+        positions = np.asarray(positions)
+        before = self._deff[rows]
+        self._advance(rows, positions if full else positions[rows])
         self.t[rows] += 1
-        root = self.status[rows, self.compiled.root]
-        term = root != PENDING
-        self.terminated[rows] = term
-        self.success[rows] = root == DONE
-        self.failed[rows] = root == FAILED
-        terminal = np.where(root == DONE, 1.0, np.where(root == FAILED, -1.0, 0.0))
+        d = self.distance[rows]
+        after = np.where(np.isinf(d), np.where(np.isinf(self.reset_distance[rows]), 0.0,
+                                               self.reset_distance[rows]), d)
+        self._deff[rows] = after
+        terminal = self._finish(rows)
         if self.reward_mode == "progress":
-            r = (drop / self.norm[rows]).sum(axis=1) + terminal
+            r = ((before - after) * self._inv_norm[rows]).sum(axis=1) + terminal
         elif self.reward_mode == "sparse":
             r = terminal
         else:
-            phi_after = np.where(term, 0.0, self._phi()[rows])
-            r = terminal + self.gamma * phi_after - phi_before
+            phi_after = np.where(self.terminated[rows], 0.0, -after.sum(axis=1))
+            r = terminal + self.gamma * phi_after + before.sum(axis=1)
         reward[rows] = r
         return reward
-
-    def _phi(self) -> np.ndarray:
-        d = np.where(np.isinf(self.distance), self.reset_distance, self.distance)
-        return -np.where(np.isinf(d), 0.0, d).sum(axis=1)
 
     @property
     def progress(self) -> np.ndarray:
         rd = self.reset_distance
-        frac = np.where((rd > 0) & np.isfinite(rd), 1.0 - self.distance / np.where(rd > 0, rd, 1),
-                        0.0)
+        ok = (rd > 0) & np.isfinite(rd)
+        with np.errstate(invalid="ignore"):
+            frac = np.where(ok, 1.0 - self.distance / np.where(ok, rd, 1.0), 0.0)
         frac = np.clip(np.nan_to_num(frac, nan=0.0, neginf=0.0), 0.0, 1.0)
         return np.where(self.status == DONE, 1.0, np.where(self.status == FAILED, 0.0, frac))

@@ -96,23 +96,23 @@ def test_unknown_proposition_suggests_the_closest_name(tmp_path):
         load_spec(write(tmp_path, text))
     msg = str(e.value)
     assert ":6: node t1_1, column 3: unknown proposition 'furnture_r1'" in msg
-    assert "unknown region 'furnture' (did you mean 'furniture'?" in msg
+    assert "unknown proposition 'furnture_r1': no region 'furnture' (did you mean 'furniture'?" in msg
 
 
 def test_unknown_robot_is_named():
     spec = {"map": "supermarket", "agents": {"r1": {}}, "root": "t1", "nodes": {"t1": "F dock_r4"}}
-    with pytest.raises(SpecError, match=r"node t1, column 3: unknown proposition 'dock_r4' "
-                                        r"unknown robot 'r4' \(did you mean 'r1'"):
+    with pytest.raises(SpecError, match=r"node t1, column 3: unknown proposition 'dock_r4': "
+                                        r"no robot 'r4' \(known: r1\)"):
         load_spec(spec)
 
 
 def test_mapless_spec_must_declare_its_propositions():
-    with pytest.raises(SpecError, match="unknown proposition 'e' declare it under 'propositions'"):
+    with pytest.raises(SpecError, match="unknown proposition 'e': declare it under 'propositions'"):
         load_spec(mapless({"t1": "F e"}))
 
 
 def test_node_with_two_parents_is_rejected():
-    with pytest.raises(SpecError, match="node t1_2: node t1_1 has two parents, t1 and t1_2"):
+    with pytest.raises(SpecError, match="node t1_2, column 3: node t1_1 has two parents, t1 and t1_2"):
         load_spec(mapless({"t1": "F t1_1 & F t1_2", "t1_1": "F a", "t1_2": "F t1_1"}))
 
 
@@ -127,7 +127,7 @@ def test_unreachable_node_is_reported():
 
 
 def test_root_must_be_a_node():
-    with pytest.raises(SpecError, match=r"root 't2' is not a node \(did you mean 't1'"):
+    with pytest.raises(SpecError, match=r"root 't2' is not a node \(known: t1\)"):
         load_spec(mapless({"t1": "F a"}, root="t2"))
 
 

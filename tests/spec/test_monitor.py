@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hltl_env.errors import HLTLError, SpecError
+from hltl_env.errors import HLTLError, SpecError, SpecWarning
 from hltl_env.spec import DONE, FAILED, PENDING, BatchMonitor, Monitor, load_spec
 from hltl_env.world import load_map
 
@@ -78,7 +78,7 @@ def test_alternative_succeeds_with_one_branch_and_fails_when_both_fail():
     nodes = {"t1": "F t1_1 | F t1_2", "t1_1": "!c U a", "t1_2": "!d U b"}
     m = monitor(nodes)
     run(m, [set(), {"c"}, {"b"}])
-    assert m.failed_step == {"t1_1": 1} and m.done_step == {"t1_2": 2} and m.success
+    assert m.failed_step == {"t1_1": 1} and m.done_step == {"t1_2": 2, "t1": 2} and m.success
     m = monitor(nodes)
     run(m, [set(), {"c"}, {"d"}])
     assert m.failed_step == {"t1_1": 1, "t1_2": 2, "t1": 2} and m.failed
@@ -86,7 +86,8 @@ def test_alternative_succeeds_with_one_branch_and_fails_when_both_fail():
 
 def test_pending_node_whose_sibling_event_passed_cannot_wait_forever():
     # t1 needs t1_1 and t1_2 at the same letter; once t1_1 is done alone, t1 fails
-    m = monitor({"t1": "F(t1_1 & t1_2)", "t1_1": "F a", "t1_2": "F b"})
+    with pytest.warns(SpecWarning, match="same instant"):
+        m = monitor({"t1": "F(t1_1 & t1_2)", "t1_1": "F a", "t1_2": "F b"})
     run(m, [set(), {"a"}])
     assert m.failed_step == {"t1": 1}
 

@@ -1,0 +1,337 @@
+"""What every market env shares: spec + world resolution, move and mask tables, observation layout.
+
+The envs are thin adapters (DESIGN.md section 6); this module turns the kwargs they all accept
+into plain numpy tables once, so a step is table look-ups plus one monitor step:
+
+- ``move[node, action] -> node`` and ``mask[node, action] -> int8`` for the chosen action mode;
+- ``xy[node] -> (x, y)`` normalised to [0, 1];
+- the global state vector: every agent's (x, y), then ``(done, failed, progress)`` per spec node,
+  then the elapsed-time fraction. An agent's observation is the same vector with its own (x, y)
+  moved to the front (``agent_index[i]`` gathers it).
+
+Start positions come from ``sample_start`` so the single envs and the vector env draw the same
+cells from the same per-episode generator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from hltl_env.errors import HLTLError, MapError, did_you_mean
+from hltl_env.spec import REWARDS, CompiledSpec, Spec, load_spec
+from hltl_env.world import WorldMap, load_map
+
+ACTION_MODES = ("neighbor", "region")
+DEFAULT_MAX_STEPS = 500
+NODE_FEATURES = ("done", "failed", "progress")
+
+
+class InvalidActionError(HLTLError, ValueError):
+    """An action outside the action space (not merely masked out: those keep the robot still)."""
+
+
+def resolve_spec_and_world(spec: Any, map: Any = None) -> tuple[Spec, WorldMap]:
+    """The validated spec and the world it is grounded in (``map`` overrides the spec's map)."""
+    if spec is None:
+        raise HLTLError("the market env needs spec= (a shipped name such as 'opp_task1', a path, "
+                        "a dict or a Spec)")
+    if map is None:
+        loaded = load_spec(spec)
+        if not loaded.map:
+            raise HLTLError(f"spec {loaded.name!r} names no map; pass map= (e.g. 'supermarket')")
+        return loaded, load_map(loaded.map)
+    world = load_map(map)
+    return load_spec(spec, world), world
+
+
+class MarketCore:
+    """The tables one market configuration needs; shared by the single, parallel and vector envs.
+
+    Arguments are those of the envs (see ``HLTLMarketEnv``). Build it once and pass it as
+    ``core=`` to create many envs cheaply (the vector env and the tests do).
+    """
+
+    def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
+                 max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
+                 start: Mapping[str, Any] | None = None):
+        if reward not in REWARDS:
+            raise HLTLError(f"unknown reward {reward!r} (allowed: {', '.join(REWARDS)})")
+        if action_mode not in ACTION_MODES:
+            raise HLTLError(f"unknown action_mode {action_mode!r} "
+                            f"(allowed: {', '.join(ACTION_MODES)})")
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) \
+                or max_steps < 1:
+            raise HLTLError(f"max_steps must be a positive int, got {max_steps!r}")
+        self.spec, self.world = resolve_spec_and_world(spec, map)
+        self.compiled = CompiledSpec(self.spec, self.world)
+        self.reward, self.gamma = reward, float(gamma)
+        self.max_steps, self.action_mode = int(max_steps), action_mode
+        self.agent_ids: tuple[str, ...] = self.spec.agent_ids
+        if not self.agent_ids:
+            raise HLTLError(f"spec {self.spec.name!r} has no agents")
+        self.node_ids: tuple[str, ...] = self.spec.node_ids
+        self.num_agents, self.num_tree_nodes = len(self.agent_ids), len(self.node_ids)
+        self._build_actions()
+        self._build_layout()
+        self.start = self.parse_start(start)
+
+    # -- actions -------------------------------------------------------------------------------
+
+    def _build_actions(self) -> None:
+        w = self.world
+        n = w.num_nodes
+        here = np.arange(n)
+        nbr = np.asarray(w.neighbors, dtype=np.int64)
+        if self.action_mode == "neighbor":
+            self.num_actions = w.max_degree + 1
+            dest = np.where(nbr >= 0, nbr, here[:, None])
+            ok = nbr >= 0
+        else:
+            self.num_actions = len(w.region_names) + 1
+            toward = np.asarray(w.toward_region, dtype=np.int64).T  # (N, R)
+            slot = np.maximum(toward - 1, 0)
+            step_to = np.take_along_axis(nbr, slot, axis=1) if nbr.shape[1] else here[:, None]
+            dest = np.where(toward > 0, step_to, here[:, None])
+            ok = np.asarray(w.region_dist).T >= 0  # reachable (inside: acts as stay)
+        self.move = np.concatenate([here[:, None], dest], axis=1).astype(np.int64)
+        self.mask = np.concatenate([np.ones((n, 1), bool), ok], axis=1).astype(np.int8)
+        for a in (self.move, self.mask):
+            a.setflags(write=False)
+        self.move_list: list[list[int]] = self.move.tolist()
+        self.mask_list: list[list[int]] = self.mask.tolist()
+
+    def check_action(self, agent: str, action: Any) -> int:
+        """``action`` as an int in ``0..num_actions-1``, or ``InvalidActionError``."""
+        try:
+            a = int(action.__index__())
+        except (AttributeError, TypeError):
+            a = None
+        if a is None or not 0 <= a < self.num_actions:
+            raise InvalidActionError(
+                f"agent {agent}: action {action!r} is not in Discrete({self.num_actions}) "
+                f"({self.describe_actions()})")
+        return a
+
+    def check_joint_action(self, action: Any) -> list[int]:
+        """A joint action (one int per agent, in ``agent_ids`` order) as a list of ints."""
+        try:
+            acts = np.asarray(action)
+        except Exception:  # noqa: BLE001 -- anything that is not array-like
+            acts = None
+        A = self.num_agents
+        if acts is None or acts.shape != (A,) or acts.dtype.kind not in "iub":
+            raise InvalidActionError(
+                f"joint action {action!r} is not in MultiDiscrete([{self.num_actions}] * {A}): "
+                f"give one int per agent {list(self.agent_ids)} ({self.describe_actions()})")
+        out = acts.tolist()
+        n = self.num_actions
+        for i, a in enumerate(out):
+            if not 0 <= a < n:
+                raise InvalidActionError(
+                    f"agent {self.agent_ids[i]}: action {a} is not in Discrete({n}) "
+                    f"({self.describe_actions()})")
+        return out
+
+    def describe_actions(self) -> str:
+        if self.action_mode == "neighbor":
+            return f"0 = stay, k = neighbour slot k-1, k <= {self.num_actions - 1}"
+        return "0 = stay, k = one step toward region k-1: " + ", ".join(
+            f"{k + 1} {r}" for k, r in enumerate(self.world.region_names))
+
+    # -- observations --------------------------------------------------------------------------
+
+    def _build_layout(self) -> None:
+        p = np.asarray(self.world.positions, dtype=np.float64)
+        lo, span = p.min(axis=0), np.ptp(p, axis=0)
+        xy = np.where(span > 0, (p - lo) / np.where(span > 0, span, 1.0), 0.0)
+        self.xy = xy.astype(np.float32)
+        self.xy.setflags(write=False)
+        A, K = self.num_agents, self.num_tree_nodes
+        self.pos_size = 2 * A
+        self.feat_size = len(NODE_FEATURES) * K
+        self.obs_size = self.pos_size + self.feat_size + 1
+        # per agent: gather index from the global vector (own x, y first, others in order)
+        rest = np.arange(self.pos_size, self.obs_size)
+        self.agent_index = []
+        for i in range(A):
+            order = [i] + [j for j in range(A) if j != i]
+            xyi = np.array([[2 * j, 2 * j + 1] for j in order]).ravel()
+            self.agent_index.append(np.concatenate([xyi, rest]).astype(np.intp))
+        self.mask_size = A * self.num_actions
+
+    def observation_table(self, agent: str | None = None) -> list[tuple[str, str, float, float]]:
+        """Rows (index, meaning, min, max) of the observation vector, for docs and debugging."""
+        A = self.agent_ids
+        order = list(A) if agent is None else [agent] + [a for a in A if a != agent]
+        rows = []
+        for j, a in enumerate(order):
+            rows += [(str(2 * j), f"x of {a}", 0.0, 1.0), (str(2 * j + 1), f"y of {a}", 0.0, 1.0)]
+        base = self.pos_size
+        for k, n in enumerate(self.node_ids):
+            for f, name in enumerate(NODE_FEATURES):
+                rows.append((str(base + 3 * k + f), f"{name} of node {n}", 0.0, 1.0))
+        rows.append((str(self.obs_size - 1), "steps elapsed / max_steps", 0.0, 1.0))
+        return rows
+
+    # -- starts --------------------------------------------------------------------------------
+
+    def parse_start(self, start: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]]:
+        """Per agent: ``("node", index)`` or ``("region", name)``; the spec's start by default."""
+        w, out = self.world, {}
+        given = dict(start or {})
+        unknown = set(given) - set(self.agent_ids)
+        if unknown:
+            bad = sorted(unknown)[0]
+            raise HLTLError(f"start: unknown agent {bad!r} {did_you_mean(bad, self.agent_ids)}")
+        for a in self.agent_ids:
+            ref = given.get(a, self.spec.agents[a].start)
+            if ref is None:
+                out[a] = ("any", None)
+            elif isinstance(ref, str) and ref in w.region_index:
+                out[a] = ("region", ref)
+            else:
+                try:
+                    out[a] = ("node", w.node(ref))
+                except MapError as e:
+                    raise HLTLError(f"start of agent {a}: {e} (or a region: "
+                                    f"{', '.join(w.region_names)})") from None
+        return out
+
+    def sample_start(self, rng: np.random.Generator,
+                     start: dict[str, tuple[str, Any]] | None = None) -> list[int]:
+        """Start nodes in ``agent_ids`` order: fixed nodes as given; agents sharing a start region
+        get distinct cells of it (``world.start_nodes``), regions drawn in first-mention order."""
+        start = self.start if start is None else start
+        pos = [0] * self.num_agents
+        groups: dict[str, list[int]] = {}
+        for i, a in enumerate(self.agent_ids):
+            kind, ref = start[a]
+            if kind == "node":
+                pos[i] = ref
+            else:
+                groups.setdefault(ref, []).append(i)
+        for region, idx in groups.items():
+            if region is None:
+                free = np.flatnonzero(~np.asarray(self.world.corridor))
+                cells = [int(v) for v in rng.choice(free, size=len(idx), replace=len(idx) >
+                                                    len(free))]
+            else:
+                cells = self.world.start_nodes(region, len(idx), rng)
+            for i, v in zip(idx, cells, strict=True):
+                pos[i] = v
+        return pos
+
+
+def node_features(status: np.ndarray, progress: np.ndarray) -> np.ndarray:
+    """``(..., K)`` status and progress -> ``(..., 3K)`` float32 ``(done, failed, progress)``."""
+    out = np.empty(status.shape + (3,), dtype=np.float32)
+    out[..., 0] = status == 1
+    out[..., 1] = status == 2
+    out[..., 2] = progress
+    return out.reshape(status.shape[:-1] + (3 * status.shape[-1],))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+class Episode:
+    """One running episode: positions, step count and the spec monitor, plus cached arrays.
+
+    The per-node arrays (features, info) are rebuilt only when the monitor's automaton states
+    changed or an event fired -- most steps of a walk across the store change neither; callers
+    get copies.
+    """
+
+    def __init__(self, core: MarketCore):
+        from hltl_env.spec import Monitor
+
+        self.core = core
+        self.monitor = Monitor(core.spec, core.world, reward=core.reward, gamma=core.gamma,
+                               compiled=core.compiled)
+        A, K = core.num_agents, core.num_tree_nodes
+        self.positions: list[int] = [0] * A
+        self.t = 0
+        self.reward = 0.0
+        self.invalid: list[bool] = [False] * A
+        self._no_event = _frozen(np.zeros(K, dtype=np.int8))
+        self._xy = core.xy.tolist()
+        self._inv_t = 1.0 / core.max_steps
+        self._seen: list[int] | None = None
+
+    def reset(self, positions: list[int]) -> None:
+        self.positions = list(positions)
+        self.t, self.reward = 0, 0.0
+        self.invalid = [False] * self.core.num_agents
+        self.monitor.reset(self.positions)
+        self._refresh(force=True)
+
+    def step(self, actions: list[int]) -> float:
+        """Move every agent (masked-out actions stay in place), then step the monitor."""
+        move, mask = self.core.move_list, self.core.mask_list
+        pos = self.positions
+        self.invalid = [not mask[p][a] for p, a in zip(pos, actions, strict=True)]
+        self.positions = [move[p][a] for p, a in zip(pos, actions, strict=True)]
+        self.t += 1
+        self.reward = r = self.monitor.step(self.positions)
+        self._refresh()
+        return r
+
+    @property
+    def terminated(self) -> bool:
+        return self.monitor.terminated
+
+    @property
+    def truncated(self) -> bool:
+        return self.t >= self.core.max_steps and not self.monitor.terminated
+
+    def _refresh(self, force: bool = False) -> None:
+        m = self.monitor
+        if not force and not m.events and m.state == self._seen:
+            self.node_event = self._no_event
+            return
+        self._seen = list(m.state)
+        status = np.array(m.status, dtype=np.int8)
+        progress = np.array(m.progress, dtype=np.float64)
+        self.node_state = _frozen(np.array(m.state, dtype=np.int64))
+        self.node_distance = _frozen(np.array(m.distance, dtype=np.float64))
+        self.node_status = _frozen(status)
+        self.node_progress = _frozen(progress)
+        if m.events:
+            ev = np.zeros(self.core.num_tree_nodes, dtype=np.int8)
+            index = self.core.compiled.index
+            for node, what in m.events:
+                ev[index[node]] = 1 if what == "done" else 2
+            self.node_event = _frozen(ev)
+        else:
+            self.node_event = self._no_event
+        self._template = np.empty(self.core.obs_size, dtype=np.float32)
+        self._template[self.core.pos_size:-1] = node_features(status, progress)
+
+    def global_obs(self) -> np.ndarray:
+        """The global state vector (see ``MarketCore``): positions, node features, time."""
+        g = self._template.copy()
+        xy = self._xy
+        g[:self.core.pos_size] = [c for p in self.positions for c in xy[p]]
+        g[-1] = min(self.t * self._inv_t, 1.0)
+        return g
+
+    def info(self) -> dict[str, Any]:
+        """Fresh arrays every call (users keep infos; Gymnasium's checker insists)."""
+        m = self.monitor
+        return {
+            "node_ids": self.core.node_ids,
+            "node_state": self.node_state.copy(),
+            "node_distance": self.node_distance.copy(),
+            "node_status": self.node_status.copy(),
+            "node_progress": self.node_progress.copy(),
+            "node_event": self.node_event.copy(),
+            "events": list(m.events),
+            "success": m.success,
+            "violation": m.failed,
+            "step": self.t,
+        }

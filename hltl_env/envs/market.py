@@ -1,0 +1,450 @@
+"""``HLTLMarket-v0``: the joint Gymnasium env, and its numpy-vectorised twin.
+
+One module holds both, as Gymnasium's cartpole does; the package registers both with one
+``register(id=..., entry_point=..., vector_entry_point=...)`` (see ``hltl_env.envs.register_envs``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from hltl_env.envs.core import (
+    DEFAULT_MAX_STEPS,
+    Episode,
+    InvalidActionError,
+    MarketCore,
+    node_features,
+)
+from hltl_env.envs.render import (
+    RENDER_MODES,
+    Frame,
+    close_renderer,
+    make_renderer,
+    render_frame,
+)
+from hltl_env.errors import HLTLError
+from hltl_env.spec import BatchMonitor
+
+
+def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
+          max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None) -> MarketCore:
+    if core is not None:
+        return core
+    return MarketCore(spec, map=map, reward=reward, gamma=gamma,
+                      max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
+                      action_mode=action_mode, start=start)
+
+
+def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
+    obs = spaces.Dict({
+        "observation": spaces.Box(0.0, 1.0, (core.obs_size,), dtype=np.float32),
+        "action_mask": spaces.Box(0, 1, (core.mask_size,), dtype=np.int8),
+    })
+    act = spaces.MultiDiscrete(np.full(core.num_agents, core.num_actions, dtype=np.int64))
+    return obs, act
+
+
+class HLTLMarketEnv(gym.Env):
+    """
+    ## Description
+
+    Several robots move on the supermarket graph (DESIGN.md section 4) while the environment runs
+    the automaton of **every node** of a hierarchical LTL spec (``spec=``) and pays out their
+    progress as reward. One learner controls all robots: the action is one move per robot. The
+    PettingZoo twin with one learner per robot is ``hltl_env.envs.parallel_env``.
+
+    ## Action Space
+
+    ``MultiDiscrete([max_degree + 1] * num_agents)``, one entry per robot in ``spec.agent_ids``
+    order. With ``action_mode="neighbor"`` (default): ``0`` stays, ``k`` moves to
+    ``world.neighbors[node, k - 1]``. With ``action_mode="region"`` the space is
+    ``MultiDiscrete([num_regions + 1] * num_agents)``: ``0`` stays, ``k`` takes one step along a
+    shortest path toward region ``world.region_names[k - 1]`` (staying once inside).
+    An action that the mask forbids (no such neighbour, unreachable region) keeps the robot in
+    place and sets ``info["invalid_move"]``; one outside the space raises ``InvalidActionError``.
+
+    ## Observation Space
+
+    ``Dict(observation=Box(0, 1, (2 A + 3 K + 1,), float32), action_mask=Box(0, 1, (A n,), int8))``
+    for ``A`` robots, ``K`` spec nodes and ``n`` actions per robot (opp_task1: 58 and 15):
+
+    | index               | observation                                            | min | max |
+    |---------------------|--------------------------------------------------------|-----|-----|
+    | 2i, 2i+1            | x, y of robot i (map coordinates scaled to [0, 1])     | 0   | 1   |
+    | 2A + 3k             | node k (``spec.node_ids`` order) is done               | 0   | 1   |
+    | 2A + 3k + 1         | node k has failed                                      | 0   | 1   |
+    | 2A + 3k + 2         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
+    | 2A + 3K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+
+    ``action_mask`` is the concatenation of every robot's mask (1 = the action moves or stays as
+    intended; staying is always allowed), the flat form ``MaskablePPO`` wants; ``action_masks()``
+    returns it too. ``state()`` is the ``observation`` vector. ``env.unwrapped.core
+    .observation_table()`` lists the rows for a concrete spec.
+
+    ## Rewards
+
+    The spec monitor's (DESIGN.md section 5), the same for every robot: ``"progress"`` (default)
+    pays each node's normalised drop in distance to acceptance (1 in total for a node that gets
+    done, 0 for one that fails) plus +1 / -1 on success / failure; ``"potential"`` pays
+    ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` plus the +1 / -1;
+    ``"sparse"`` pays only the +1 / -1.
+
+    ## Starting State
+
+    Each robot starts on its spec start region (``agents: {r1: {start: dock}}``): robots sharing a
+    region get distinct cells of it, drawn from the env's seeded ``np_random``. ``start=`` (or
+    ``reset(options={"start": ...})`` for one episode) overrides it per robot with a region name,
+    a node name (``"3,2"`` on the grid) or a node index.
+
+    ## Episode End
+
+    1. Termination: the root node of the spec is done (success) or has failed (violation: its
+       automaton can no longer accept, e.g. a sub-task finished in the wrong order).
+    2. Truncation: ``max_steps`` steps (default 500) without termination.
+
+    ``info`` (every step and at reset): ``node_ids``; per node ``node_state`` (DFA state),
+    ``node_distance`` (effective distance to acceptance, ``inf`` once failed), ``node_status``
+    (0 pending, 1 done, 2 failed), ``node_progress``, ``node_event`` (0, 1 done now, 2 failed
+    now); ``events`` (``[(node, "done" | "failed"), ...]`` this step); ``success``;
+    ``violation``; ``invalid_move`` (per robot); ``step``.
+
+    ## Arguments
+
+    | kwarg         | default        | meaning                                                  |
+    |---------------|----------------|----------------------------------------------------------|
+    | ``spec``      | ``"opp_task1"``| shipped spec name, path, dict or ``Spec`` (``self.hltl_spec``) |
+    | ``map``       | the spec's     | shipped map name (``supermarket``, ``supermarket_regions``), path or ``WorldMap`` |
+    | ``reward``    | ``"progress"`` | ``progress``, ``potential`` or ``sparse``                |
+    | ``gamma``     | 0.99           | discount of the ``potential`` shaping                    |
+    | ``max_steps`` | 500            | truncation length                                        |
+    | ``action_mode``| ``"neighbor"``| ``neighbor`` or ``region``                               |
+    | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
+    | ``render_mode``| None          | ``"ansi"`` (text); more modes register from ``hltl_env.viz`` |
+    | ``renderer``  | None           | an object with ``render(frame)`` used for non-ansi modes |
+
+    >>> import gymnasium as gym
+    >>> import hltl_env
+    >>> env = gym.make("HLTLMarket-v0", spec="opp_task1", map="supermarket_regions")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs["observation"].shape, obs["action_mask"].shape, env.action_space
+    ((58,), (12,), MultiDiscrete([4 4 4]))
+
+    ## Vectorized environment
+
+    ``gym.make_vec("HLTLMarket-v0", num_envs=N, vectorization_mode="vector_entry_point")`` gives
+    ``HLTLMarketVectorEnv``: N copies stepped together in numpy (``BatchMonitor``), with
+    next-step auto-reset, producing exactly what N of these envs produce.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
+
+    def __init__(self, spec: Any = "opp_task1", map: Any = None, reward: str = "progress",
+                 gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
+                 action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
+                 render_mode: str | None = None, renderer: Any = None,
+                 core: MarketCore | None = None):
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+        self.hltl_spec, self.world = c.spec, c.world
+        self.agent_ids = c.agent_ids
+        self.observation_space, self.action_space = _spaces(c)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
+                and renderer is None:
+            raise HLTLError(f"unknown render_mode {render_mode!r} "
+                            f"(available: {', '.join(self.metadata['render_modes'])})")
+        self.render_mode = render_mode
+        self._renderer = make_renderer(self, render_mode, renderer)
+        self._episode = Episode(c)
+        self._started = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        start = self.core.parse_start(options["start"]) if options and "start" in options \
+            else None
+        self._episode.reset(self.core.sample_start(self.np_random, start))
+        self._started = True
+        return self._obs(), self._info()
+
+    def step(self, action: Any):
+        if not self._started:
+            raise HLTLError("call reset() before step()")
+        ep = self._episode
+        reward = ep.step(self.core.check_joint_action(action))
+        return self._obs(), reward, ep.terminated, ep.truncated, self._info()
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        return {"observation": self._episode.global_obs(),
+                "action_mask": self.core.mask[self._episode.positions].ravel()}
+
+    def _info(self) -> dict[str, Any]:
+        info = self._episode.info()
+        info["invalid_move"] = np.array(self._episode.invalid, dtype=bool)
+        return info
+
+    def action_masks(self) -> np.ndarray:
+        """The flat boolean mask over ``sum(nvec)`` actions (sb3-contrib ``MaskablePPO``)."""
+        return self.core.mask[self._episode.positions].ravel().astype(bool)
+
+    def state(self) -> np.ndarray:
+        """The global state: the ``observation`` vector."""
+        return self._episode.global_obs()
+
+    @property
+    def positions(self) -> list[int]:
+        """Current map node of every robot, in ``agent_ids`` order."""
+        return list(self._episode.positions)
+
+    @property
+    def monitor(self):
+        """The spec monitor of the running episode (``hltl_env.spec.Monitor``)."""
+        return self._episode.monitor
+
+    def frame(self) -> Frame:
+        """A snapshot for renderers (see ``hltl_env.envs.render``)."""
+        return episode_frame(self._episode)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; e.g. "
+                            'gym.make("HLTLMarket-v0", render_mode="ansi")')
+            return None
+        return render_frame(self.frame(), self.render_mode, self._renderer)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            close_renderer(self._renderer)
+            self._renderer = None
+
+
+def episode_frame(ep: Episode) -> Frame:
+    m, c = ep.monitor, ep.core
+    return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
+                 positions=tuple(ep.positions), node_ids=c.node_ids,
+                 node_state=ep.node_state, node_status=ep.node_status,
+                 node_distance=ep.node_distance, node_progress=ep.node_progress,
+                 events=tuple(m.events), t=ep.t, max_steps=c.max_steps, reward=ep.reward,
+                 success=m.success, violation=m.failed)
+
+
+class HLTLMarketVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``HLTLMarketEnv`` stepped at once with numpy.
+
+    Same kwargs, spaces (batched), rewards and info as ``HLTLMarketEnv``; sub-env ``i`` equals a
+    ``HLTLMarketEnv`` reset with seed ``seed + i`` (or ``seed[i]`` for a list) and stepped with
+    the same actions, including across resets. Auto-reset is ``NextStep`` (Gymnasium's default):
+    the step after a sub-env terminated or truncated resets it, ignores its action and returns
+    its reset observation with reward 0 and ``info`` of the reset. ``reset(options=
+    {"reset_mask": mask})`` resets only the masked sub-envs.
+
+    ``info`` holds ``(num_envs, ...)`` arrays of the single env's keys (``node_ids`` is the
+    attribute ``self.node_ids``; ``events`` is given by ``node_event``), each with its ``_key``
+    mask as Gymnasium's vector infos have. ``copy=False`` skips copying the per-node arrays
+    (then they are valid until the next step).
+
+    >>> import gymnasium as gym
+    >>> import hltl_env
+    >>> envs = gym.make_vec("HLTLMarket-v0", num_envs=8, vectorization_mode="vector_entry_point")
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs["observation"].shape, info["node_status"].shape
+    ((8, 58), (8, 17))
+    """
+
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 4,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, spec: Any = "opp_task1", map: Any = None,
+                 reward: str = "progress", gamma: float = 0.99, max_steps: int | None = None,
+                 action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
+                 render_mode: str | None = None, renderer: Any = None,
+                 max_episode_steps: int | None = None, copy: bool = True,
+                 core: MarketCore | None = None):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
+                or num_envs < 1:
+            raise HLTLError(f"num_envs must be a positive int, got {num_envs!r}")
+        if max_steps is None:
+            max_steps = max_episode_steps
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+        self.hltl_spec, self.world = c.spec, c.world
+        self.agent_ids, self.node_ids = c.agent_ids, c.node_ids
+        self.num_envs = N = int(num_envs)
+        self.copy = copy
+        self.single_observation_space, self.single_action_space = _spaces(c)
+        self.observation_space = batch_space(self.single_observation_space, N)
+        self.action_space = batch_space(self.single_action_space, N)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
+                and renderer is None:
+            raise HLTLError(f"unknown render_mode {render_mode!r} "
+                            f"(available: {', '.join(self.metadata['render_modes'])})")
+        self.render_mode = render_mode
+        self._renderer = make_renderer(self, render_mode, renderer)
+        self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,
+                                    compiled=c.compiled)
+        A, K, n = c.num_agents, c.num_tree_nodes, c.num_actions
+        self._move = c.move.ravel()
+        self._mask = c.mask.ravel()
+        self._xy = c.xy
+        self.positions = np.zeros((N, A), dtype=np.int64)
+        self.t = np.zeros(N, dtype=np.int64)
+        self._prev_done = np.zeros(N, dtype=bool)
+        self._invalid = np.zeros((N, A), dtype=bool)
+        self._rngs: list[np.random.Generator] | None = None
+        self._all = np.ones(N, dtype=bool)
+        self._all.setflags(write=False)
+        self._feat = slice(c.pos_size, c.pos_size + c.feat_size)
+        self._dims = (N, A, K, n)
+
+    # -- reset / step --------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict[str, Any] | None = None):
+        N = self.num_envs
+        super().reset(seed=seed if isinstance(seed, int | None) else None)
+        if seed is None:
+            seeds: list[int | None] = [None] * N
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(N)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != N:
+                raise HLTLError(f"reset: {len(seeds)} seeds for {N} envs")
+        if self._rngs is None:
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        else:
+            for i, s in enumerate(seeds):
+                if s is not None:
+                    self._rngs[i] = seeding.np_random(s)[0]
+        options = options or {}
+        start = self.core.parse_start(options["start"]) if "start" in options else None
+        rows = np.ones(N, dtype=bool)
+        if options.get("reset_mask") is not None:
+            rows = np.asarray(options["reset_mask"], dtype=bool)
+            if rows.shape != (N,):
+                raise HLTLError(f"reset_mask must have shape ({N},), got {rows.shape}")
+        self._reset_rows(np.flatnonzero(rows), start)
+        self._prev_done[rows] = False
+        self._invalid[rows] = False
+        return self._obs(), self._info()
+
+    def _reset_rows(self, rows: np.ndarray, start: Any = None) -> None:
+        if self._rngs is None:
+            self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        sample, rngs = self.core.sample_start, self._rngs
+        for i in rows.tolist():
+            self.positions[i] = sample(rngs[i], start)
+        self.t[rows] = 0
+        self.monitor.reset(self.positions, rows)
+
+    def step(self, actions: Any):
+        if self._rngs is None:
+            raise HLTLError("call reset() before step()")
+        N, A, K, n = self._dims
+        a = np.asarray(actions)
+        if a.shape != (N, A) or a.dtype.kind not in "iu":
+            raise InvalidActionError(
+                f"actions must be an int array of shape ({N}, {A}) (one action per env and "
+                f"agent {list(self.agent_ids)}), got {a.dtype} {a.shape}")
+        if a.min() < 0 or a.max() >= n:
+            i, j = np.argwhere((a < 0) | (a >= n))[0]
+            raise InvalidActionError(
+                f"env {i}, agent {self.agent_ids[j]}: action {a[i, j]} is not in Discrete({n}) "
+                f"({self.core.describe_actions()})")
+        done = self._prev_done
+        flat = self.positions * n + a
+        new = self._move[flat]
+        invalid = self._mask[flat] == 0
+        any_done = done.any()
+        if any_done:
+            new[done] = self.positions[done]
+            invalid[done] = False
+        self.positions = new
+        self.t += 1
+        mon = self.monitor
+        rewards = mon.step(new)
+        terminated = mon.terminated.copy()
+        truncated = self.t >= self.core.max_steps
+        truncated &= ~terminated
+        if any_done:
+            rows = np.flatnonzero(done)
+            self._reset_rows(rows)
+            rewards[rows] = 0.0
+            terminated[rows] = False
+            truncated[rows] = False
+        self._prev_done = terminated | truncated
+        self._invalid = invalid
+        return self._obs(), rewards, terminated, truncated, self._info()
+
+    # -- observations and info -----------------------------------------------------------------
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        N, A, K, n = self._dims
+        c, mon = self.core, self.monitor
+        obs = np.empty((N, c.obs_size), dtype=np.float32)
+        obs[:, :c.pos_size] = self._xy[self.positions].reshape(N, 2 * A)
+        self._progress = mon.progress
+        obs[:, self._feat] = node_features(mon.status, self._progress)
+        np.minimum(self.t * (1.0 / c.max_steps), 1.0, out=obs[:, -1], casting="unsafe")
+        mask = self.core.mask[self.positions].reshape(N, A * n)
+        return {"observation": obs, "action_mask": mask}
+
+    def _info(self) -> dict[str, Any]:
+        mon = self.monitor
+        cp = np.copy if self.copy else (lambda x: x)
+        event = mon.done_now.astype(np.int8)
+        event[mon.failed_now] = 2
+        info = {
+            "node_state": cp(mon.state),
+            "node_distance": cp(mon.distance),
+            "node_status": cp(mon.status),
+            "node_progress": self._progress,
+            "node_event": event,
+            "success": mon.success.copy(),
+            "violation": mon.failed.copy(),
+            "invalid_move": self._invalid,
+            "step": self.t.copy(),
+        }
+        for k in list(info):
+            info["_" + k] = self._all
+        return info
+
+    def action_masks(self) -> np.ndarray:
+        """``(num_envs, sum(nvec))`` boolean masks of the current positions."""
+        N, A, K, n = self._dims
+        return self.core.mask[self.positions].reshape(N, A * n).astype(bool)
+
+    # -- rendering -----------------------------------------------------------------------------
+
+    def frame(self, i: int = 0) -> Frame:
+        """A snapshot of sub-env ``i`` for renderers."""
+        mon, c = self.monitor, self.core
+        events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.done_now[i])) + \
+            tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.failed_now[i]))
+        return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
+                     positions=tuple(self.positions[i].tolist()), node_ids=c.node_ids,
+                     node_state=mon.state[i].copy(), node_status=mon.status[i].copy(),
+                     node_distance=mon.distance[i].copy(),
+                     node_progress=mon.progress[i].copy(), events=events,
+                     t=int(self.t[i]), max_steps=c.max_steps, reward=float("nan"),
+                     success=bool(mon.success[i]), violation=bool(mon.failed[i]))
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        return tuple(render_frame(self.frame(i), self.render_mode, self._renderer)
+                     for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            close_renderer(self._renderer)
+            self._renderer = None

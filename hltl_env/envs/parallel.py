@@ -1,0 +1,231 @@
+"""``hltl_market_v0``: the PettingZoo parallel env, one learner per robot.
+
+``parallel_env(**kwargs)`` builds it; ``env(**kwargs)`` is its AEC form (``parallel_to_aec``).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from hltl_env.envs.core import DEFAULT_MAX_STEPS, Episode, MarketCore
+from hltl_env.envs.market import _core, episode_frame
+from hltl_env.envs.render import (
+    RENDER_MODES,
+    Frame,
+    close_renderer,
+    make_renderer,
+    render_frame,
+)
+from hltl_env.errors import HLTLError
+
+
+class MarketParallelEnv(ParallelEnv):
+    """
+    ## Description
+
+    The multi-robot supermarket of ``HLTLMarket-v0`` with one PettingZoo agent per robot of the
+    spec (``possible_agents == list(spec.agent_ids)``, e.g. ``["r1", "r2", "r3"]`` for
+    opp_task1). The environment runs the automaton of every node of the hierarchical spec and
+    pays its progress to all robots alike (a team reward).
+
+    ## Action Space
+
+    Per agent ``Discrete(max_degree + 1)``: ``0`` stays, ``k`` moves to
+    ``world.neighbors[node, k - 1]``; with ``action_mode="region"``, ``Discrete(num_regions + 1)``:
+    ``k`` steps toward region ``world.region_names[k - 1]``. A masked-out action keeps the robot
+    in place (``infos[agent]["invalid_move"]``); an action outside the space raises
+    ``InvalidActionError``. An agent missing from the action dict stays.
+
+    ## Observation Space
+
+    Per agent ``Dict(observation=Box(0, 1, (2 A + 3 K + 1,), float32),
+    action_mask=Box(0, 1, (n,), int8))``; the vector is the joint env's with the agent's own
+    position first:
+
+    | index               | observation                                            | min | max |
+    |---------------------|--------------------------------------------------------|-----|-----|
+    | 0, 1                | own x, y (map coordinates scaled to [0, 1])            | 0   | 1   |
+    | 2j, 2j+1 (j >= 1)   | x, y of the j-th other robot (``possible_agents`` order)| 0   | 1   |
+    | 2A + 3k             | node k (``spec.node_ids`` order) is done               | 0   | 1   |
+    | 2A + 3k + 1         | node k has failed                                      | 0   | 1   |
+    | 2A + 3k + 2         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
+    | 2A + 3K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+
+    ``state()`` is the global vector (every robot in ``possible_agents`` order), as
+    ``state_space`` describes.
+
+    ## Rewards, Starting State, Episode End
+
+    As ``HLTLMarketEnv``: the monitor's reward (``progress``, ``potential`` or ``sparse``) for
+    every agent; starts on the spec's start regions (distinct seeded cells) or ``start=``; all
+    agents terminate together when the root node is done or failed, and are truncated together
+    after ``max_steps`` (alias ``max_cycles``). Finished agents leave ``self.agents``.
+    ``infos[agent]``: the joint env's info keys, with ``invalid_move`` for that agent.
+
+    ## Arguments
+
+    ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
+    action_mode="neighbor", start=None, render_mode=None, renderer=None)``; see
+    ``HLTLMarketEnv``.
+
+    >>> from hltl_env.envs import parallel_env
+    >>> env = parallel_env(spec="opp_task1", map="supermarket_regions")
+    >>> obs, infos = env.reset(seed=0)
+    >>> env.agents, obs["r1"]["observation"].shape, env.action_space("r1")
+    (['r1', 'r2', 'r3'], (58,), Discrete(4))
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"name": "hltl_market_v0", "render_modes": RENDER_MODES, "render_fps": 4,
+                "is_parallelizable": True}
+
+    def __init__(self, spec: Any = "opp_task1", map: Any = None, reward: str = "progress",
+                 gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
+                 action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
+                 render_mode: str | None = None, renderer: Any = None,
+                 core: MarketCore | None = None):
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+        self.hltl_spec, self.world = c.spec, c.world
+        self.possible_agents = list(c.agent_ids)
+        self.agents: list[str] = []
+        # one space object per agent, the same on every call (PettingZoo's tests rely on it)
+        self.observation_spaces = {a: spaces.Dict({
+            "observation": spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32),
+            "action_mask": spaces.Box(0, 1, (c.num_actions,), dtype=np.int8)})
+            for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(c.num_actions) for a in self.possible_agents}
+        self.state_space = spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
+                and renderer is None:
+            raise HLTLError(f"unknown render_mode {render_mode!r} "
+                            f"(available: {', '.join(self.metadata['render_modes'])})")
+        self.render_mode = render_mode
+        self._renderer = make_renderer(self, render_mode, renderer)
+        self._episode = Episode(c)
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._np_random: np.random.Generator | None = None
+        self._started = False
+
+    def observation_space(self, agent: str) -> spaces.Dict:
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self.action_spaces[agent]
+
+    @property
+    def max_cycles(self) -> int:
+        """PettingZoo's name for ``max_steps``."""
+        return self.core.max_steps
+
+    @max_cycles.setter
+    def max_cycles(self, value: int) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise HLTLError(f"max_cycles must be a positive int, got {value!r}")
+        if self.core.max_steps != value:
+            self.core = copy.copy(self.core)
+            self.core.max_steps = value
+            self._episode = Episode(self.core)
+            self._started = False
+            self.agents = []
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        if self._np_random is None:
+            self._np_random, _ = seeding.np_random(None)
+        return self._np_random
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None or self._np_random is None:
+            self._np_random, _ = seeding.np_random(seed)
+        start = self.core.parse_start(options["start"]) if options and "start" in options \
+            else None
+        self._episode.reset(self.core.sample_start(self._np_random, start))
+        self.agents = list(self.possible_agents)
+        self._started = True
+        info = self._episode.info()
+        return self._observations(), self._infos(info)
+
+    def step(self, actions: Mapping[str, Any]):
+        if not self._started:
+            raise HLTLError("call reset() before step()")
+        if not self.agents:
+            raise HLTLError("the episode is over (every agent is done); call reset()")
+        c = self.core
+        acts = [0] * c.num_agents
+        for agent, a in actions.items():
+            i = self._index.get(agent)
+            if i is None:
+                raise HLTLError(f"action for unknown agent {agent!r} "
+                                f"(agents: {', '.join(self.possible_agents)})")
+            acts[i] = c.check_action(agent, a)
+        ep = self._episode
+        r = ep.step(acts)
+        term, trunc = ep.terminated, ep.truncated
+        agents = self.agents
+        obs = self._observations()
+        infos = self._infos(ep.info())
+        rewards = dict.fromkeys(agents, r)
+        terminations = dict.fromkeys(agents, term)
+        truncations = dict.fromkeys(agents, trunc)
+        if term or trunc:
+            self.agents = []
+        return obs, rewards, terminations, truncations, infos
+
+    def _observations(self) -> dict[str, dict[str, np.ndarray]]:
+        ep, c = self._episode, self.core
+        g = ep.global_obs()
+        mask, idx = c.mask, c.agent_index
+        return {a: {"observation": g[idx[i]], "action_mask": mask[p].copy()}
+                for i, (a, p) in enumerate(zip(self.possible_agents, ep.positions, strict=True))}
+
+    def _infos(self, info: dict[str, Any]) -> dict[str, dict[str, Any]]:
+        inv = self._episode.invalid
+        return {a: {**info, "invalid_move": inv[i]} for i, a in enumerate(self.possible_agents)}
+
+    def state(self) -> np.ndarray:
+        return self._episode.global_obs()
+
+    @property
+    def positions(self) -> list[int]:
+        return list(self._episode.positions)
+
+    @property
+    def monitor(self):
+        return self._episode.monitor
+
+    def frame(self) -> Frame:
+        return episode_frame(self._episode)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return render_frame(self.frame(), self.render_mode, self._renderer)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            close_renderer(self._renderer)
+            self._renderer = None
+
+
+def parallel_env(**kwargs: Any) -> MarketParallelEnv:
+    """The PettingZoo parallel env (kwargs as ``MarketParallelEnv``)."""
+    return MarketParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any):
+    """The AEC form of the env, through PettingZoo's ``parallel_to_aec``."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+raw_env = MarketParallelEnv

@@ -1,0 +1,313 @@
+"""Talking to an LLM: any OpenAI-compatible chat endpoint, and cassettes for offline replay.
+
+:class:`OpenAIChat` uses the ``openai`` SDK against any ``base_url`` (OpenAI, vLLM, Ollama,
+llama.cpp server); the key comes from ``OPENAI_API_KEY`` (local servers accept any string). It asks
+for JSON-schema structured output (``response_format={"type": "json_schema", ...}``) and, when a
+server rejects that, falls back to plain text and parses the JSON out of the answer. The SDK retries
+429 and 5xx answers with exponential backoff (honouring ``Retry-After``); timeouts and exhausted
+retries become :class:`LLMError`.
+
+A :class:`Cassette` stores exchanges keyed by a hash of the request (model + messages + schema).
+``CassetteLLM(cassette, "replay")`` answers from it and fails loudly on a miss, naming the stage and
+showing the start of the prompt; ``CassetteLLM(cassette, "record", inner)`` forwards to ``inner``
+and saves every exchange.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import tempfile
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from hltl_env.errors import TranslationError
+
+
+class LLMError(TranslationError):
+    """The endpoint could not be reached, timed out, or refused the request."""
+
+
+class CassetteMiss(TranslationError):
+    """A replayed request that the cassette does not hold."""
+
+
+@dataclass(frozen=True)
+class ChatRequest:
+    """One call: which stage and target it serves, the messages, and the answer's JSON schema
+    (``None``: free text)."""
+
+    stage: str
+    target: str
+    messages: tuple[dict[str, str], ...]
+    schema: dict | None = None
+    schema_name: str = "answer"
+
+    def key(self, model: str) -> str:
+        blob = json.dumps({"model": model, "messages": list(self.messages), "schema": self.schema},
+                          sort_keys=True, ensure_ascii=False)
+        return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+    @property
+    def prompt_head(self) -> str:
+        last = next((m["content"] for m in reversed(self.messages) if m["role"] == "user"), "")
+        return last[:300]
+
+
+class LLM(Protocol):
+    """What the pipeline needs from a model: a name and one blocking chat call."""
+
+    model: str
+
+    def complete(self, request: ChatRequest) -> str: ...
+
+
+def extract_json(text: str) -> Any:
+    """The JSON value in a model's answer: the whole text, a ```json fence, or the first balanced
+    ``{...}``. Raises ``ValueError`` (with the parser's reason) if there is none."""
+    text = text.strip()
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        first_error = e
+    for m in re.finditer(r"```(?:json)?\s*\n(.*?)```", text, re.DOTALL):
+        try:
+            return json.loads(m.group(1))
+        except json.JSONDecodeError:
+            continue
+    start = text.find("{")
+    while start != -1:
+        depth, in_str, esc = 0, False, False
+        for i in range(start, len(text)):
+            ch = text[i]
+            if in_str:
+                esc = ch == "\\" and not esc
+                if ch == '"' and not esc:
+                    in_str = False
+                continue
+            if ch == '"':
+                in_str = True
+            elif ch == "{":
+                depth += 1
+            elif ch == "}":
+                depth -= 1
+                if depth == 0:
+                    try:
+                        return json.loads(text[start:i + 1])
+                    except json.JSONDecodeError:
+                        break
+        start = text.find("{", start + 1)
+    raise ValueError(f"no JSON object found ({first_error.msg} at line {first_error.lineno}, "
+                     f"column {first_error.colno})")
+
+
+class OpenAIChat:
+    """An OpenAI-compatible chat endpoint through the ``openai`` SDK.
+
+    ``structured``: ``True`` always sends the JSON schema, ``False`` never, ``None`` (default)
+    sends it and stops after the first time the server rejects it.
+    """
+
+    def __init__(self, model: str, base_url: str | None = None, api_key: str | None = None, *,
+                 timeout: float = 120.0, max_retries: int = 3, temperature: float | None = 0.0,
+                 structured: bool | None = None):
+        import openai
+
+        self.model = model
+        self.base_url = base_url
+        self.timeout = timeout
+        self.temperature = temperature
+        self.structured = structured
+        self._openai = openai
+        self._client = openai.OpenAI(
+            base_url=base_url, api_key=api_key or os.environ.get("OPENAI_API_KEY") or "not-needed",
+            timeout=timeout, max_retries=max_retries)
+
+    def _call(self, request: ChatRequest, schema: bool) -> str:
+        kwargs: dict[str, Any] = {"model": self.model, "messages": list(request.messages)}
+        if self.temperature is not None:
+            kwargs["temperature"] = self.temperature
+        if schema and request.schema is not None:
+            kwargs["response_format"] = {"type": "json_schema", "json_schema": {
+                "name": request.schema_name, "schema": request.schema, "strict": True}}
+        resp = self._client.chat.completions.create(**kwargs)
+        if not resp.choices or resp.choices[0].message.content is None:
+            raise LLMError(f"{self._where(request)}: the server returned no message content")
+        return resp.choices[0].message.content
+
+    def _where(self, request: ChatRequest) -> str:
+        return f"{request.stage} {request.target} ({self.model} at {self.base_url or 'api.openai.com'})"
+
+    def complete(self, request: ChatRequest) -> str:
+        oa = self._openai
+        use_schema = request.schema is not None and self.structured is not False
+        try:
+            try:
+                return self._call(request, use_schema)
+            except (oa.BadRequestError, oa.UnprocessableEntityError) as e:
+                if not use_schema or self.structured is True:
+                    raise
+                # The server does not do JSON-schema output: ask in words, parse the text.
+                self.structured = False
+                del e
+                return self._call(request, False)
+        except oa.APITimeoutError:
+            raise LLMError(f"{self._where(request)}: timed out after {self.timeout:g} s "
+                           "(raise --timeout, or check that the server is up)") from None
+        except oa.APIConnectionError as e:
+            raise LLMError(f"{self._where(request)}: cannot connect: {e}") from None
+        except oa.APIStatusError as e:
+            body = e.body.get("message") if isinstance(e.body, dict) else None
+            retried = " after retries" if e.status_code == 429 or e.status_code >= 500 else ""
+            raise LLMError(f"{self._where(request)}: HTTP {e.status_code}{retried}: "
+                           f"{_short(body or e.message)}") from None
+
+
+def _short(text: str, n: int = 300) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= n else text[:n] + " ..."
+
+
+@dataclass
+class Cassette:
+    """Recorded exchanges (a JSON file). Each entry: key, stage, target, model, messages, schema
+    name, response, and ``source`` -- where the response text came from."""
+
+    path: Path | None = None
+    model: str | None = None
+    entries: dict[str, dict] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Cassette:
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text())
+        except FileNotFoundError:
+            raise TranslationError(f"{p}: no such cassette") from None
+        except json.JSONDecodeError as e:
+            raise TranslationError(f"{p}: line {e.lineno}, column {e.colno}: cassette is not "
+                                   f"valid JSON: {e.msg}") from None
+        entries = {e["key"]: e for e in data.get("exchanges", [])}
+        meta = {k: v for k, v in data.items() if k not in ("exchanges", "model")}
+        return cls(p, data.get("model"), entries, meta)
+
+    def to_json(self) -> dict:
+        rank = {"decompose": 0, "relations": 1, "grounding": 2}
+
+        def order(e: dict) -> tuple:
+            num = [int(x) for x in re.findall(r"\d+", e["target"])]
+            return rank.get(e["stage"], 9), num, len(e["messages"])
+
+        return {**self.meta, "model": self.model,
+                "exchanges": sorted(self.entries.values(), key=order)}
+
+    def save(self, path: str | Path | None = None) -> Path:
+        p = Path(path or self.path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(p, json.dumps(self.to_json(), indent=2, ensure_ascii=False) + "\n")
+        return p
+
+
+def atomic_write(path: Path, text: str) -> None:
+    """Write through a temporary file in the same directory and rename: all or nothing."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class CassetteLLM:
+    """Replay from, or record to, a cassette."""
+
+    def __init__(self, cassette: Cassette, mode: str = "replay", inner: LLM | None = None, *,
+                 source: str | Callable[[ChatRequest], str] | None = None, autosave: bool = True):
+        if mode not in ("replay", "record"):
+            raise ValueError(f"mode must be 'replay' or 'record', not {mode!r}")
+        if mode == "record" and inner is None:
+            raise ValueError("recording needs the LLM to record from")
+        self.cassette, self.mode, self.inner = cassette, mode, inner
+        self.model = (inner.model if inner is not None else cassette.model) or "unknown"
+        if mode == "record":
+            cassette.model = cassette.model or self.model
+        self.source = source
+        self.autosave = autosave
+        self._lock = threading.Lock()
+
+    def complete(self, request: ChatRequest) -> str:
+        key = request.key(self.model)
+        if self.mode == "replay":
+            entry = self.cassette.entries.get(key)
+            if entry is None:
+                where = self.cassette.path or "the cassette"
+                raise CassetteMiss(
+                    f"{where}: no recorded answer for stage '{request.stage}', {request.target} "
+                    f"(model {self.model}, key {key}); the prompt starts:\n  "
+                    + request.prompt_head.replace("\n", "\n  ")[:400]
+                    + "\n(the prompt or model differs from the recording: record again with "
+                    "--record)")
+            return entry["response"]
+        assert self.inner is not None
+        text = self.inner.complete(request)
+        src = self.source(request) if callable(self.source) else (
+            self.source or f"recorded from {self.inner.model}")
+        with self._lock:
+            self.cassette.entries[key] = {
+                "key": key, "stage": request.stage, "target": request.target,
+                "model": self.model, "source": src, "schema": request.schema_name
+                if request.schema else None, "messages": list(request.messages),
+                "response": text}
+            if self.autosave and self.cassette.path is not None:
+                self.cassette.save()
+        return text
+
+
+class ScriptedLLM:
+    """Answers from a table keyed by ``(stage, target)`` (a list: one answer per attempt) or a
+    function of the request -- for tests, and for building cassettes from known answers."""
+
+    def __init__(self, answers: dict[tuple[str, str], str | list[str]] | Callable[[ChatRequest], str],
+                 model: str = "scripted"):
+        self.model = model
+        self.answers = answers
+        self.calls: list[ChatRequest] = []
+        self._lock = threading.Lock()
+
+    def complete(self, request: ChatRequest) -> str:
+        with self._lock:
+            n = sum(1 for c in self.calls if (c.stage, c.target) == (request.stage, request.target))
+            self.calls.append(request)
+        if callable(self.answers):
+            return self.answers(request)
+        got = self.answers.get((request.stage, request.target))
+        if got is None:
+            raise LLMError(f"scripted model has no answer for {request.stage} {request.target}")
+        return got if isinstance(got, str) else got[min(n, len(got) - 1)]
+
+
+def rekey_cassette(path: str | Path, run: Callable[[LLM], Any]) -> Cassette:
+    """Re-record a cassette after a prompt change: ``run(llm)`` repeats the translation while
+    the answers come from the old cassette by stage and target (first attempt of each)."""
+    old = Cassette.load(path)
+    by_target: dict[tuple[str, str], dict] = {}
+    for e in old.entries.values():
+        k = (e["stage"], e["target"])
+        if k not in by_target or len(e["messages"]) < len(by_target[k]["messages"]):
+            by_target[k] = e
+    inner = ScriptedLLM({k: e["response"] for k, e in by_target.items()}, model=old.model or "?")
+    new = Cassette(Path(path), old.model, {}, old.meta)
+    run(CassetteLLM(new, "record", inner,
+                    source=lambda r: by_target[(r.stage, r.target)].get("source", ""),
+                    autosave=False))
+    new.save()
+    return new

@@ -1,0 +1,333 @@
+"""Grounding: each leaf task -> an LTLf formula over the map's atomic propositions.
+
+Offline, :func:`ground_leaf` is a lexical matcher: it finds the robots a leaf names (``Robot_2``,
+or the one its ancestors name, or the only agent), the places it names (region names and the
+synonyms the map file declares: *medicine* -> ``health``, *docking zone* -> ``dock``; plural and
+singular alike), and the words between them (*then*, *or*, *avoiding*, *together*). Idioms, as in
+the shipped specs (places are events at the step a robot is there):
+
+- "Robot_k goes to R"                       ``F R_rk``
+- "... R1, then R2"                         ``F(R1_rk & F R2_rk)``
+- "... R1 and R2" / "R1 or R2"              ``F R1_rk & F R2_rk`` / ``F R1_rk | F R2_rk``
+- "... R avoiding Q"                        ``(!Q_rk U R_rk)``
+- back to the region the robot starts in    ``F(!dock_rk & F dock_rk)`` (a plain ``F dock_rk`` would
+  be done at reset)
+- "Robot_i and Robot_j ... together"        ``F(R_ri & R_rj)``
+- "Robot_i remains in R until Robot_j arrives" (the leaf's or an ancestor's parenthesis), on the
+  leaf where Robot_i goes to R:             ``F(R_ri & (R_ri U R_rj))``
+
+Specs without a map ground onto their declared propositions (``plates_lower``): a proposition
+matches a leaf when every word of its name occurs in the leaf.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from hltl_env.errors import TranslationError, did_you_mean
+from hltl_env.nl.tree import Task, TaskTree
+
+
+class GroundingError(TranslationError):
+    """A leaf that cannot be grounded (no place named, unknown robot, bad formula)."""
+
+    def __init__(self, message: str, *, task: str | None = None):
+        super().__init__(f"Task_{task}: {message}" if task else message)
+        self.task = task
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """What grounding may refer to: places (with their words), agents (with start regions), and
+    declared propositions of a mapless spec."""
+
+    places: Mapping[str, tuple[str, ...]] = field(default_factory=dict)   # region -> phrases
+    agents: Mapping[str, str | None] = field(default_factory=dict)        # agent -> start region
+    propositions: Mapping[str, str] = field(default_factory=dict)         # name -> description
+
+    @classmethod
+    def from_world(cls, world, agents: Mapping[str, str | None]) -> Lexicon:
+        """Regions and synonyms of a :class:`~hltl_env.world.WorldMap`."""
+        syn = getattr(world, "synonyms", {}) or {}
+        places = {r: (r, *syn.get(r, ())) for r in world.region_names}
+        return cls(places, dict(agents), {})
+
+    @property
+    def atoms(self) -> tuple[str, ...]:
+        """Every atomic proposition a formula may use."""
+        if self.propositions:
+            return tuple(self.propositions)
+        return tuple(f"{r}_{a}" for r in self.places for a in self.agents)
+
+    def atom(self, place: str, agent: str | None) -> str:
+        return place if agent is None else f"{place}_{agent}"
+
+
+@dataclass(frozen=True)
+class LeafGrounding:
+    """The grounding stage's output for one leaf."""
+
+    task: str                 # outline number
+    formula: str              # Spot syntax over atomic propositions
+    agents: tuple[str, ...] = ()
+    places: tuple[str, ...] = ()
+
+
+def _stem(word: str) -> str:
+    w = word.lower()
+    if len(w) > 4 and w.endswith("ies"):
+        return w[:-3] + "y"
+    if len(w) > 3 and w.endswith("s") and not w.endswith("ss"):
+        return w[:-1]
+    return w
+
+
+def _words(text: str) -> list[tuple[str, int, int]]:
+    return [(_stem(m.group(0)), m.start(), m.end()) for m in re.finditer(r"[A-Za-z]+", text)]
+
+
+_ROBOT = re.compile(r"\b(?:robot|agent)[ _]?(\d+)\b|\br(\d+)\b", re.IGNORECASE)
+_ORDINAL = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "5"}
+_ORD_ROBOT = re.compile(r"\b(first|second|third|fourth|fifth) robot\b", re.IGNORECASE)
+_THEN = re.compile(r"\b(?:then|before|followed by|after that|afterwards|subsequently|finally|"
+                   r"and later|next)\b", re.IGNORECASE)
+_AFTER = re.compile(r"\bafter\b", re.IGNORECASE)
+_OR = re.compile(r"\b(?:or|either)\b", re.IGNORECASE)
+_AVOID = re.compile(r"\b(?:avoid\w*|without (?:entering|passing|going|visiting|crossing)\w*|"
+                    r"never (?:entering|visiting|passing)\w*|stay\w* (?:away from|out of)|"
+                    r"not (?:entering|passing through|visiting))\b", re.IGNORECASE)
+_TOGETHER = re.compile(r"\b(?:together|jointly|at the same time|simultaneously|meet\w*)\b",
+                       re.IGNORECASE)
+_REMAIN = re.compile(r"(?:robot|agent)[ _]?(\d+)\b[^()]*?\b(?:remain|stay|wait|keep)\w*\b[^()]*?"
+                     r"\buntil\s+(?:robot|agent)[ _]?(\d+)\s+(?:arrives|comes|gets there|joins)",
+                     re.IGNORECASE)
+
+
+def robots_named(text: str) -> list[str]:
+    """Robot numbers a text names, in order: ``Robot_2``, ``robot 2``, ``r2``, "the second robot"."""
+    out: list[str] = []
+    for m in _ROBOT.finditer(text):
+        n = m.group(1) or m.group(2)
+        if n not in out:
+            out.append(n)
+    for m in _ORD_ROBOT.finditer(text):
+        n = _ORDINAL[m.group(1).lower()]
+        if n not in out:
+            out.append(n)
+    return out
+
+
+def _agent_of(number: str, lex: Lexicon, task: str) -> str:
+    for a in lex.agents:
+        if re.sub(r"\D", "", a) == number:
+            return a
+    raise GroundingError(f"Robot_{number} is not one of the agents "
+                         f"{did_you_mean('r' + number, lex.agents)}", task=task)
+
+
+def leaf_agents(tree: TaskTree, task: Task, lex: Lexicon) -> list[str]:
+    """The agents a leaf is about: named in it, else by its nearest ancestor naming exactly one,
+    else the only agent."""
+    if not lex.agents:
+        return []
+    nums = robots_named(task.instruction)
+    if not nums:
+        for anc in tree.ancestors(task.number):
+            named = robots_named(anc.instruction)
+            if len(named) == 1:
+                nums = named
+                break
+    if not nums:
+        if len(lex.agents) == 1:
+            return list(lex.agents)
+        raise GroundingError(f"'{task.instruction}' names no robot, and there are "
+                             f"{len(lex.agents)} ({', '.join(lex.agents)})", task=task.number)
+    return [_agent_of(n, lex, task.number) for n in nums]
+
+
+def _place_mentions(text: str, lex: Lexicon) -> list[tuple[str, int, int]]:
+    """(place, start, end) in text order, longest phrase first, no overlaps."""
+    words = _words(text)
+    stems = [w for w, _, _ in words]
+    phrases = []
+    if lex.propositions:
+        for p in lex.propositions:
+            phrases.append((p, [_stem(x) for x in p.split("_") if x]))
+    else:
+        for place, names in lex.places.items():
+            for n in names:
+                phrases.append((place, [_stem(x) for x in re.findall(r"[A-Za-z]+", n)]))
+    found: list[tuple[str, int, int]] = []
+    taken: set[int] = set()
+    if lex.propositions:
+        # A declared proposition matches when all of its name's words occur (in any order).
+        best: dict[str, tuple[int, int, int]] = {}
+        for p, toks in phrases:
+            idx = [stems.index(t) for t in toks if t in stems]
+            if toks and len(idx) == len(toks):
+                best[p] = (len(toks), min(idx), max(idx))
+        top = max((v[0] for v in best.values()), default=0)
+        for p, (n, i, j) in best.items():
+            if n == top:
+                found.append((p, words[i][1], words[j][2]))
+        return sorted(found, key=lambda x: x[1])
+    for place, toks in sorted(phrases, key=lambda x: -len(x[1])):
+        n = len(toks)
+        for i in range(len(stems) - n + 1):
+            if stems[i:i + n] == toks and not taken & set(range(i, i + n)):
+                taken |= set(range(i, i + n))
+                found.append((place, words[i][1], words[i + n - 1][2]))
+    return sorted(found, key=lambda x: x[1])
+
+
+def ground_leaf(tree: TaskTree, number: str, lex: Lexicon) -> LeafGrounding:
+    """The offline grounding of one leaf (see the module docstring for the idioms)."""
+    task = tree[number]
+    text = task.instruction + (f" ({task.condition})" if task.condition else "")
+    agents = leaf_agents(tree, task, lex)
+    mentions = _place_mentions(text, lex)
+    if not mentions:
+        known = sorted(lex.propositions) if lex.propositions else sorted(
+            {w for names in lex.places.values() for w in names})
+        raise GroundingError(f"'{task.instruction}' names no place of the map "
+                             f"{did_you_mean(_guess_place(task.instruction), known, limit=30)}",
+                             task=number)
+    seq: list[tuple[str, bool]] = []      # (place, avoided)
+    ops: list[str] = []                   # between consecutive targets: then/and/or
+    prev_end = 0
+    for place, s, e in mentions:
+        gap = text[prev_end:s]
+        avoided = bool(_AVOID.search(gap)) or (bool(seq) and seq[-1][1] and not re.search(
+            r"\b(?:to|into|at|reach\w*|visit\w*|go\w*)\b", gap, re.IGNORECASE))
+        if seq and not avoided:
+            last = next((i for i in range(len(seq) - 1, -1, -1) if not seq[i][1]), None)
+            if last is not None:
+                op = ("then" if _THEN.search(gap) else "after" if _AFTER.search(gap)
+                      else "or" if _OR.search(gap) else "and")
+                ops.append(op)
+        if (place, avoided) not in seq:
+            seq.append((place, avoided))
+        prev_end = e
+    targets = [p for p, av in seq if not av]
+    avoid = [p for p, av in seq if av]
+    if not targets:
+        raise GroundingError(f"'{task.instruction}' only says where not to go", task=number)
+    # "B after A" reads as A then B.
+    if "after" in ops and len(targets) == 2:
+        targets, ops = targets[::-1], ["then"]
+    ops = ["then" if o == "after" else o for o in ops][: max(len(targets) - 1, 0)]
+    while len(ops) < len(targets) - 1:
+        ops.append("and")
+    starts = {lex.agents.get(a) for a in agents} if agents else set()
+    together = bool(_TOGETHER.search(task.instruction)) and len(agents) >= 2
+
+    remain = _remain_for(tree, task, agents, targets, lex)
+    if remain is not None:
+        waiter, comer, place = remain
+        a, b = lex.atom(place, waiter), lex.atom(place, comer)
+        formula = f"F({a} & ({a} U {b}))"
+    elif together:
+        formula = " & ".join(f"F({' & '.join(lex.atom(p, a) for a in agents)})" for p in targets)
+    else:
+        per_agent = [_compose(targets, ops, avoid, a, lex, starts) for a in (agents or [None])]
+        formula = " & ".join(_paren(f) for f in per_agent) if len(per_agent) > 1 else per_agent[0]
+    return LeafGrounding(number, formula, tuple(agents), tuple(dict.fromkeys(targets + avoid)))
+
+
+def _compose(targets: list[str], ops: list[str], avoid: list[str], agent: str | None,
+             lex: Lexicon, starts: set) -> str:
+    start = lex.agents.get(agent) if agent is not None else None
+    # Split into alternatives (or), conjuncts (and), chains (then).
+    alts: list[list[list[str]]] = [[[targets[0]]]]
+    for op, t in zip(ops, targets[1:], strict=True):
+        if op == "or":
+            alts.append([[t]])
+        elif op == "and":
+            alts[-1].append([t])
+        else:
+            alts[-1][-1].append(t)
+
+    def event(p: str) -> str:
+        return lex.atom(p, agent)
+
+    def chain(ps: list[str]) -> str:
+        text = f"F {event(ps[-1])}"
+        if len(ps) == 1 and ps[0] == start:
+            return f"F(!{event(ps[0])} & F {event(ps[0])})"
+        for p in reversed(ps[1:-1]):
+            text = f"F({event(p)} & {text})"
+        if len(ps) > 1:
+            first = event(ps[0])
+            text = (f"F(!{first} & F({first} & {text}))" if ps[0] == start
+                    else f"F({first} & {text})")
+        return text
+
+    if avoid:
+        bad = " & ".join(f"!{event(q)}" for q in avoid)
+        bad = f"({bad})" if len(avoid) > 1 else bad
+        parts = [f"({bad} U {event(p)})" for p in targets]
+        return " & ".join(parts)
+    disj = []
+    for conj in alts:
+        cs = [chain(c) for c in conj]
+        disj.append(" & ".join(cs) if len(disj) == 0 and len(alts) == 1 else
+                    (f"({' & '.join(cs)})" if len(cs) > 1 else cs[0]))
+    return " | ".join(disj)
+
+
+def _paren(f: str) -> str:
+    return f"({f})" if (" | " in f or " & " in f) and not f.startswith("F(") else f
+
+
+def _remain_for(tree: TaskTree, task: Task, agents: list[str], targets: list[str],
+                lex: Lexicon) -> tuple[str, str, str] | None:
+    """``(waiter, comer, place)`` when a "Robot_i remains in R until Robot_j arrives" constraint
+    (the leaf's own, or an ancestor's) applies to this leaf: Robot_i going to R."""
+    if len(agents) != 1 or len(targets) != 1:
+        return None
+    for t in [task, *tree.ancestors(task.number)]:
+        for text in (t.condition, t.instruction):
+            m = _REMAIN.search(text or "")
+            if m and re.sub(r"\D", "", agents[0]) == m.group(1):
+                return agents[0], _agent_of(m.group(2), lex, task.number), targets[0]
+    return None
+
+
+def _guess_place(text: str) -> str:
+    words = [w for w in re.findall(r"[a-z]+", text.lower()) if w not in _STOP]
+    return words[-1] if words else text
+
+
+_STOP = {"the", "a", "an", "to", "go", "goes", "robot", "area", "zone", "section", "visit",
+         "visits", "collect", "move", "then", "and", "at", "in", "into", "of", "items", "item"}
+
+
+def check_leaf_formula(number: str, formula: str, lex: Lexicon, composite: Sequence[str] = ()
+                       ) -> str:
+    """Validate an LLM's leaf formula: parses, only known atomic propositions, co-safe.
+
+    Returns the formula text; raises :class:`GroundingError` with a compiler-like message.
+    """
+    from hltl_env.errors import ParseError
+    from hltl_env.logic import parse
+
+    try:
+        f = parse(formula)
+    except ParseError as e:
+        col = f", column {e.column}" if e.column else ""
+        raise GroundingError(f"formula {formula!r} does not parse{col}: {e}", task=number) from None
+    known = set(lex.atoms)
+    for ap in sorted(f.aps):
+        if ap in composite:
+            raise GroundingError(f"a leaf may not mention task {ap}; use atomic propositions",
+                                 task=number)
+        if ap not in known:
+            raise GroundingError(f"unknown proposition '{ap}' {did_you_mean(ap, known, limit=40)}",
+                                 task=number)
+    if not f.is_cosafe():
+        raise GroundingError(f"formula {formula!r} is not co-safe (a finite prefix must satisfy "
+                             "it: use F, U, X, &, | and negated atoms; no G, R, W)", task=number)
+    return formula

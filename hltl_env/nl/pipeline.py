@@ -1,0 +1,402 @@
+"""Instructions -> hierarchical LTL spec, stage by stage, verified in a closed loop.
+
+Stages (each returns a typed, validated value; each can run on an LLM or offline):
+
+1. **decompose** -- instruction -> outline text (LLM; offline: the outline is given);
+2. **structure** -- outline -> :class:`~hltl_env.nl.tree.TaskTree` (deterministic parser);
+3. **relations** -- per parent: :class:`~hltl_env.nl.relations.ParentRelations` (LLM, or the
+   rule-based reader of the outline's parentheses), compiled to the parent's formula;
+4. **grounding** -- per leaf: :class:`~hltl_env.nl.grounding.LeafGrounding` (LLM, or the lexical
+   matcher over the map's regions and synonyms);
+5. **assemble** -- the spec data; then the **syntax verifier** (``load_spec``: parse, hierarchy,
+   known propositions, co-safe) and the **semantic verifier** (an injected
+   ``verify_plan(spec)`` that raises when the planner finds no plan).
+
+A stage's bad answer goes back to that stage's LLM conversation with the error, up to
+``max_attempts`` times; a verifier's error goes back to the stage that produced the failing node
+(a leaf: grounding; a parent: relations), up to ``max_rounds`` rounds. Then
+:class:`~hltl_env.errors.TranslationError` lists what went wrong. Nothing is written here:
+:func:`write_spec` writes atomically once a translation succeeded.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+from hltl_env.errors import HLTLError, SpecError, TranslationError
+from hltl_env.nl import prompts
+from hltl_env.nl.client import LLM, ChatRequest, extract_json
+from hltl_env.nl.grounding import (
+    GroundingError,
+    LeafGrounding,
+    Lexicon,
+    check_leaf_formula,
+    ground_leaf,
+)
+from hltl_env.nl.relations import (
+    ParentRelations,
+    Relation,
+    RelationError,
+    check_relations,
+    compile_relations,
+    describe,
+    outline_relations,
+    read_relations,
+)
+from hltl_env.nl.tree import OutlineError, TaskTree, node_id, number_of, parse_outline
+
+T = TypeVar("T")
+STAGES = ("decompose", "structure", "relations", "grounding", "assemble", "verify")
+
+
+@dataclass(frozen=True)
+class StageEvent:
+    """One step of the run, for progress display and the final report."""
+
+    stage: str
+    target: str
+    attempt: int
+    ok: bool
+    message: str = ""
+
+
+@dataclass
+class Translation:
+    """Everything the pipeline produced: the spec data and each stage's output."""
+
+    spec_data: dict[str, Any]
+    outline: str
+    tree: TaskTree
+    relations: dict[str, ParentRelations]
+    leaves: dict[str, LeafGrounding]
+    formulas: dict[str, str]                   # node id -> formula
+    spec: Any = None                           # the validated hltl_env.spec.Spec
+    log: list[StageEvent] = field(default_factory=list)
+
+
+def lexicon_for(world: Any = None, agents: Mapping[str, str | None] | None = None,
+                propositions: Mapping[str, Any] | None = None) -> Lexicon:
+    """The grounding vocabulary: a map's regions (and synonyms) and agents, or declared
+    propositions (``{name: description or {description: ...}}``) for a mapless spec."""
+    if propositions:
+        props = {p: (d.get("description", "") if isinstance(d, Mapping) else str(d or ""))
+                 for p, d in propositions.items()}
+        return Lexicon({}, dict(agents or {}), props)
+    if world is None:
+        raise TranslationError("grounding needs a map (--map) or declared propositions")
+    return Lexicon.from_world(world, dict(agents or {}))
+
+
+class _Run:
+    """One translation: the LLM conversations so far, the log, and the settings."""
+
+    def __init__(self, llm: LLM | None, max_attempts: int, on_event: Callable[[StageEvent], None]
+                 | None):
+        self.llm = llm
+        self.max_attempts = max_attempts
+        self.on_event = on_event
+        self.log: list[StageEvent] = []
+        self.last: dict[tuple[str, str], tuple[ChatRequest, str]] = {}
+        self._lock = threading.Lock()
+
+    def event(self, stage: str, target: str, attempt: int, ok: bool, message: str = "") -> None:
+        ev = StageEvent(stage, target, attempt, ok, message)
+        with self._lock:
+            self.log.append(ev)
+            if self.on_event is not None:
+                self.on_event(ev)
+
+    def ask(self, request: ChatRequest, read: Callable[[str], T], feedback: str | None = None) -> T:
+        """Ask, validate with ``read``, feed errors back; at most ``max_attempts`` answers."""
+        assert self.llm is not None
+        key = (request.stage, request.target)
+        if feedback is not None and key in self.last:
+            prev_req, prev_answer = self.last[key]
+            request = prompts.with_feedback(prev_req, prev_answer, feedback)
+        problem = ""
+        for attempt in range(1, self.max_attempts + 1):
+            answer = self.llm.complete(request)
+            self.last[key] = (request, answer)
+            try:
+                result = read(answer)
+            except (HLTLError, ValueError, KeyError, TypeError) as e:
+                problem = str(e) or type(e).__name__
+                self.event(request.stage, request.target, attempt, False, problem)
+                request = prompts.with_feedback(request, answer, problem)
+                continue
+            self.event(request.stage, request.target, attempt, True)
+            return result
+        raise TranslationError(f"{request.stage} of {request.target}: no valid answer in "
+                               f"{self.max_attempts} attempts; last problem: {problem}")
+
+
+# ---------------------------------------------------------------------------------------------
+# stages
+
+
+def structure(outline: str) -> TaskTree:
+    """Stage 2: the outline parsed into a task tree (raises OutlineError)."""
+    tree = parse_outline(outline)
+    for t in tree.tasks.values():
+        if not t.instruction.strip():
+            raise OutlineError(f"task {t.number} has no text")
+    return tree
+
+
+def _read_relations(tree: TaskTree, parent: str, answer: str) -> ParentRelations:
+    data = _json_object(answer)
+    children = tree[parent].children
+    desc = str(data.get("LTL_description") or data.get("ltl_description") or "").strip()
+    raw = data.get("relations")
+    if raw is None and not desc:
+        raise RelationError("the answer has neither 'relations' nor 'LTL_description'",
+                            parent=parent)
+    if not isinstance(raw, list | type(None)):
+        raise RelationError("'relations' must be a list", parent=parent)
+    rels: list[Relation] = []
+    for i, r in enumerate(raw or []):
+        if not isinstance(r, Mapping) or "kind" not in r or "tasks" not in r:
+            raise RelationError(f"relation {i + 1} needs the fields 'kind' and 'tasks' (and "
+                                "'targets' for precedes/avoid_until/until)", parent=parent)
+        try:
+            tasks = tuple(number_of(str(x)) for x in r.get("tasks") or ())
+            targets = tuple(number_of(str(x)) for x in r.get("targets") or ())
+        except ValueError as e:
+            raise RelationError(f"relation {i + 1}: {e}", parent=parent) from None
+        rels.append(Relation(str(r["kind"]), tasks, targets))
+    if not rels and desc:
+        # No structured list: read the one-sentence description with the rule-based reader.
+        rels = read_relations(desc, children, lift=lambda n: tree.lift(n, parent) or n)
+    if not rels:
+        rels = [Relation("any_order", tuple(children))]
+    check_relations(parent, children, rels)
+    return ParentRelations(parent, tuple(rels), desc or describe(rels))
+
+
+def _json_object(answer: str) -> dict:
+    try:
+        data = extract_json(answer)
+    except ValueError as e:
+        raise TranslationError(f"the answer is not JSON: {e}") from None
+    if not isinstance(data, dict):
+        raise TranslationError("the answer must be a JSON object")
+    return data
+
+
+def _read_grounding(tree: TaskTree, leaves: Sequence[str], lex: Lexicon, answer: str
+                    ) -> dict[str, LeafGrounding]:
+    data = _json_object(answer)
+    items = data.get("leaves")
+    if not isinstance(items, list):
+        raise GroundingError("the answer needs a list 'leaves' of {task_id, formula}")
+    want = set(leaves)
+    out: dict[str, LeafGrounding] = {}
+    composite = [t.node for t in tree.tasks.values()]
+    for i, item in enumerate(items):
+        if not isinstance(item, Mapping) or "task_id" not in item or "formula" not in item:
+            raise GroundingError(f"leaf {i + 1} needs the fields 'task_id' and 'formula'")
+        try:
+            num = number_of(str(item["task_id"]))
+        except ValueError as e:
+            raise GroundingError(str(e)) from None
+        if num not in want:
+            raise GroundingError(f"Task_{num} is not one of the tasks to write "
+                                 f"({', '.join('Task_' + n for n in leaves)})")
+        if num in out:
+            raise GroundingError(f"Task_{num} appears twice")
+        formula = check_leaf_formula(num, str(item["formula"]), lex, composite)
+        out[num] = LeafGrounding(num, formula)
+    missing = [n for n in leaves if n not in out]
+    if missing:
+        raise GroundingError("missing formulas for " + ", ".join("Task_" + n for n in missing))
+    return out
+
+
+def decompose(run: _Run, instruction: str, lex: Lexicon | None) -> tuple[str, TaskTree]:
+    """Stage 1 (+2): ask for the outline; a malformed outline goes back as feedback."""
+    holder: dict[str, str] = {}
+
+    def read(answer: str) -> TaskTree:
+        holder["outline"] = answer
+        return structure(answer)
+
+    tree = run.ask(prompts.decompose_request(instruction, lex), read)
+    return holder["outline"], tree
+
+
+def relate(run: _Run, tree: TaskTree, parent: str, use_llm: bool,
+           feedback: str | None = None) -> ParentRelations:
+    """Stage 3 for one parent."""
+    if not use_llm:
+        try:
+            rel = outline_relations(tree, parent)
+        except TranslationError as e:
+            run.event("relations", f"Task_{parent}", 1, False, str(e))
+            raise
+        run.event("relations", f"Task_{parent}", 1, True)
+        return rel
+    return run.ask(prompts.relations_request(tree, parent),
+                   lambda a: _read_relations(tree, parent, a), feedback)
+
+
+def ground(run: _Run, tree: TaskTree, leaves: Sequence[str], lex: Lexicon, use_llm: bool,
+           feedback: str | None = None) -> dict[str, LeafGrounding]:
+    """Stage 4 for the leaves of one parent."""
+    if not use_llm:
+        out = {}
+        for n in leaves:
+            try:
+                out[n] = ground_leaf(tree, n, lex)
+            except TranslationError as e:
+                run.event("grounding", f"Task_{n}", 1, False, str(e))
+                raise
+            run.event("grounding", f"Task_{n}", 1, True)
+        return out
+    req = prompts.grounding_request(tree, leaves, lex)
+    return run.ask(req, lambda a: _read_grounding(tree, leaves, lex, a), feedback)
+
+
+def assemble(tree: TaskTree, relations: Mapping[str, ParentRelations],
+             leaves: Mapping[str, LeafGrounding]) -> dict[str, str]:
+    """Stage 5: node id -> formula, parents compiled from their relations."""
+    formulas: dict[str, str] = {}
+    for t in tree.preorder():
+        if t.is_leaf:
+            formulas[t.node] = leaves[t.number].formula
+        else:
+            formulas[t.node] = compile_relations(
+                t.number, t.children, relations[t.number].relations,
+                first_step=lambda n: leaves[tree.first_leaf(n).number].formula)
+    return formulas
+
+
+def _leaf_groups(tree: TaskTree) -> dict[str, list[str]]:
+    groups: dict[str, list[str]] = {}
+    for leaf in tree.leaves:
+        groups.setdefault(tree.parent_of(leaf.number) or leaf.number, []).append(leaf.number)
+    return groups
+
+
+def translate(instruction: str = "", *, outline: str | None = None, world: Any = None,
+              agents: Mapping[str, str | None] | None = None,
+              propositions: Mapping[str, Any] | None = None, llm: LLM | None = None,
+              relations_by: str | None = None, grounding_by: str | None = None,
+              name: str = "translated", verify_plan: Callable[[Any], Any] | None = None,
+              max_attempts: int = 3, max_rounds: int = 3, workers: int = 8,
+              on_event: Callable[[StageEvent], None] | None = None) -> Translation:
+    """Run the pipeline; return the :class:`Translation` or raise ``TranslationError``.
+
+    ``outline`` skips decompose (offline use); without it, ``llm`` is required. ``relations_by``
+    / ``grounding_by`` are ``"llm"`` or ``"rules"`` (default: ``"llm"`` when an ``llm`` is given).
+    ``world`` is a ``WorldMap`` (its ``name`` goes into the spec's ``map``); mapless specs pass
+    ``propositions`` instead. ``verify_plan(spec)`` is the semantic verifier (e.g. a planner
+    call); it raises an ``HLTLError`` (``PlanError(node=...)`` names the node) when there is no
+    plan.
+    """
+    from hltl_env.spec import load_spec
+
+    run = _Run(llm, max_attempts, on_event)
+    use_rel = (relations_by or ("llm" if llm else "rules")) == "llm"
+    use_gnd = (grounding_by or ("llm" if llm else "rules")) == "llm"
+    if (use_rel or use_gnd or outline is None) and llm is None:
+        raise TranslationError("no LLM given: pass an outline (--outline) and use the rule-based "
+                               "stages, or give --model/--base-url, or --replay a cassette")
+    lex = lexicon_for(world, agents, propositions)
+
+    if outline is None:
+        if not instruction.strip():
+            raise TranslationError("nothing to translate: the instruction is empty")
+        outline, tree = decompose(run, instruction, lex)
+    else:
+        try:
+            tree = structure(outline)
+        except OutlineError as e:
+            run.event("structure", "outline", 1, False, str(e))
+            raise
+        run.event("structure", "outline", 1, True)
+
+    groups = _leaf_groups(tree)
+    relations: dict[str, ParentRelations] = {}
+    leaves: dict[str, LeafGrounding] = {}
+    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+        rel_f = {p.number: pool.submit(relate, run, tree, p.number, use_rel) for p in tree.parents}
+        gnd_f = {g: pool.submit(ground, run, tree, ls, lex, use_gnd) for g, ls in groups.items()}
+        for p, f in rel_f.items():
+            relations[p] = f.result()
+        for f in gnd_f.values():
+            leaves.update(f.result())
+
+    problems: list[str] = []
+    for rnd in range(1, max_rounds + 1):
+        formulas = assemble(tree, relations, leaves)
+        data = spec_data(name, instruction, tree, formulas, world, agents, propositions)
+        try:
+            spec = load_spec(data, world=world)
+            if verify_plan is not None:
+                verify_plan(spec)
+        except HLTLError as e:
+            kind = "syntax" if isinstance(e, SpecError) else "semantic"
+            node = getattr(e, "node", None)
+            msg = str(e)
+            problems.append(f"round {rnd} ({kind}): {msg}")
+            run.event("verify", node or "spec", rnd, False, msg)
+            number = _number_or_none(node)
+            if number is None or number not in tree.tasks:
+                number = tree.root
+            task = tree[number]
+            llm_stage = use_gnd if task.is_leaf else use_rel
+            if rnd == max_rounds or not llm_stage:
+                break
+            feedback = (f"The assembled specification was rejected by the {kind} verifier "
+                        f"at node {task.node} ({task.label}): {msg}")
+            if task.is_leaf:
+                g = tree.parent_of(number) or number
+                leaves.update(ground(run, tree, groups[g], lex, True, feedback))
+            else:
+                relations[number] = relate(run, tree, number, True, feedback)
+            continue
+        run.event("verify", "spec", rnd, True)
+        return Translation(data, outline, tree, relations, leaves, formulas, spec, run.log)
+    raise TranslationError("the translation did not verify:\n  " + "\n  ".join(problems)
+                           + ("\n(the offline stages cannot repair this; edit the outline)"
+                              if not (use_rel or use_gnd) else ""))
+
+
+def _number_or_none(node: str | None) -> str | None:
+    if not node:
+        return None
+    try:
+        return number_of(node)
+    except ValueError:
+        return None
+
+
+def spec_data(name: str, instruction: str, tree: TaskTree, formulas: Mapping[str, str],
+              world: Any = None, agents: Mapping[str, str | None] | None = None,
+              propositions: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The spec in the file format of ``specs/*.yaml``."""
+    d: dict[str, Any] = {"name": name}
+    if instruction:
+        d["instruction"] = " ".join(instruction.split())
+    if world is not None and not propositions:
+        d["map"] = world.name
+    if agents:
+        d["agents"] = {a: ({"start": s} if s else {}) for a, s in agents.items()}
+    if propositions:
+        d["propositions"] = {p: (dict(v) if isinstance(v, Mapping) else {"description": str(v)})
+                             for p, v in propositions.items()}
+    d["root"] = node_id(tree.root)
+    d["nodes"] = {t.node: formulas[t.node] for t in tree.preorder()}
+    return d
+
+
+def write_spec(translation: Translation, path: str | Path) -> Path:
+    """Write the verified spec atomically (called only after :func:`translate` succeeded)."""
+    from hltl_env.spec import save_spec
+
+    return save_spec(translation.spec, path)

@@ -1,0 +1,273 @@
+"""Exact planner: A* on makespan over (hierarchy state, abstract robot positions).
+
+Each robot is either *at* a key node or *in transit* to one on neutral nodes with ``r`` steps to
+go (see ``abstraction``). From a search state either (a) one step is taken in which at least one
+robot changes its label (departs or arrives; robots in transit advance, loiterers may wait), or
+(b) time jumps to the next moment a robot in transit can arrive (nobody's label changes). With
+stutter-insensitive node formulas (no ``X``; all shipped and generated specs) every plan can be
+shifted left into this normal form without getting longer, so the first goal popped is a
+makespan-optimal plan on the abstraction. The heuristic is admissible: per required node with
+atoms and per robot it involves, the time that robot alone needs to drive the node's automaton
+to acceptance when every other robot and child event may do anything (a backward Dijkstra over
+automaton state x abstract position, computed once).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections.abc import Sequence
+
+from hltl_env.errors import PlanError
+from hltl_env.planning.abstraction import AgentGraph, agent_graph
+from hltl_env.planning.model import INF, Model, State
+
+Pos = tuple[int, int]  # (key node, r): r == 0 at the node, r >= 1 in transit with r steps to go
+
+
+class Budget(PlanError):
+    """The search ran out of expansions or time (the spec may still be satisfiable)."""
+
+
+def _options(g: AgentGraph, p: Pos) -> list[tuple[Pos, bool]]:
+    u, r = p
+    if r == 0:
+        out = [(p, False)]
+        for w, d in g.dist[u].items():
+            out.append(((w, 0) if d == 1 else (w, d - 1), True))
+        return out
+    if r > 1:
+        return [((u, r - 1), False)]
+    return [((u, 0), True), (p, False)]
+
+
+class _Relaxed:
+    """Admissible per-(node, robot) time-to-acceptance tables."""
+
+    def __init__(self, model: Model, graphs: dict[int, AgentGraph]):
+        self.model, self.graphs = model, graphs
+        self.pairs: list[tuple[int, int, dict]] = []
+        for k in range(model.K):
+            if not model.required[k] or not model.node_atoms[k]:
+                continue
+            for i, g in graphs.items():
+                if any(b & model.node_atoms[k] for b in set(g.bits)):
+                    self.pairs.append((k, i, self._table(k, i)))
+
+    def _table(self, k: int, i: int) -> dict:
+        m, g = self.model, self.graphs[i]
+        nl = m.node_letters
+        share = {u: int(nl[i, u, k]) for u in g.keys}
+        others = {0}
+        for j in range(len(m.agents)):
+            if j == i:
+                continue
+            sh = set(int(x) for x in set(nl[j, :, k].tolist()))
+            if sh - {0}:
+                others = {o | s for o in others for s in sh}
+        for bit, _ in m.child_bits[k]:
+            others |= {o | bit for o in others}
+        positions: set[Pos] = {(u, 0) for u in g.keys}
+        for u in g.keys:
+            for w, d in g.dist[u].items():
+                for r in range(1, d):
+                    positions.add((w, r))
+        table = m.tables[k]
+        nq = len(table)
+        acc = m.accepting[k]
+        rev: dict[tuple[int, Pos], list[tuple[int, Pos]]] = {}
+        for p in positions:
+            nxt = [np for np, _ in _options(g, p)]
+            for q in range(nq):
+                if acc[q]:
+                    continue
+                row = table[q]
+                for np_ in nxt:
+                    s = share[np_[0]] if np_[1] == 0 else 0
+                    for q2 in {row[s | o] for o in others}:
+                        rev.setdefault((q2, np_), []).append((q, p))
+        dist: dict[tuple[int, Pos], int] = {}
+        heap = [(0, q, p) for q in range(nq) if acc[q] for p in positions]
+        for _, q, p in heap:
+            dist[(q, p)] = 0
+        heapq.heapify(heap)
+        while heap:
+            d, q, p = heapq.heappop(heap)
+            if dist.get((q, p), INF) < d:
+                continue
+            for q0, p0 in rev.get((q, p), ()):
+                if d + 1 < dist.get((q0, p0), INF):
+                    dist[(q0, p0)] = d + 1
+                    heapq.heappush(heap, (d + 1, q0, p0))
+        return dist
+
+    def __call__(self, s: State, rho: dict[int, Pos]) -> float:
+        h = 0.0
+        for k, i, tab in self.pairs:
+            q = s[k]
+            if q < 0:
+                if q == -2:
+                    return INF
+                continue
+            v = tab.get((q, rho[i]), INF)
+            if v > h:
+                h = v
+        return h
+
+
+def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
+          max_expansions: int = 400_000, time_limit: float = 60.0,
+          upper_bound: int | None = None) -> tuple[int, list[list[int]]]:
+    """Makespan-optimal joint paths (one list of nodes per agent, equal lengths)."""
+    t0 = time.perf_counter()
+    A = len(model.agents)
+    active = [i for i in range(A) if any(model.agent_bits[i])]
+    graphs = {i: agent_graph(model.world, model.agent_bits[i], starts[i], restrict)
+              for i in active}
+    bits = model.agent_bits
+    static = 0
+    for i in range(A):
+        if i not in graphs:
+            static |= bits[i][starts[i]]
+    s0 = model.initial(model.label(starts))
+    if model.done(s0):
+        return 0, [[v] for v in starts]
+    if model.failed(s0):
+        raise PlanError(f"no plan: node {model.pending_path(s0)} fails at the start positions",
+                        node=model.pending_path(s0))
+    h = _Relaxed(model, graphs)
+    rho0 = tuple((starts[i], 0) for i in active)
+    idx = {i: n for n, i in enumerate(active)}
+
+    def label(rho: tuple[Pos, ...]) -> int:
+        g = static
+        for i, (u, r) in zip(active, rho, strict=True):
+            if r == 0:
+                g |= bits[i][u]
+        return g
+
+    def heur(s: State, rho: tuple[Pos, ...]) -> float:
+        return h(s, {i: rho[idx[i]] for i in active})
+
+    start = (s0, rho0)
+    h0 = heur(s0, rho0)
+    if h0 == INF:
+        node = _unreachable_node(model, h, s0, {i: rho0[idx[i]] for i in active})
+        raise PlanError(f"no plan: node {node} cannot be satisfied from the start positions "
+                        "(a region it needs is unreachable)", node=node)
+    best = {start: 0}
+    came: dict = {start: None}
+    counter = itertools.count()
+    heap = [(h0, 0, next(counter), start)]
+    expansions = 0
+    goal = None
+    deepest: tuple[int, State] = (0, s0)
+    while heap:
+        _, neg_g, _, st = heapq.heappop(heap)
+        g = -neg_g
+        if best.get(st, INF) < g:
+            continue
+        s, rho = st
+        if model.done(s):
+            goal = st
+            break
+        expansions += 1
+        if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
+            raise Budget(f"no plan found within the budget ({expansions - 1} expansions, "
+                         f"{time.perf_counter() - t0:.1f} s); pending: node "
+                         f"{model.pending_path(deepest[1])}", node=model.pending_path(deepest[1]))
+        ndone = sum(1 for x in s if x == -1)
+        if ndone > deepest[0]:
+            deepest = (ndone, s)
+        succ = []
+        opts = [_options(graphs[i], p) for i, p in zip(active, rho, strict=True)]
+        for combo in itertools.product(*opts):
+            if not any(c for _, c in combo):
+                continue
+            nrho = tuple(p for p, _ in combo)
+            ns = model.step(s, label(nrho))
+            succ.append((ns, nrho, 1))
+        jumps = [r - 1 for _, r in rho if r > 1]
+        if jumps:
+            k = min(jumps)
+            nrho = tuple((u, r - k) if r > 1 else (u, r) for u, r in rho)
+            gl = label(rho)
+            ns = s
+            for _ in range(k):
+                n2 = model.step(ns, gl)
+                if n2 == ns:
+                    break
+                ns = n2
+            succ.append((ns, nrho, k))
+        for ns, nrho, c in succ:
+            if model.failed(ns):
+                continue
+            ng = g + c
+            if upper_bound is not None and ng > upper_bound:
+                continue
+            nst = (ns, nrho)
+            if ng >= best.get(nst, INF):
+                continue
+            hv = heur(ns, nrho)
+            if hv == INF or (upper_bound is not None and ng + hv > upper_bound):
+                continue
+            best[nst] = ng
+            came[nst] = (st, c)
+            heapq.heappush(heap, (ng + hv, -ng, next(counter), nst))
+    if goal is None:
+        node = model.pending_path(deepest[1])
+        raise PlanError(f"no plan: node {node} cannot be satisfied (searched all "
+                        f"{expansions} reachable states)", node=node)
+    chain = []
+    st = goal
+    while came[st] is not None:
+        prev, c = came[st]
+        chain.append((prev, st, c))
+        st = prev
+    chain.reverse()
+    return _materialise(model, graphs, active, starts, chain)
+
+
+def _unreachable_node(model: Model, h: _Relaxed, s: State, rho: dict[int, Pos]) -> str:
+    worst = None
+    for k, i, tab in h.pairs:
+        if s[k] >= 0 and tab.get((s[k], rho[i]), INF) == INF:
+            if worst is None or model.compiled.spec.level[model.node_ids[k]] > \
+                    model.compiled.spec.level[model.node_ids[worst]]:
+                worst = k
+    return model.node_ids[worst if worst is not None else model.root]
+
+
+def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list[list[int]]]:
+    A = len(model.agents)
+    paths = [[starts[i]] for i in range(A)]
+    seg: dict[int, tuple[int, int, list[int]]] = {}  # agent -> (origin, total d, path)
+    T = 0
+    for (_, rho_a), (_, rho_b), c in chain:
+        for n, i in enumerate(active):
+            (u, r), (w, r2) = rho_a[n], rho_b[n]
+            if r == 0 and (w, r2) != (u, 0):
+                p = graphs[i].path(u, w)
+                seg[i] = (u, len(p), p)
+        for step in range(1, c + 1):
+            for n, i in enumerate(active):
+                (u, r), (w, r2) = rho_a[n], rho_b[n]
+                if c > 1:  # jump: transit robots advance, others keep still
+                    rr = r - step if r > 1 else r
+                else:
+                    rr = r2
+                if rr == 0:
+                    paths[i].append(w)
+                else:
+                    _, d, p = seg[i]
+                    paths[i].append(p[d - rr - 1])
+            for i in range(A):
+                if i not in seg and i not in active:
+                    paths[i].append(starts[i])
+            T += 1
+        for i in range(A):
+            if i not in active:
+                while len(paths[i]) < T + 1:
+                    paths[i].append(starts[i])
+    return T, paths

@@ -1,0 +1,478 @@
+"""Rerun recordings (``.rrd``) of episodes: the map, the robots, every node's automaton, rewards.
+
+**One recording per episode, one file per recording.** Each episode gets its own
+``rr.RecordingStream`` (application id ``hltl_env``, recording id ``<spec>-ep<k>``) saved to its
+own ``.rrd`` file, with one timeline ``step`` (0 = reset). Open several at once
+(``rerun out/*.rrd``) and the viewer lists them side by side under the same application. Nothing
+here touches Rerun's global recording: every call goes through an explicit stream, so recorders
+can run in parallel and no viewer is needed.
+
+Entities (``node_path`` nests node ids as in the spec tree, e.g. ``t1/t1_1/t1_1_2``):
+
+=============================  ===============  ==================================================
+entity                         archetype        what
+=============================  ===============  ==================================================
+``world/map/...``              static           grid cells / shelves (Boxes2D) or graph edges
+                                                and nodes (LineStrips2D, Points2D)
+``world/regions/<region>``     static           region cells tinted, the name as label
+``world/robots``               Points2D         every robot (agent order), labelled ``r1``...
+``world/trails/<agent>``       LineStrips2D     the last ``trail`` positions of each robot
+``progress/<node path>``       Scalars          fraction of the way to acceptance (1 = done)
+``automaton/<node path>/state``  Scalars        the node's DFA state
+``automaton/<node path>/distance`` Scalars      effective distance to acceptance (when finite)
+``reward/step``, ``reward/return`` Scalars      reward of the step, running return
+``events``                     TextLog          reset, node done / failed, success, violation,
+                                                invalid move, truncation
+=============================  ===============  ==================================================
+
+Coordinates are map coordinates with ``y`` flipped (``y' = y_max - y``) so the store appears
+with the dock at the bottom left, as in the ``rgb_array`` frames and the papers' figures
+(``view_xy``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+from pettingzoo.utils.wrappers import BaseParallelWrapper
+
+from hltl_env.viz.style import FREE, OBSTACLE, STATUS_COLORS, agent_color, region_color
+
+APPLICATION_ID = "hltl_env"
+TIMELINE = "step"
+
+
+def view_xy(world: Any) -> np.ndarray:
+    """(N, 2) float32 coordinates of the map's nodes as logged (y flipped, dock bottom-left)."""
+    pos = np.asarray(world.positions, dtype=np.float32).copy()
+    pos[:, 1] = pos[:, 1].max() - pos[:, 1]
+    return pos
+
+
+def node_path(spec: Any, node: str) -> str:
+    """Entity sub-path of a spec node: its ancestors' ids then its own (``t1/t1_1/t1_1_2``)."""
+    parts = [node]
+    while spec.parent[parts[-1]]:
+        parts.append(spec.parent[parts[-1]])
+    return "/".join(rr.escape_entity_path_part(p) for p in reversed(parts))
+
+
+def episode_path(path: str | Path, episode: int, spec: str = "") -> Path:
+    """File of episode ``k``: ``{episode}`` (and ``{spec}``) in the name are formatted;
+    otherwise episode 0 writes ``path`` itself and episode k >= 1 writes ``<stem>-ep<k><suffix>``
+    next to it."""
+    s = str(path)
+    if "{" in s:
+        return Path(s.format(episode=episode, spec=spec))
+    p = Path(s)
+    return p if episode == 0 else p.with_name(f"{p.stem}-ep{episode}{p.suffix or '.rrd'}")
+
+
+def blueprint() -> rrb.Blueprint:
+    """The default layout: the store on the left; progress, reward and the event log right."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(origin="world", name="store"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="progress", name="node progress"),
+                rrb.TimeSeriesView(origin="reward", name="reward"),
+                rrb.TextLogView(origin="events", name="events"),
+                row_shares=[3, 2, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+class EpisodeRecorder:
+    """Writes one episode to one ``.rrd`` file (or to a stream you pass in).
+
+    Drive it with ``reset(positions, info)`` then ``step(positions, reward, info, ...)`` per
+    env step, where ``info`` is the monitor's per-node breakdown (``Monitor.info()``, which
+    the envs' ``info`` carries); ``close()`` flushes and finishes the file (also on ``with``).
+
+    >>> from hltl_env.world import load_map                      # doctest: +SKIP
+    >>> rec = EpisodeRecorder(load_map("supermarket"), "opp_task2", "ep.rrd")
+    """
+
+    def __init__(self, world: Any, spec: Any, path: str | Path | None = None, *,
+                 episode: int = 0, trail: int = 8, recording_id: str | None = None,
+                 stream: rr.RecordingStream | None = None, name: str | None = None):
+        from hltl_env.spec import load_spec
+
+        self.world = world
+        self.spec = spec = load_spec(spec, world)
+        self.episode, self.trail = int(episode), int(trail)
+        self.path = Path(path) if path is not None else None
+        self.agents = spec.agent_ids
+        self._xy = view_xy(world)
+        self._colors = np.array([agent_color(i) for i in range(len(self.agents))],
+                                dtype=np.uint8)
+        self._paths = {n: node_path(spec, n) for n in spec.node_ids}
+        self._trails: list[list[int]] = [[] for _ in self.agents]
+        self._return = 0.0
+        self._t = -1
+        self._closed = False
+        self._owns_stream = stream is None
+        if stream is None:
+            rid = recording_id or f"{spec.name}-ep{self.episode}"
+            stream = rr.RecordingStream(APPLICATION_ID, recording_id=rid)
+            if self.path is not None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                stream.save(self.path, default_blueprint=blueprint())
+            stream.send_recording_name(name or f"{spec.name} episode {self.episode}")
+        self.rec = stream
+        self._static_done = False
+
+    # -- static --------------------------------------------------------------------------------
+
+    def _log_static(self) -> None:
+        rec, w, xy = self.rec, self.world, self._xy
+        tint = np.tile(FREE, (w.num_nodes, 1))
+        for k, name in enumerate(w.region_names):
+            tint[w.regions[name]] = region_color(k)
+        if w.grid is not None:
+            gw, gh = w.grid
+            free = np.zeros((gw, gh), dtype=bool)
+            cells = np.rint(w.positions).astype(int)
+            free[cells[:, 0], cells[:, 1]] = True
+            ox, oy = np.nonzero(~free)
+            in_region = np.zeros(w.num_nodes, dtype=bool)
+            for name in w.region_names:
+                in_region[w.regions[name]] = True
+            plain = ~in_region
+            rec.log("world/map/cells", rr.Boxes2D(
+                centers=xy[plain], sizes=np.full((int(plain.sum()), 2), 0.94, np.float32),
+                colors=FREE, draw_order=0.0), static=True)
+            if len(ox):
+                obs = np.stack([ox, (gh - 1) - oy], axis=1).astype(np.float32)
+                rec.log("world/map/shelves", rr.Boxes2D(
+                    centers=obs, sizes=np.ones((len(obs), 2), np.float32), colors=OBSTACLE,
+                    draw_order=0.0), static=True)
+        else:
+            edges = [[xy[a], xy[b]] for a, b in w.graph.edges]
+            rec.log("world/map/edges", rr.LineStrips2D(edges, colors=[150, 150, 150], radii=0.08,
+                                                       draw_order=0.0), static=True)
+            rec.log("world/map/nodes", rr.Points2D(
+                xy, colors=tint, radii=np.where(w.corridor, 0.12, 0.4).astype(np.float32),
+                draw_order=1.0), static=True)
+        for k, name in enumerate(w.region_names):
+            nodes = w.regions[name]
+            color = region_color(k)
+            base = f"world/regions/{rr.escape_entity_path_part(name)}"
+            if w.grid is not None:
+                rec.log(base, rr.Boxes2D(centers=xy[nodes],
+                                         sizes=np.full((len(nodes), 2), 0.94, np.float32),
+                                         colors=color, draw_order=0.5), static=True)
+            c = xy[nodes].mean(axis=0)
+            rec.log(f"{base}/label", rr.Points2D([c], radii=0.05, colors=color, labels=[name],
+                                                 show_labels=True, draw_order=3.0), static=True)
+        for n in self.spec.node_ids:
+            level = self.spec.level[n]
+            rec.log(f"progress/{self._paths[n]}", rr.SeriesLines(
+                names=n, widths=max(1.0, 4.0 - level)), static=True)
+        rec.log("reward/step", rr.SeriesLines(names="reward", colors=[70, 130, 220]), static=True)
+        rec.log("reward/return", rr.SeriesLines(names="return", colors=[40, 170, 70]),
+                static=True)
+        self._static_done = True
+
+    # -- per step ------------------------------------------------------------------------------
+
+    def _log_world(self, positions: Sequence[int]) -> None:
+        rec = self.rec
+        pos = [int(p) for p in positions]
+        rec.log("world/robots", rr.Points2D(self._xy[pos], colors=self._colors, radii=0.38,
+                                            labels=list(self.agents), show_labels=True,
+                                            draw_order=5.0))
+        for i, a in enumerate(self.agents):
+            tr = self._trails[i]
+            tr.append(pos[i])
+            del tr[:-self.trail - 1]
+            if len(tr) >= 2:
+                rec.log(f"world/trails/{rr.escape_entity_path_part(a)}", rr.LineStrips2D(
+                    [self._xy[tr]], colors=self._colors[i], radii=0.1, draw_order=4.0))
+
+    def _log_nodes(self, info: dict[str, Any]) -> None:
+        rec = self.rec
+        progress = info.get("node_progress")
+        state = info.get("node_state")
+        dist = info.get("node_distance")
+        for k, n in enumerate(self.spec.node_ids):
+            p = self._paths[n]
+            if progress is not None:
+                rec.log(f"progress/{p}", rr.Scalars(float(progress[k])))
+            if state is not None:
+                rec.log(f"automaton/{p}/state", rr.Scalars(float(state[k])))
+            if dist is not None and np.isfinite(dist[k]):
+                rec.log(f"automaton/{p}/distance", rr.Scalars(float(dist[k])))
+
+    def _text(self, text: str, level: str = rr.TextLogLevel.INFO, color: Any = None) -> None:
+        self.rec.log("events", rr.TextLog(text, level=level, color=color))
+
+    def _log_events(self, info: dict[str, Any]) -> None:
+        for node, kind in info.get("events", ()):
+            if kind == "done":
+                self._text(f"node {node} done", rr.TextLogLevel.INFO, STATUS_COLORS["done"])
+            else:
+                self._text(f"node {node} failed", rr.TextLogLevel.WARN, STATUS_COLORS["failed"])
+        if info.get("success"):
+            self._text(f"success: root {self.spec.root} done at step {self._t}",
+                       rr.TextLogLevel.INFO, STATUS_COLORS["done"])
+        if info.get("violation"):
+            self._text(f"violation: root {self.spec.root} can no longer be satisfied",
+                       rr.TextLogLevel.ERROR, STATUS_COLORS["failed"])
+
+    def reset(self, positions: Sequence[int], info: dict[str, Any] | None = None) -> None:
+        """Log the static map (once) and letter 0: the start positions."""
+        if not self._static_done:
+            self._log_static()
+        self._t, self._return = 0, 0.0
+        self._trails = [[] for _ in self.agents]
+        self.rec.set_time(TIMELINE, sequence=0)
+        self._log_world(positions)
+        names = self.world.node_names
+        self._text(f"episode {self.episode} start: " + ", ".join(
+            f"{a} at {names[int(p)]}" for a, p in zip(self.agents, positions, strict=True)))
+        if info is not None:
+            self._log_nodes(info)
+            self._log_events(info)
+        self.rec.log("reward/return", rr.Scalars(0.0))
+
+    def step(self, positions: Sequence[int], reward: float, info: dict[str, Any] | None = None,
+             *, invalid: Sequence[str] | dict[str, Any] = (), truncated: bool = False) -> None:
+        """Log letter t (the positions after step t), its reward, node series and events.
+
+        ``invalid`` lists the agents whose move this step was invalid (or maps agent -> the
+        action it tried)."""
+        if self._t < 0:
+            raise RuntimeError("EpisodeRecorder.step() before reset()")
+        self._t += 1
+        self.rec.set_time(TIMELINE, sequence=self._t)
+        self._log_world(positions)
+        self._return += float(reward)
+        self.rec.log("reward/step", rr.Scalars(float(reward)))
+        self.rec.log("reward/return", rr.Scalars(self._return))
+        for a in invalid:
+            what = f" (action {invalid[a]})" if isinstance(invalid, dict) else ""
+            self._text(f"invalid move: {a}{what} at {self.world.node_names[int(positions[self.agents.index(a)])]}",
+                       rr.TextLogLevel.WARN)
+        if info is not None:
+            self._log_nodes(info)
+            self._log_events(info)
+        if truncated and not (info or {}).get("success") and not (info or {}).get("violation"):
+            self._text(f"truncated at step {self._t}", rr.TextLogLevel.WARN)
+
+    def close(self) -> None:
+        """Flush and finish the file (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._owns_stream:
+            self.rec.disconnect()
+        else:
+            self.rec.flush()
+
+    def __enter__(self) -> EpisodeRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
+
+
+def record_rollout(rollout: Any, path: str | Path, *, episode: int = 0, trail: int = 8) -> Path:
+    """Write a ``Rollout`` (``viz.replay`` of planner paths) to ``path``; returns the path."""
+    path = Path(path)
+    with EpisodeRecorder(rollout.world, rollout.spec, path, episode=episode, trail=trail,
+                         name=f"{rollout.name} (plan)") as rec:
+        rec.reset(rollout.positions[0], rollout.info(0))
+        for t in range(1, rollout.steps + 1):
+            bad = [a for s, a, _, _ in rollout.invalid if s == t]
+            rec.step(rollout.positions[t], float(rollout.rewards[t]), rollout.info(t),
+                     invalid=bad)
+    return path
+
+
+def record_paths(spec: Any, world: Any, paths: Any, path: str | Path, *,
+                 reward: str = "progress", trail: int = 8) -> Any:
+    """Planner paths -> monitor replay -> ``.rrd`` file; returns the ``Rollout``."""
+    from hltl_env.viz.rollout import replay
+
+    rollout = replay(spec, world, paths, reward=reward)
+    record_rollout(rollout, path, trail=trail)
+    return rollout
+
+
+# -- wrappers and the render hook --------------------------------------------------------------
+
+DEFAULT_PATH = "recordings/{spec}-ep{episode}.rrd"
+
+
+def _invalid_agents(agents: Sequence[str], flags: Any) -> list[str]:
+    if flags is None:
+        return []
+    return [a for a, bad in zip(agents, np.asarray(flags, dtype=bool).ravel(), strict=False)
+            if bad]
+
+
+class RerunRecorder(gym.Wrapper):
+    """Gymnasium wrapper: records every episode of a ``HLTLMarket-v0`` env to its own file.
+
+    ``path`` may hold ``{episode}`` and ``{spec}``; without ``{episode}``, episode 0 writes
+    ``path`` and episode k writes ``<stem>-ep<k>.rrd`` (``episode_path``). ``paths`` lists the
+    files written so far.
+
+    >>> env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2"), "out/run.rrd")
+    ... # doctest: +SKIP
+    """
+
+    def __init__(self, env: gym.Env, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
+        super().__init__(env)
+        base = env.unwrapped
+        self.world, self.hltl_spec = base.world, base.hltl_spec
+        self.path, self.trail = path, int(trail)
+        self.episode = -1
+        self.paths: list[Path] = []
+        self.recorder: EpisodeRecorder | None = None
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        if self.recorder is not None:
+            self.recorder.close()
+        self.episode += 1
+        p = episode_path(self.path, self.episode, self.hltl_spec.name)
+        self.paths.append(p)
+        self.recorder = EpisodeRecorder(self.world, self.hltl_spec, p, episode=self.episode,
+                                        trail=self.trail)
+        self.recorder.reset(self.env.unwrapped.positions, info)
+        return obs, info
+
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if self.recorder is not None:
+            self.recorder.step(self.env.unwrapped.positions, float(reward), info,
+                               invalid=_invalid_agents(self.hltl_spec.agent_ids,
+                                                       info.get("invalid_move")),
+                               truncated=bool(truncated))
+            if terminated or truncated:
+                self.recorder.close()
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None
+        super().close()
+
+
+class ParallelRerunRecorder(BaseParallelWrapper):
+    """PettingZoo wrapper (parallel API): the same recordings as ``RerunRecorder``.
+
+    The team reward is logged once per step (every agent receives the same value);
+    ``infos[agent]["invalid_move"]`` marks invalid moves.
+    """
+
+    def __init__(self, env: Any, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
+        super().__init__(env)
+        base = env.unwrapped
+        self.world, self.hltl_spec = base.world, base.hltl_spec
+        self.path, self.trail = path, int(trail)
+        self.episode = -1
+        self.paths: list[Path] = []
+        self.recorder: EpisodeRecorder | None = None
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        obs, infos = self.env.reset(seed=seed, options=options)
+        if self.recorder is not None:
+            self.recorder.close()
+        self.episode += 1
+        p = episode_path(self.path, self.episode, self.hltl_spec.name)
+        self.paths.append(p)
+        self.recorder = EpisodeRecorder(self.world, self.hltl_spec, p, episode=self.episode,
+                                        trail=self.trail)
+        info = next(iter(infos.values()), None)
+        self.recorder.reset(self.env.unwrapped.positions, info)
+        return obs, infos
+
+    def step(self, actions: dict):
+        obs, rewards, terms, truncs, infos = self.env.step(actions)
+        if self.recorder is not None:
+            agents = self.hltl_spec.agent_ids
+            info = next(iter(infos.values()), {})
+            reward = float(next(iter(rewards.values()), 0.0))
+            bad = [a for a in agents if infos.get(a, {}).get("invalid_move")]
+            truncated = any(truncs.values()) and not any(terms.values())
+            self.recorder.step(self.env.unwrapped.positions, reward, info, invalid=bad,
+                               truncated=truncated)
+            if any(terms.values()) or any(truncs.values()):
+                self.recorder.close()
+        return obs, rewards, terms, truncs, infos
+
+    def close(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None
+        self.env.close()
+
+
+class RerunRenderer:
+    """The ``render_mode="rerun"`` renderer: each ``env.render()`` logs the current step.
+
+    A frame with ``t == 0`` starts a new episode (a new file, see ``episode_path``); call
+    ``render()`` after ``reset()`` and after every ``step()`` (a skipped call leaves a gap, the
+    next one logs at its own step). Invalid moves appear in the log when the frame carries them
+    (``frame.invalid``); ``RerunRecorder`` always sees them. Pass your own instance to choose
+    the file: ``gym.make("HLTLMarket-v0", render_mode="rerun",
+    renderer=RerunRenderer("out/ep{episode}.rrd"))``.
+    """
+
+    def __init__(self, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
+        self.path, self.trail = path, int(trail)
+        self.episode = -1
+        self.paths: list[Path] = []
+        self.recorder: EpisodeRecorder | None = None
+        self._last_t = -1
+
+    def render(self, frame: Any) -> None:
+        info = {"node_state": frame.node_state, "node_distance": frame.node_distance,
+                "node_status": frame.node_status, "node_progress": frame.node_progress,
+                "events": list(frame.events), "success": frame.success,
+                "violation": frame.violation}
+        if frame.t == 0 or self.recorder is None:
+            if frame.t == 0 and self._last_t == 0 and self.recorder is not None:
+                return  # render() twice after the same reset
+            if self.recorder is not None:
+                self.recorder.close()
+            self.episode += 1
+            p = episode_path(self.path, self.episode, frame.spec.name)
+            self.paths.append(p)
+            self.recorder = EpisodeRecorder(frame.world, frame.spec, p, episode=self.episode,
+                                            trail=self.trail)
+            self.recorder.reset(frame.positions, info if frame.t == 0 else None)
+            self._last_t = 0
+            if frame.t == 0:
+                return
+        if frame.t <= self._last_t:
+            return
+        self.recorder._t = frame.t - 1  # log at the frame's own step even after a gap
+        self._last_t = frame.t
+        bad = _invalid_agents(frame.agent_ids, getattr(frame, "invalid", None))
+        truncated = frame.t >= frame.max_steps and not (frame.success or frame.violation)
+        self.recorder.step(frame.positions, float(frame.reward), info, invalid=bad,
+                           truncated=truncated)
+
+    def close(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None

@@ -1,0 +1,123 @@
+"""The OpenAI-compatible client against a loopback server, JSON extraction, and cassettes."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import Reply
+
+from hltl_env.nl.client import (
+    Cassette,
+    CassetteLLM,
+    CassetteMiss,
+    ChatRequest,
+    LLMError,
+    OpenAIChat,
+    ScriptedLLM,
+    extract_json,
+)
+
+REQ = ChatRequest("relations", "Task_1", ({"role": "user", "content": "relate please"},),
+                  {"type": "object", "properties": {}, "required": [],
+                   "additionalProperties": False}, "relations")
+
+
+def test_structured_output_is_requested_with_the_schema(fake_server):
+    srv = fake_server(lambda body: Reply('{"ok": true}'))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=0)
+    assert llm.complete(REQ) == '{"ok": true}'
+    rf = srv.requests[0]["response_format"]
+    assert rf["type"] == "json_schema" and rf["json_schema"]["name"] == "relations"
+    assert rf["json_schema"]["schema"] == REQ.schema
+
+
+def test_falls_back_to_plain_json_when_schema_is_rejected(fake_server):
+    def respond(body):
+        if "response_format" in body:
+            return Reply(status=400, error="response_format json_schema is not supported")
+        return Reply('Sure:\n```json\n{"ok": 1}\n```')
+
+    srv = fake_server(respond)
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=0)
+    assert extract_json(llm.complete(REQ)) == {"ok": 1}
+    assert llm.structured is False
+    llm.complete(REQ)                      # later calls do not try the schema again
+    assert ["response_format" in b for b in srv.requests] == [True, False, False]
+
+
+@pytest.mark.parametrize("status", [429, 500, 503])
+def test_429_and_5xx_are_retried(fake_server, status):
+    def respond(body):
+        if len(srv.requests) <= 2:
+            return Reply(status=status, headers={"retry-after-ms": "5"}, error="busy")
+        return Reply('{"ok": 2}')
+
+    srv = fake_server(respond)
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=3)
+    assert llm.complete(REQ) == '{"ok": 2}'
+    assert len(srv.requests) == 3
+
+
+def test_retries_exhausted_is_a_clear_error(fake_server):
+    srv = fake_server(lambda body: Reply(status=500, headers={"retry-after-ms": "1"},
+                                         error="overloaded"))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=2)
+    with pytest.raises(LLMError, match=r"relations Task_1 .*HTTP 500 after retries: overloaded"):
+        llm.complete(REQ)
+    assert len(srv.requests) == 3
+
+
+def test_timeout_is_reported(fake_server):
+    srv = fake_server(lambda body: Reply('{"late": 1}', delay=1.0))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", timeout=0.2, max_retries=0)
+    with pytest.raises(LLMError, match=r"timed out after 0.2 s"):
+        llm.complete(REQ)
+
+
+def test_unreachable_server_is_reported():
+    llm = OpenAIChat("m", "http://127.0.0.1:9/v1", api_key="dummy", max_retries=0, timeout=2)
+    with pytest.raises(LLMError, match="cannot connect"):
+        llm.complete(REQ)
+
+
+@pytest.mark.parametrize("text, value", [
+    ('{"a": 1}', {"a": 1}),
+    ('Here it is:\n```json\n{"a": [1, 2]}\n```\nDone.', {"a": [1, 2]}),
+    ('Answer: {"a": "x}y", "b": {"c": 2}} thanks', {"a": "x}y", "b": {"c": 2}}),
+])
+def test_extract_json(text, value):
+    assert extract_json(text) == value
+
+
+def test_extract_json_rejects_prose():
+    with pytest.raises(ValueError, match="no JSON object"):
+        extract_json("I think Task_1.1 comes first.")
+
+
+def test_cassette_records_and_replays(tmp_path):
+    path = tmp_path / "c.json"
+    inner = ScriptedLLM({("relations", "Task_1"): '{"x": 1}'}, model="m1")
+    rec = CassetteLLM(Cassette(path), "record", inner, source="unit test")
+    assert rec.complete(REQ) == '{"x": 1}'
+    saved = json.loads(path.read_text())
+    assert saved["model"] == "m1" and saved["exchanges"][0]["source"] == "unit test"
+    rep = CassetteLLM(Cassette.load(path), "replay")
+    assert rep.complete(REQ) == '{"x": 1}'
+    assert len(inner.calls) == 1
+
+
+def test_replay_miss_names_stage_and_prompt(tmp_path):
+    path = tmp_path / "c.json"
+    Cassette(path, "m1").save()
+    rep = CassetteLLM(Cassette.load(path), "replay")
+    other = ChatRequest("grounding", "Task_1.2", ({"role": "user", "content": "Write each leaf"},))
+    with pytest.raises(CassetteMiss, match=r"stage 'grounding', Task_1.2(.|\n)*Write each leaf"):
+        rep.complete(other)
+
+
+def test_cassette_key_depends_on_model_messages_and_schema():
+    k = REQ.key("m")
+    assert k != REQ.key("n")
+    assert k != ChatRequest(REQ.stage, REQ.target, REQ.messages, None).key("m")
+    assert k == ChatRequest("other", "labels", REQ.messages, REQ.schema).key("m")
