@@ -8,7 +8,6 @@ import warnings
 from collections.abc import Sequence
 
 from rich.console import Console
-from rich.table import Table
 from rich.tree import Tree
 
 from hltl_env import __version__, data

@@ -71,7 +71,7 @@ class CompiledSpec:
         self.atom_bits: list[list[tuple[int, int]]] = []
         self.child_bits: list[list[tuple[int, int]]] = []
         self.bit_in_parent = [0] * K
-        for k, d in enumerate(self.dfas):
+        for d in self.dfas:
             ab, cb = [], []
             for bit, ap in enumerate(d.aps):
                 if ap in index:

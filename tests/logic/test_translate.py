@@ -118,6 +118,7 @@ def test_raw_construction_has_an_extra_initial_state_that_minimisation_removes()
     ("a xor b", "!(a <-> b)"),
     ("X[!] a", "X a"),
     ("G a", "a & WX G a"),
+    ("G F a", "F G a"),  # on finite traces both say "a at the last position"
 ])
 def test_equivalent_agrees_with_known_identities(f, g):
     assert equivalent(f, g)
@@ -127,7 +128,7 @@ def test_equivalent_agrees_with_known_identities(f, g):
 @pytest.mark.parametrize(("f", "g"), [
     ("X a", "WX a"),          # differ on one-letter traces
     ("F(a & X true)", "F a"),  # Spot's infinite-word rewrite, not valid on finite traces
-    ("G F a", "F G a"),
+    ("F a", "G a"),
     ("a U b", "a W b"),
     ("G a", "true"),
     ("X true", "true"),
