@@ -1,13 +1,25 @@
-"""The ``hltl`` command line: the one place that wires the layers together."""
+"""The ``hltl`` command line: the one place that wires the layers together.
+
+Sub-commands: ``check-spec``, ``show-spec``, ``demo``, ``run``, ``view``, and -- when their
+packages are present -- ``plan`` (``hltl_env.planning.command``) and ``translate``
+(``hltl_env.nl.command``). Heavy imports (gymnasium, rerun, matplotlib, the planners) happen
+inside the commands, so ``hltl --help`` is instant.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
+import subprocess
 import sys
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 from rich.console import Console
+from rich.table import Table
 from rich.tree import Tree
 
 from hltl_env import __version__, data
@@ -16,8 +28,37 @@ from hltl_env.errors import HLTLError, SpecWarning
 console = Console(highlight=False)
 err_console = Console(stderr=True, highlight=False)
 
+OPP_TASKS = ("opp_task1", "opp_task2", "opp_task3")
+SB3_HINT = ("loading a checkpoint needs stable-baselines3 (and sb3-contrib for MaskablePPO); "
+            "install a CPU torch first, pinned, then the extra:\n"
+            "  pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu\n"
+            "  pip install 'hltl_env[rl]'")
 
-def _spec_tree(spec) -> Tree:
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Wraps prose paragraphs but keeps the examples' line breaks."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        import textwrap
+
+        out = []
+        for para in text.split("\n\n"):
+            lines = para.splitlines()
+            if len(lines) > 1 or para.startswith((" ", "examples:")):
+                out.append("\n".join(indent + line for line in lines))
+            else:
+                out.append(textwrap.fill(para, width, initial_indent=indent,
+                                         subsequent_indent=indent))
+        return "\n\n".join(out)
+
+    def __init__(self, prog: str) -> None:
+        super().__init__(prog, max_help_position=30)
+        # argparse measures sub-command names one indent short, which wraps "check-spec"
+        # onto its own line; start the help column past the longest command name
+        self._action_max_length = 18
+
+
+def _spec_tree(spec, automata: bool = False) -> Tree:
     from hltl_env.logic import translate
 
     def label(n: str) -> str:
@@ -34,6 +75,8 @@ def _spec_tree(spec) -> Tree:
     grow(tree, spec.root)
     return tree
 
+
+# -- check-spec / show-spec ----------------------------------------------------------------------
 
 def cmd_check_spec(args: argparse.Namespace) -> int:
     from hltl_env.spec import load_spec
@@ -60,19 +103,401 @@ def cmd_check_spec(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def _dot_quote(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def spec_dot(spec) -> str:
+    """Graphviz source of a spec's tree: one box per node with its formula and DFA size."""
+    from hltl_env.logic import translate
+
+    lines = [f"digraph {_dot_quote(spec.name)} {{", "  rankdir=TB;",
+             '  node [shape=box, style="rounded,filled", fillcolor="#f4f4f4", '
+             'fontname="Helvetica", fontsize=10];']
+    for n in spec.node_ids:
+        dfa = translate(spec.formulas[n])
+        lab = "\\n".join(_dot_quote(x)[1:-1] for x in
+                          (n, str(spec.formulas[n]), f"({dfa.num_states} states)"))
+        fill = ', fillcolor="#dde8f7"' if spec.children[n] else ""
+        lines.append(f'  {_dot_quote(n)} [label="{lab}"{fill}];')
+    for n in spec.node_ids:
+        for c in spec.children[n]:
+            lines.append(f"  {_dot_quote(n)} -> {_dot_quote(c)};")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def cmd_show_spec(args: argparse.Namespace) -> int:
+    from hltl_env.errors import SpecError, did_you_mean
+    from hltl_env.logic import translate
+    from hltl_env.spec import load_spec
+
+    spec = load_spec(args.spec)
+    nodes = list(spec.node_ids)
+    if args.node:
+        unknown = [n for n in args.node if n not in spec.nodes]
+        if unknown:
+            raise SpecError(f"no node {unknown[0]!r} in spec {spec.name} "
+                            f"{did_you_mean(unknown[0], spec.node_ids)}", file=spec.source)
+        nodes = list(args.node)
+    if args.hoa:
+        for n in nodes:
+            sys.stdout.write(translate(spec.formulas[n]).to_hoa().rstrip("\n") + "\n")
+        return 0
+    if args.dot:
+        if args.node:
+            for n in nodes:
+                sys.stdout.write(translate(spec.formulas[n]).to_dot().rstrip("\n") + "\n")
+        else:
+            sys.stdout.write(spec_dot(spec))
+        return 0
+    agents = ", ".join(f"{a} (start {g.start})" if g.start else a
+                       for a, g in spec.agents.items()) or "none"
+    console.print(f"[bold]{spec.name}[/]  {spec.source or ''}")
+    if spec.instruction:
+        console.print(f"[dim]{spec.instruction}[/]")
+    console.print(f"map {spec.map or '-'}, agents {agents}, {len(spec.node_ids)} nodes, "
+                  f"{spec.depth} levels")
+    console.print(_spec_tree(spec))
+    for n in nodes:
+        dfa = translate(spec.formulas[n])
+        t = Table(title=f"{n}: {spec.formulas[n]}", title_justify="left", show_edge=False,
+                  pad_edge=False)
+        t.add_column("from", justify="right")
+        t.add_column("guard")
+        t.add_column("to", justify="right")
+        t.add_column("", style="dim")
+        for src, dst, guard in dfa.edges:
+            note = []
+            if dfa.accepting[dst]:
+                note.append("accepting")
+            if dfa.distance[dst] == float("inf"):
+                note.append("trap")
+            t.add_row(str(src), guard, str(dst), ", ".join(note))
+        console.print(t)
+    return 0
+
+
+# -- demo ----------------------------------------------------------------------------------------
+
 def cmd_demo(args: argparse.Namespace) -> int:
-    """Offline demo: validate and print every shipped spec."""
-    return cmd_check_spec(argparse.Namespace(specs=[]))
+    """Plan the OPP tasks offline, replay them through the monitor, record and plot."""
+    from hltl_env.world import load_map
+
+    try:
+        from hltl_env.planning import plan as plan_fn
+    except ImportError:
+        from hltl_env.planning.plan import plan as plan_fn
+    from hltl_env.viz.plot import plot_progress
+    from hltl_env.viz.rerun import record_rollout
+    from hltl_env.viz.rollout import replay
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    world = load_map(args.map)
+    rows, rollouts = [], []
+    with console.status("planning") as status:
+        for task in args.tasks:
+            status.update(f"planning {task} ({args.planner}, budget {args.budget:g} s)")
+            p = plan_fn(task, world, planner=args.planner, seed=args.seed, budget=args.budget)
+            ro = replay(p.spec, world, p.paths, name=task)
+            rrd = record_rollout(ro, out / f"{task}.rrd")
+            rollouts.append(ro)
+            rows.append((task, len(p.spec.agent_ids), ro, p, rrd))
+    png = plot_progress(rollouts, out / "progress.png",
+                        title=f"per-node progress of the planned OPP tasks ({world.name} map)")
+    t = Table(title=f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}",
+              title_justify="left")
+    for col, just in (("task", "left"), ("robots", "right"), ("makespan", "right"),
+                      ("travel", "right"), ("nodes done", "right"), ("success", "center"),
+                      ("plan s", "right")):
+        t.add_column(col, justify=just)
+    ok = True
+    for task, n_agents, ro, p, _rrd in rows:
+        ok &= ro.success
+        t.add_row(task, str(n_agents), str(ro.makespan if ro.makespan is not None else "-"),
+                  str(p.total_travel), f"{ro.nodes_done}/{len(ro.spec.node_ids)}",
+                  "[green]yes[/]" if ro.success else "[red]no[/]", f"{p.runtime_s:.2f}")
+    console.print(t)
+    console.print("recordings: " + ", ".join(str(r[4]) for r in rows))
+    console.print(f"progress plot: {png}")
+    console.print(f"open the recordings: [bold]hltl view {rows[0][4]}[/]  (or: rerun "
+                  f"{out}/*.rrd)")
+    return 0 if ok else 1
+
+
+# -- run -----------------------------------------------------------------------------------------
+
+class _PlannerPolicy:
+    """Plans once per episode from the env's start positions, then follows the paths."""
+
+    def __init__(self, env: Any, planner: str, budget: float, seed: int | None):
+        try:
+            from hltl_env.planning import plan as plan_fn
+        except ImportError:
+            from hltl_env.planning.plan import plan as plan_fn
+        self.plan_fn, self.env, self.planner, self.budget = plan_fn, env, planner, budget
+        self.seed = seed
+
+    def reset(self) -> None:
+        base = self.env.unwrapped
+        starts = dict(zip(base.agent_ids, base.positions, strict=True))
+        p = self.plan_fn(base.hltl_spec, base.world, planner=self.planner, starts=starts,
+                         seed=self.seed, budget=self.budget)
+        self.paths = [p.paths[a] for a in base.agent_ids]
+        self.t = 0
+        self.makespan = p.makespan
+
+    def __call__(self, obs: Any) -> Any:
+        import numpy as np
+
+        base = self.env.unwrapped
+        nbr = base.world.neighbors
+        acts = []
+        for path, v in zip(self.paths, base.positions, strict=True):
+            nxt = path[min(self.t + 1, len(path) - 1)]
+            hits = np.flatnonzero(nbr[v] == nxt)
+            acts.append(int(hits[0]) + 1 if nxt != v and hits.size else 0)
+        self.t += 1
+        return np.array(acts, dtype=np.int64)
+
+
+class _RandomPolicy:
+    """Uniform over each robot's valid actions (the action mask), seeded."""
+
+    def __init__(self, env: Any, seed: int | None):
+        import numpy as np
+
+        self.env = env
+        self.rng = np.random.default_rng(seed)
+        self.nvec = env.action_space.nvec
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, obs: Any) -> Any:
+        import numpy as np
+
+        mask = np.asarray(obs["action_mask"]).reshape(len(self.nvec), -1)
+        return np.array([self.rng.choice(np.flatnonzero(m)) for m in mask], dtype=np.int64)
+
+
+class _SB3Policy:
+    """A Stable-Baselines3 checkpoint (``.zip``): MaskablePPO when sb3-contrib has it, else PPO."""
+
+    def __init__(self, env: Any, path: Path):
+        try:
+            import stable_baselines3 as sb3
+        except ImportError:
+            raise HLTLError(f"cannot load {path}: {SB3_HINT}") from None
+        self.env, self.masked = env, False
+        errors = []
+        loaders = []
+        try:
+            from sb3_contrib import MaskablePPO
+
+            loaders.append((MaskablePPO, True))
+        except ImportError:
+            pass
+        loaders += [(sb3.PPO, False), (sb3.A2C, False), (sb3.DQN, False)]
+        for cls, masked in loaders:
+            try:
+                self.model = cls.load(str(path), device="cpu")
+                self.masked = masked
+                break
+            except Exception as e:  # noqa: BLE001 -- try the next algorithm
+                errors.append(f"{cls.__name__}: {e}")
+        else:
+            raise HLTLError(f"cannot load {path} as a Stable-Baselines3 checkpoint:\n  "
+                            + "\n  ".join(errors))
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, obs: Any) -> Any:
+        kw = {"action_masks": self.env.unwrapped.action_masks()} if self.masked else {}
+        action, _ = self.model.predict(obs, deterministic=True, **kw)
+        return action
+
+
+def _make_policy(args: argparse.Namespace, env: Any) -> Any:
+    if args.policy == "planner":
+        return _PlannerPolicy(env, args.planner, args.budget, args.seed)
+    if args.policy == "random":
+        return _RandomPolicy(env, args.seed)
+    path = Path(args.policy)
+    if not path.exists():
+        raise HLTLError(f"--policy {args.policy!r}: not 'planner' or 'random', and no such "
+                        "file (give a Stable-Baselines3 checkpoint .zip)")
+    return _SB3Policy(env, path)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    import gymnasium as gym
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    import hltl_env.envs as envs
+
+    envs.register_envs()
+    if args.episodes < 1:
+        raise HLTLError(f"--episodes must be >= 1, got {args.episodes}")
+    kwargs: dict[str, Any] = {"spec": args.spec, "reward": args.reward}
+    if args.map:
+        kwargs["map"] = args.map
+    if args.max_steps:
+        kwargs["max_steps"] = args.max_steps
+    env = gym.make(envs.ENV_ID, **kwargs)
+    if args.rrd:
+        from hltl_env.viz.rerun import RerunRecorder, episode_path
+
+        rrd = args.rrd
+        if args.episodes > 1 and "{" not in rrd:
+            p = Path(rrd)
+            rrd = str(p.with_name(f"{p.stem}-ep{{episode}}{p.suffix or '.rrd'}"))
+        env = RerunRecorder(env, rrd)
+    policy = _make_policy(args, env)
+    spec = env.unwrapped.hltl_spec
+    K = len(spec.node_ids)
+    results = []
+    cols = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[note]}"), TimeElapsedColumn())
+    with Progress(*cols, console=err_console, transient=False,
+                  disable=args.quiet) as progress:
+        bar = progress.add_task(f"{spec.name} / {args.policy}", total=args.episodes, note="")
+        for ep in range(args.episodes):
+            obs, info = env.reset(seed=None if args.seed is None else args.seed + ep)
+            policy.reset()
+            ret, steps, done = 0.0, 0, False
+            while not done:
+                obs, r, term, trunc, info = env.step(policy(obs))
+                ret += float(r)
+                steps += 1
+                done = term or trunc
+                if steps % 50 == 0:
+                    progress.update(bar, note=f"episode {ep}: step {steps}")
+            nodes_done = int((info["node_status"] == 1).sum())
+            outcome = ("success" if info["success"] else
+                       "violation" if info["violation"] else "truncated")
+            file = str(episode_path(rrd, ep, spec.name)) if args.rrd else ""
+            results.append((ep, steps, ret, nodes_done, outcome, file))
+            progress.update(bar, advance=1, note=f"last: {outcome} in {steps} steps")
+    env.close()
+    t = Table(title=f"hltl run {spec.name}: policy {args.policy}, {args.episodes} episode(s)",
+              title_justify="left")
+    for col, just in (("episode", "right"), ("steps", "right"), ("return", "right"),
+                      ("nodes done", "right"), ("outcome", "left")):
+        t.add_column(col, justify=just)
+    style = {"success": "green", "violation": "red", "truncated": "yellow"}
+    for ep, steps, ret, nd, outcome, _file in results:
+        row = [str(ep), str(steps), f"{ret:+.3f}", f"{nd}/{K}",
+               f"[{style[outcome]}]{outcome}[/]"]
+        t.add_row(*row)
+    console.print(t)
+    wins = sum(1 for r in results if r[4] == "success")
+    console.print(f"success {wins}/{len(results)}, mean return "
+                  f"{sum(r[2] for r in results) / len(results):+.3f}")
+    if args.rrd:
+        console.print("recordings: " + ", ".join(r[5] for r in results))
+        console.print(f"open them: [bold]hltl view {results[0][5]}[/]")
+    return 0
+
+
+# -- view ----------------------------------------------------------------------------------------
+
+def rerun_binary() -> str | None:
+    """The ``rerun`` viewer executable that ships with rerun-sdk (next to python, or on PATH)."""
+    here = Path(sys.executable).parent / ("rerun.exe" if os.name == "nt" else "rerun")
+    if here.exists():
+        return str(here)
+    return shutil.which("rerun")
+
+
+def _has_display() -> bool:
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    files = [Path(f) for f in args.files]
+    missing = [str(f) for f in files if not f.exists()]
+    if missing:
+        raise HLTLError(f"no such recording: {', '.join(missing)} "
+                        "(write one with 'hltl demo' or 'hltl run SPEC --rrd FILE.rrd')")
+    binary = rerun_binary()
+    names = " ".join(str(f) for f in files)
+    if binary is None:
+        err_console.print("the Rerun viewer is not installed here. Install it with "
+                          "[bold]pip install rerun-sdk[/] (same version as the recording, "
+                          f"0.41), then run [bold]rerun {names}[/]; or drag the files into "
+                          "the web viewer at https://rerun.io/viewer")
+        return 1
+    cmd = [binary, *map(str, files)]
+    if args.web:
+        cmd.append("--web-viewer")
+    elif not _has_display():
+        err_console.print(
+            "no display here (DISPLAY/WAYLAND_DISPLAY unset), so the native viewer cannot "
+            "start. Either\n"
+            f"  - serve the web viewer:  [bold]hltl view --web {names}[/]  "
+            "(then open the URL it prints; over ssh forward the ports first:\n"
+            "    ssh -L 9090:localhost:9090 -L 9876:localhost:9876 HOST), or\n"
+            f"  - copy the files to a machine with a display and run  [bold]rerun {names}[/]")
+        return 1
+    if args.print_command:
+        console.print(" ".join(cmd))
+        return 0
+    console.print(f"starting the Rerun viewer: {' '.join(cmd)}")
+    if args.web:
+        return subprocess.call(cmd)
+    subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL)
+    return 0
+
+
+# -- the parser ----------------------------------------------------------------------------------
+
+def _add_optional_commands(sub: Any) -> None:
+    """``plan`` and ``translate`` live with their layers; the CLI works without either."""
+    try:
+        from hltl_env.planning.command import add_plan_command
+    except ImportError:
+        add_plan_command = None
+    if add_plan_command is not None:
+        add_plan_command(sub)
+    try:
+        from hltl_env.nl.command import add_translate_command
+    except ImportError:
+        return
+
+    def verify_plan(spec: Any) -> Any:  # the semantic verifier: a plan exists
+        try:
+            from hltl_env.planning import plan as plan_fn
+        except ImportError:
+            from hltl_env.planning.plan import plan as plan_fn
+        return plan_fn(spec)
+
+    try:
+        add_translate_command(sub, verify_plan=verify_plan)
+    except TypeError:
+        add_translate_command(sub)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hltl",
-        description="Hierarchical LTL for multi-robot tasks: check specs, plan, run, record, "
-                    "and translate instructions.",
+        description="Hierarchical LTL for multi-robot tasks: check and show specs, plan, run "
+                    "policies in the supermarket, record runs for the Rerun viewer, and "
+                    "translate instructions into specs.",
         epilog="Shipped specs: " + ", ".join(data.shipped("specs")) +
-               ".  Run 'hltl COMMAND --help' for a command's options and examples.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+               "; maps: " + ", ".join(data.shipped("maps")) + ".\n\n"
+               "examples:\n"
+               "  hltl demo                              # plan, record and plot the OPP tasks\n"
+               "  hltl show-spec opp_task1\n"
+               "  hltl run opp_task2 --policy planner --rrd out/run.rrd\n"
+               "  hltl view out/opp_task1.rrd\n\n"
+               "Run 'hltl COMMAND --help' for a command's options and examples.",
+        formatter_class=_Formatter,
     )
     parser.add_argument("--version", action="version", version=f"hltl_env {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -80,16 +505,106 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "check-spec", help="validate specs and print their trees with automaton sizes",
         description="Validate hierarchical LTL spec files and print each tree: node, level, "
-                    "formula, DFA states and edges.",
+                    "formula, DFA states and edges. Exit status 1 if any spec is invalid.",
         epilog="examples:\n  hltl check-spec opp_task1\n  hltl check-spec specs/*.yaml\n"
                "  hltl check-spec            # every shipped spec",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        formatter_class=_Formatter)
     p.add_argument("specs", nargs="*", metavar="SPEC", help="spec name or file (default: all)")
     p.set_defaults(func=cmd_check_spec)
 
-    p = sub.add_parser("demo", help="the offline demo on the shipped specs and map",
-                       description="Run the offline demo on the shipped specs.")
+    p = sub.add_parser(
+        "show-spec", help="a spec's tree and every node's automaton (text, DOT or HOA)",
+        description="Print a spec: instruction, agents, the tree of nodes with formulas, and "
+                    "each node's minimal DFA as a table of edges (guard, accepting, trap). "
+                    "--dot prints Graphviz source instead: the tree, or with --node the "
+                    "nodes' automata; --hoa prints the automata in HOA v1 (Spot's autfilt "
+                    "reads it).",
+        epilog="examples:\n  hltl show-spec opp_task1\n"
+               "  hltl show-spec opp_task1 --node t1_1          # one node's automaton\n"
+               "  hltl show-spec opp_task1 --dot | dot -Tsvg > tree.svg\n"
+               "  hltl show-spec opp_task1 --node t1 --dot | dot -Tpng > t1.png\n"
+               "  hltl show-spec specs/opp_task2.yaml --node t1 --hoa | autfilt --stats=%s",
+        formatter_class=_Formatter)
+    p.add_argument("spec", metavar="SPEC", help="spec name or file")
+    p.add_argument("--node", "-n", action="append", metavar="ID",
+                   help="only this node's automaton (repeatable)")
+    fmt = p.add_mutually_exclusive_group()
+    fmt.add_argument("--dot", action="store_true", help="Graphviz source (tree, or --node DFAs)")
+    fmt.add_argument("--hoa", action="store_true", help="HOA v1 of the automata")
+    p.set_defaults(func=cmd_show_spec)
+
+    p = sub.add_parser(
+        "demo", help="plan, record and plot the three order-picking tasks (offline)",
+        description="The offline demo: plan the three order-picking tasks of the paper on the "
+                    "supermarket map, replay each plan through the hierarchy monitor, write one "
+                    "Rerun recording per task (OUT/<task>.rrd) and a plot of every node's "
+                    "progress over time (OUT/progress.png), and print a summary table. No "
+                    "network, no viewer needed.",
+        epilog="examples:\n  hltl demo\n  hltl demo --out /tmp/demo --seed 3\n"
+               "  hltl demo --tasks opp_task2 --budget 2\n"
+               "  hltl demo --map supermarket_regions --planner exact",
+        formatter_class=_Formatter)
+    p.add_argument("--out", "-o", default="out", metavar="DIR",
+                   help="output directory (default: out/)")
+    p.add_argument("--tasks", nargs="+", default=list(OPP_TASKS), metavar="SPEC",
+                   help="specs to run (default: the three OPP tasks)")
+    p.add_argument("--map", default="supermarket", help="map (default: supermarket)")
+    p.add_argument("--planner", default="fast", choices=("fast", "exact"),
+                   help="planner (default: fast)")
+    p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
+                   help="planning time budget per task (default: 10)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the start cells (default: 0)")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser(
+        "run", help="run a policy in the env for N episodes, optionally recording them",
+        description="Run a policy in HLTLMarket-v0 and print one row per episode (steps, "
+                    "return, nodes done, outcome). POLICY is 'planner' (plan from each "
+                    "episode's start cells and follow the plan), 'random' (uniform over valid "
+                    "moves), or the path of a Stable-Baselines3 checkpoint .zip (needs the "
+                    "'rl' extra). With --rrd every episode is written to its own Rerun "
+                    "recording: with several episodes OUT gets -ep<k> before its suffix "
+                    "(or put {episode} in the name).",
+        epilog="examples:\n  hltl run opp_task2 --policy planner --rrd out/planner.rrd\n"
+               "  hltl run opp_task1 --policy random --episodes 20 --seed 1\n"
+               "  hltl run opp_task3 --policy models/ppo_task3.zip --episodes 5 "
+               "--rrd 'out/ppo-{episode}.rrd'\n"
+               "  hltl run specs/opp_task2.yaml --map supermarket_regions --max-steps 300",
+        formatter_class=_Formatter)
+    p.add_argument("spec", metavar="SPEC", help="spec name or file")
+    p.add_argument("--policy", "-p", default="planner", metavar="POLICY",
+                   help="planner | random | PATH.zip (default: planner)")
+    p.add_argument("--episodes", "-n", type=int, default=1, help="episodes (default: 1)")
+    p.add_argument("--rrd", metavar="OUT", help="write Rerun recordings (.rrd)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed; episode k resets with seed+k (default: 0)")
+    p.add_argument("--map", help="map (default: the spec's)")
+    p.add_argument("--max-steps", type=int, help="step limit per episode (default: env's)")
+    p.add_argument("--reward", default="progress", choices=("progress", "potential", "sparse"),
+                   help="reward mode (default: progress)")
+    p.add_argument("--planner", default="fast", choices=("fast", "exact"),
+                   help="planner for --policy planner (default: fast)")
+    p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
+                   help="planning budget per episode (default: 10)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser(
+        "view", help="open recordings in the Rerun viewer",
+        description="Open .rrd recordings in the Rerun viewer (the 'rerun' program that "
+                    "rerun-sdk installs). Without a display, says how to view them: the web "
+                    "viewer (--web) or another machine.",
+        epilog="examples:\n  hltl view out/opp_task1.rrd\n  hltl view out/*.rrd"
+               "                 # several recordings side by side\n"
+               "  hltl view --web out/opp_task2.rrd     # serve the web viewer on :9090",
+        formatter_class=_Formatter)
+    p.add_argument("files", nargs="+", metavar="FILE.rrd", help="recordings")
+    p.add_argument("--web", action="store_true", help="serve the web viewer instead")
+    p.add_argument("--print-command", action="store_true",
+                   help="print the viewer command instead of running it")
+    p.set_defaults(func=cmd_view)
+
+    _add_optional_commands(sub)
     return parser
 
 

@@ -1,11 +1,12 @@
-# Region-level twin of supermarket.yaml (format: hltl_env/world/mapfile.py): 27 declared nodes
+# Region-level twin of supermarket.yaml (format: hltl_env/world/mapfile.py): 28 declared nodes
 # (85 with corridor nodes) instead of 540 cells. Each declared node stands for grid cells, and the
 # distance between any two declared nodes equals the grid distance between their cells, so the
 # distance between every pair of regions equals the grid's (tests/world/test_maps.py checks both).
 #
 #   j<x>            front-aisle junction, cell (x, 7), under each aisle column (unlabelled)
 #   <section>.w/.e  the section's west / east aisle column, cells (x, 8..12); joined to j<x> by 1
-#   dock.n, dock.s  dock cells (5, 5) (towards the aisles) and (5, 3) (towards packing), 2 apart
+#   dock.n, dock.s  dock cells (5, 5) (towards the aisles) and (5, 3) (towards packing), joined
+#                   through dock.m (5, 4), so that moving inside the dock never leaves it
 #   packing         packing cell (35, 3)
 #
 # Sections and the dock are two nodes, not one, because one point cannot be right: on the grid
@@ -20,6 +21,7 @@ description: >-
   joined by a front-aisle backbone; region-to-region distances equal the grid map's.
 nodes:
   dock.n: [5, 5]
+  dock.m: [5, 4]
   dock.s: [5, 3]
   packing: [35, 3]
   grocery.w: [5, 10]
@@ -80,7 +82,8 @@ edges:
   - [pet.e, furniture.w, {length: 2}]
   - [furniture.e, electronics.w, {length: 2}]
   # dock and packing
-  - [dock.n, dock.s, {length: 2}]
+  - [dock.n, dock.m]
+  - [dock.m, dock.s]
   - [dock.n, j5, {length: 2}]
   - [packing, j33, {length: 6}]
   - [dock.s, packing, {length: 30}]
@@ -104,7 +107,7 @@ regions:
     nodes: [electronics.w, electronics.e]
     synonyms: [electronic items]
   dock:
-    nodes: [dock.n, dock.s]
+    nodes: [dock.n, dock.m, dock.s]
     synonyms: [docking area, docking zone, depot]
   packing:
     nodes: [packing]

@@ -9,8 +9,9 @@ into plain numpy tables once, so a step is table look-ups plus one monitor step:
   then the elapsed-time fraction. An agent's observation is the same vector with its own (x, y)
   moved to the front (``agent_index[i]`` gathers it).
 
-Start positions come from ``sample_start`` so the single envs and the vector env draw the same
-cells from the same per-episode generator.
+Start positions come from ``sample_starts``, a counter-based draw from a key the env's seeded
+``np_random`` gives, so the single envs and the vector env (which resets many sub-envs in one numpy
+pass) draw the same cells. ``StartStream`` is the single envs' side of it.
 """
 
 from __future__ import annotations
@@ -76,6 +77,7 @@ class MarketCore:
         self.num_agents, self.num_tree_nodes = len(self.agent_ids), len(self.node_ids)
         self._build_actions()
         self._build_layout()
+        self._default_groups: list | None = None
         self.start = self.parse_start(start)
 
     # -- actions -------------------------------------------------------------------------------
@@ -200,29 +202,105 @@ class MarketCore:
                                     f"{', '.join(w.region_names)})") from None
         return out
 
-    def sample_start(self, rng: np.random.Generator,
-                     start: dict[str, tuple[str, Any]] | None = None) -> list[int]:
-        """Start nodes in ``agent_ids`` order: fixed nodes as given; agents sharing a start region
-        get distinct cells of it (``world.start_nodes``), regions drawn in first-mention order."""
-        start = self.start if start is None else start
-        pos = [0] * self.num_agents
-        groups: dict[str, list[int]] = {}
+    def start_groups(self, start: dict[str, tuple[str, Any]] | None = None) -> list:
+        """``[(agent indices, candidate cells or None for a fixed node, fixed node)]``."""
+        if start is None or start is self.start:
+            if self._default_groups is None:
+                self._default_groups = self._start_groups(self.start)
+            return self._default_groups
+        return self._start_groups(start)
+
+    def _start_groups(self, start: dict[str, tuple[str, Any]]) -> list:
+        groups: dict[Any, list[int]] = {}
+        out = []
         for i, a in enumerate(self.agent_ids):
             kind, ref = start[a]
             if kind == "node":
-                pos[i] = ref
+                out.append(([i], None, ref))
             else:
                 groups.setdefault(ref, []).append(i)
         for region, idx in groups.items():
-            if region is None:
-                free = np.flatnonzero(~np.asarray(self.world.corridor))
-                cells = [int(v) for v in rng.choice(free, size=len(idx), replace=len(idx) >
-                                                    len(free))]
-            else:
-                cells = self.world.start_nodes(region, len(idx), rng)
-            for i, v in zip(idx, cells, strict=True):
-                pos[i] = v
-        return pos
+            cells = (np.flatnonzero(~np.asarray(self.world.corridor)) if region is None
+                     else np.asarray(self.world.regions[region]))
+            out.append((idx, cells.astype(np.int64), -1))
+        return out
+
+    def sample_starts(self, keys: np.ndarray, episodes: np.ndarray,
+                      start: dict[str, tuple[str, Any]] | None = None) -> np.ndarray:
+        """Start nodes ``(M, agents)`` for M episodes, each given by a 63-bit ``key`` (drawn from
+        the env's seeded ``np_random``) and its episode number since that seeding.
+
+        Agents sharing a start region get distinct cells of it (every cell is used once before
+        any repeats when the region is smaller than the group), uniformly, as
+        ``world.start_nodes`` draws them. The draw is a counter-based hash of (key, episode,
+        agent), so the vector env resets any set of sub-envs in one numpy pass and still
+        reproduces each sub-env's single-env twin exactly.
+        """
+        keys = np.asarray(keys, dtype=np.uint64).reshape(-1)
+        episodes = np.asarray(episodes, dtype=np.uint64).reshape(-1)
+        M, A = keys.size, self.num_agents
+        out = np.empty((M, A), dtype=np.int64)
+        base = keys ^ _mix(episodes * np.uint64(A) + _GOLDEN)
+        for idx, cells, fixed in self.start_groups(start):
+            if cells is None:
+                out[:, idx[0]] = fixed
+                continue
+            m = cells.size
+            chosen: list[np.ndarray] = []  # indices into cells, of this round so far
+            for j, agent in enumerate(idx):
+                if j % m == 0:
+                    chosen = []
+                left = m - len(chosen)
+                bits = _mix(base + np.uint64(agent + 1) * _GOLDEN)
+                pick = (bits % np.uint64(left)).astype(np.int64)
+                # the pick-th cell not chosen yet: step over chosen indices in increasing order
+                for c in sorted_columns(chosen):
+                    pick += pick >= c
+                chosen.append(pick)
+                out[:, agent] = cells[pick]
+        return out
+
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+
+
+def _mix(x: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser: a well-mixed 64-bit hash, elementwise (uint64 arithmetic wraps)."""
+    x = np.asarray(x, dtype=np.uint64)
+    x = (x ^ (x >> np.uint64(30))) * _M1
+    x = (x ^ (x >> np.uint64(27))) * _M2
+    return x ^ (x >> np.uint64(31))
+
+
+def sorted_columns(cols: list[np.ndarray]) -> list[np.ndarray]:
+    """The chosen indices of each row in increasing order (rows sorted independently)."""
+    if len(cols) <= 1:
+        return cols
+    s = np.sort(np.stack(cols, axis=1), axis=1)
+    return [s[:, k] for k in range(s.shape[1])]
+
+
+class StartStream:
+    """Episode starts of one single env: a key from ``np_random`` at each seeding (and at the
+    first reset), then the episode counter (reset without a seed = next episode)."""
+
+    def __init__(self, core: MarketCore):
+        self.core, self.key, self.episode = core, None, 0
+
+    def next(self, rng: np.random.Generator, seeded: bool,
+             start: dict[str, tuple[str, Any]] | None = None) -> list[int]:
+        if seeded or self.key is None:
+            self.key, self.episode = draw_key(rng), 0
+        else:
+            self.episode += 1
+        return self.core.sample_starts(np.array([self.key], dtype=np.uint64),
+                                       np.array([self.episode]), start)[0].tolist()
+
+
+def draw_key(rng: np.random.Generator) -> int:
+    """The 63-bit start key an env draws from its generator when seeded."""
+    return int(rng.integers(0, 2**63))
 
 
 def node_features(status: np.ndarray, progress: np.ndarray) -> np.ndarray:

@@ -21,6 +21,8 @@ from hltl_env.envs.core import (
     Episode,
     InvalidActionError,
     MarketCore,
+    StartStream,
+    draw_key,
     node_features,
 )
 from hltl_env.envs.render import (
@@ -166,13 +168,14 @@ class HLTLMarketEnv(gym.Env):
         self.render_mode = render_mode
         self._renderer = make_renderer(self, render_mode, renderer)
         self._episode = Episode(c)
+        self._starts = StartStream(c)
         self._started = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         start = self.core.parse_start(options["start"]) if options and "start" in options \
             else None
-        self._episode.reset(self.core.sample_start(self.np_random, start))
+        self._episode.reset(self._starts.next(self.np_random, seed is not None, start))
         self._started = True
         return self._obs(), self._info()
 
@@ -298,7 +301,8 @@ class HLTLMarketVectorEnv(VectorEnv):
         self.t = np.zeros(N, dtype=np.int64)
         self._prev_done = np.zeros(N, dtype=bool)
         self._invalid = np.zeros((N, A), dtype=bool)
-        self._rngs: list[np.random.Generator] | None = None
+        self._keys: np.ndarray | None = None  # per sub-env start key and episode counter
+        self._episodes = np.zeros(N, dtype=np.int64)
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._feat = slice(c.pos_size, c.pos_size + c.feat_size)
@@ -318,35 +322,36 @@ class HLTLMarketVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != N:
                 raise HLTLError(f"reset: {len(seeds)} seeds for {N} envs")
-        if self._rngs is None:
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        else:
-            for i, s in enumerate(seeds):
-                if s is not None:
-                    self._rngs[i] = seeding.np_random(s)[0]
         options = options or {}
-        start = self.core.parse_start(options["start"]) if "start" in options else None
         rows = np.ones(N, dtype=bool)
         if options.get("reset_mask") is not None:
             rows = np.asarray(options["reset_mask"], dtype=bool)
             if rows.shape != (N,):
                 raise HLTLError(f"reset_mask must have shape ({N},), got {rows.shape}")
+        start = self.core.parse_start(options["start"]) if "start" in options else None
+        # the start stream of each reset row: reseeded (as the single env), or its next episode
+        self._episodes[rows] += 1
+        if self._keys is None:
+            self._keys = self.np_random.integers(0, 2**63, size=N).astype(np.uint64)
+            self._episodes[:] = 0
+        for i, s in enumerate(seeds):
+            if s is not None and rows[i]:
+                self._keys[i] = draw_key(seeding.np_random(s)[0])
+                self._episodes[i] = 0
         self._reset_rows(np.flatnonzero(rows), start)
         self._prev_done[rows] = False
         self._invalid[rows] = False
         return self._obs(), self._info()
 
     def _reset_rows(self, rows: np.ndarray, start: Any = None) -> None:
-        if self._rngs is None:
-            self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
-        sample, rngs = self.core.sample_start, self._rngs
-        for i in rows.tolist():
-            self.positions[i] = sample(rngs[i], start)
+        if rows.size:
+            self.positions[rows] = self.core.sample_starts(self._keys[rows],
+                                                           self._episodes[rows], start)
         self.t[rows] = 0
         self.monitor.reset(self.positions, rows)
 
     def step(self, actions: Any):
-        if self._rngs is None:
+        if self._keys is None:
             raise HLTLError("call reset() before step()")
         N, A, K, n = self._dims
         a = np.asarray(actions)
@@ -376,6 +381,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         truncated &= ~terminated
         if any_done:
             rows = np.flatnonzero(done)
+            self._episodes[rows] += 1
             self._reset_rows(rows)
             rewards[rows] = 0.0
             terminated[rows] = False
@@ -398,14 +404,13 @@ class HLTLMarketVectorEnv(VectorEnv):
         return {"observation": obs, "action_mask": mask}
 
     def _info(self) -> dict[str, Any]:
-        mon = self.monitor
-        cp = np.copy if self.copy else (lambda x: x)
+        mon, cp = self.monitor, self.copy
         event = mon.done_now.astype(np.int8)
         event[mon.failed_now] = 2
         info = {
-            "node_state": cp(mon.state),
-            "node_distance": cp(mon.distance),
-            "node_status": cp(mon.status),
+            "node_state": mon.state.astype(np.int64, copy=cp),
+            "node_distance": mon.distance.astype(np.float64, copy=cp),
+            "node_status": mon.status.astype(np.int8, copy=cp),
             "node_progress": self._progress,
             "node_event": event,
             "success": mon.success.copy(),

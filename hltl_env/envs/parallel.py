@@ -15,7 +15,7 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from hltl_env.envs.core import DEFAULT_MAX_STEPS, Episode, MarketCore
+from hltl_env.envs.core import DEFAULT_MAX_STEPS, Episode, MarketCore, StartStream
 from hltl_env.envs.market import _core, episode_frame
 from hltl_env.envs.render import (
     RENDER_MODES,
@@ -113,6 +113,7 @@ class MarketParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self._renderer = make_renderer(self, render_mode, renderer)
         self._episode = Episode(c)
+        self._starts = StartStream(c)
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._np_random: np.random.Generator | None = None
         self._started = False
@@ -136,6 +137,7 @@ class MarketParallelEnv(ParallelEnv):
             self.core = copy.copy(self.core)
             self.core.max_steps = value
             self._episode = Episode(self.core)
+            self._starts = StartStream(self.core)
             self._started = False
             self.agents = []
 
@@ -150,7 +152,7 @@ class MarketParallelEnv(ParallelEnv):
             self._np_random, _ = seeding.np_random(seed)
         start = self.core.parse_start(options["start"]) if options and "start" in options \
             else None
-        self._episode.reset(self.core.sample_start(self._np_random, start))
+        self._episode.reset(self._starts.next(self._np_random, seed is not None, start))
         self.agents = list(self.possible_agents)
         self._started = True
         info = self._episode.info()

@@ -22,14 +22,21 @@ MAX_TABLE_APS = 20
 Cube = tuple[int, int]  # (care mask, value bits)
 
 
+@functools.lru_cache(maxsize=4096)
+def _submasks(free: int) -> np.ndarray:
+    out = np.zeros(1, dtype=np.int64)
+    bit = 1
+    while bit <= free:
+        if free & bit:
+            out = np.concatenate((out, out | bit))
+        bit <<= 1
+    out.setflags(write=False)
+    return out
+
+
 def cube_letters(care: int, value: int, k: int) -> np.ndarray:
     """All letters over ``k`` bits matching the cube, as an int64 array."""
-    out = np.array([value], dtype=np.int64)
-    for i in range(k):
-        bit = 1 << i
-        if not care & bit:
-            out = np.concatenate((out, out | bit))
-    return out
+    return _submasks(((1 << k) - 1) & ~care) | value
 
 
 def merge_cubes(cubes: Iterable[Cube], limit: int = 64) -> list[Cube]:

@@ -35,7 +35,7 @@ try:  # CUDD is much faster; fall back to the pure-Python BDDs of dd.
     from dd import cudd as _bddmod
 
     def _new_bdd() -> Any:
-        b = _bddmod.BDD(memory_estimate=2**24, initial_cache_size=2**12)
+        b = _bddmod.BDD(memory_estimate=2**18, initial_cache_size=2**8)  # soft targets; grows
         b.configure(reordering=False)
         return b
 except ImportError:  # pragma: no cover - depends on the dd build

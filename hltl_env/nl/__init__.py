@@ -1,0 +1,51 @@
+"""The LLM pipeline: multi-sentence instructions -> hierarchical LTL spec, verified in a loop.
+
+>>> from hltl_env.nl import translate, CassetteLLM, Cassette       # doctest: +SKIP
+>>> tr = translate(text, world=load_map("supermarket"), agents={"r1": "dock"},
+...                llm=OpenAIChat("gpt-4o", base_url=...))            # doctest: +SKIP
+>>> write_spec(tr, "task.yaml")                                     # doctest: +SKIP
+
+Stages (``pipeline``): decompose (LLM) -> structure (``tree.parse_outline``) -> relations
+(``relations``: LLM or rule-based reader, compiled to LTLf) -> grounding (``grounding``: LLM or
+lexical matcher) -> assemble -> syntax and semantic verification, errors fed back to the stage
+that caused them. ``client``: OpenAI-compatible endpoints and cassettes. ``prompts``: the prompt
+texts. ``evaluation``: accuracy against ``specs/eval``. ``command``: ``hltl translate``.
+Layer rule: nothing here imports ``planning``; the planner comes in as ``verify_plan``.
+"""
+
+from hltl_env.nl.client import (
+    Cassette,
+    CassetteLLM,
+    CassetteMiss,
+    ChatRequest,
+    LLMError,
+    OpenAIChat,
+    ScriptedLLM,
+)
+from hltl_env.nl.grounding import GroundingError, LeafGrounding, Lexicon, ground_leaf
+from hltl_env.nl.pipeline import StageEvent, Translation, translate, write_spec
+from hltl_env.nl.relations import (
+    KINDS,
+    ParentRelations,
+    Relation,
+    RelationError,
+    compile_relations,
+    outline_relations,
+    read_relations,
+)
+from hltl_env.nl.tree import (
+    OutlineError,
+    Task,
+    TaskTree,
+    parse_outline,
+    tree_from_json,
+    tree_to_json,
+)
+
+__all__ = [
+    "KINDS", "Cassette", "CassetteLLM", "CassetteMiss", "ChatRequest", "GroundingError", "LLMError",
+    "LeafGrounding", "Lexicon", "OpenAIChat", "OutlineError", "ParentRelations", "Relation",
+    "RelationError", "ScriptedLLM", "StageEvent", "Task", "TaskTree", "Translation",
+    "compile_relations", "ground_leaf", "outline_relations", "parse_outline", "read_relations",
+    "translate", "tree_from_json", "tree_to_json", "write_spec",
+]

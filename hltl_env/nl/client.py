@@ -56,7 +56,7 @@ class ChatRequest:
     @property
     def prompt_head(self) -> str:
         last = next((m["content"] for m in reversed(self.messages) if m["role"] == "user"), "")
-        return last[:300]
+        return last if len(last) <= 420 else f"{last[:240]} [...] {last[-160:]}"
 
 
 class LLM(Protocol):
@@ -253,7 +253,7 @@ class CassetteLLM:
                 raise CassetteMiss(
                     f"{where}: no recorded answer for stage '{request.stage}', {request.target} "
                     f"(model {self.model}, key {key}); the prompt starts:\n  "
-                    + request.prompt_head.replace("\n", "\n  ")[:400]
+                    + request.prompt_head.replace("\n", "\n  ")
                     + "\n(the prompt or model differs from the recording: record again with "
                     "--record)")
             return entry["response"]

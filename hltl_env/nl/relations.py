@@ -269,7 +269,9 @@ def _tokenize(sentence: str, lift: Callable[[str], str]) -> list[_Clause]:
 
     def sub(m: re.Match) -> str:
         lists.append([lift(n) for n in task_refs(m.group(0))])
-        return f"\u27e8{len(lists) - 1}\u27e9"
+        # Keep an "or" of the list visible to the clause reader ("1.1 or 1.2 is enough").
+        either = "either " if re.search(r"\bor\b", m.group(0), re.IGNORECASE) else ""
+        return f"{either}\u27e8{len(lists) - 1}\u27e9"
 
     marked = _LIST.sub(sub, sentence.replace("\\_", "_"))
     clauses = []
@@ -370,6 +372,8 @@ def _read_clause(c: _Clause, prev: list[str], subject: str | None,
     if (m := _BEFORE.search(text)) is not None:
         left, right = left_right(m)
         if left and right:
+            if _NEG.search(text[:m.start()]):        # "1.2 (must) not (happen) before 1.1"
+                return [Relation("precedes", tuple(right), tuple(left))], right + left
             return [Relation("precedes", tuple(left), tuple(right))], left + right
     if (m := _AFTER.search(text)) is not None:
         left, right = left_right(m)

@@ -7,7 +7,7 @@ between them, whose only property that matters is their duration (at least the n
 longer by loitering on a neutral node). The exact search works on this abstraction.
 
 On maps whose regions span many cells (the grid) a region keeps only its *entry cells*: for every
-other key node, the cell of the region nearest to it (``restrict=True``). That is optimal on maps
+other region (and the start), the cell of the region nearest to it (``restrict=True``). That is optimal on maps
 with point regions (the regions map) and a documented restriction on the grid.
 """
 
@@ -91,25 +91,25 @@ def agent_graph(world, bits: list[int], start: int, restrict: bool | None = None
 
 def _entry_cells(world, bits: np.ndarray, key_set: set[int], start: int,
                  extra: tuple[int, ...]) -> set[int]:
-    """Keep, of every class of key nodes, the cells nearest to each node of another class."""
+    """Keep, of every class of key nodes, the cell nearest to each other class and to the start.
+
+    A class is the set of nodes where the robot makes the same atoms true (a region, for the
+    usual ``<region>_<robot>`` atoms). Ties go to the lowest node index, so facing classes pick
+    aligned cells.
+    """
     by_class: dict[int, list[int]] = {}
     for v in key_set:
         by_class.setdefault(int(bits[v]), []).append(v)
-    anchors = sorted(key_set)
     keep = {int(start), *extra}
-    D = world.dist
-    for c, members in by_class.items():
-        if c == 0:
-            continue
-        m = np.array(sorted(members))
-        for a in anchors:
-            if bits[a] == c:
-                continue
-            dd = D[a, m].astype(np.int64)
-            dd[dd < 0] = 1 << 40
-            keep.add(int(m[int(np.argmin(dd))]))
-    keep |= _escape(world, bits, int(start))
-    return keep
+    D = world.dist.astype(np.int64)
+    D = np.where(D < 0, 1 << 40, D)
+    groups = {c: np.array(sorted(m)) for c, m in by_class.items() if c != 0}
+    for c, m in groups.items():
+        others = [g for c2, g in groups.items() if c2 != c] + [np.array([start])]
+        for g in others:
+            d = D[np.ix_(g, m)].min(axis=0)
+            keep.add(int(m[int(np.argmin(d))]))
+    return keep | _escape(world, bits, int(start))
 
 
 def _escape(world, bits: np.ndarray, start: int) -> set[int]:

@@ -78,3 +78,31 @@ def split(spec: Spec, world: Any, agent_of_atom: dict[str, int]) -> list[Spec]:
         sub = replace(spec, nodes=sub_nodes, source=None, lines={})
         out.append(validate(sub, world))
     return out
+
+
+def agent_of_atom(spec: Spec) -> dict[str, Any]:
+    """Atom -> the agent it depends on (``"*"`` for propositions any agent can make true)."""
+    out: dict[str, Any] = {}
+    agents = sorted(spec.agents, key=len, reverse=True)
+    for a in spec.atomic_propositions:
+        if a in spec.propositions:
+            p = spec.propositions[a]
+            out[a] = p.agents[0] if p.agents and len(p.agents) == 1 else "*"
+            continue
+        for x in agents:
+            if a.endswith("_" + x):
+                out[a] = x
+                break
+    return out
+
+
+def join(parts: list[dict[str, list[int]]], agents: tuple[str, ...],
+         starts: dict[str, int]) -> dict[str, list[int]]:
+    """Merge per-part paths (a robot moves in at most one part); pad with its last node."""
+    T = max((len(p) for part in parts for p in part.values()), default=1)
+    out = {}
+    for a in agents:
+        moving = [part[a] for part in parts if a in part and len(set(part[a])) > 1]
+        p = moving[0] if moving else [starts[a]]
+        out[a] = list(p) + [p[-1]] * (T - len(p))
+    return out

@@ -271,3 +271,21 @@ def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list
                 while len(paths[i]) < T + 1:
                     paths[i].append(starts[i])
     return T, paths
+
+
+def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int,
+               restrict: bool | None = None, upper_bound: int | None = None
+               ) -> dict[str, list[int]]:
+    """Exact plan for a bound spec: independent root parts are solved separately, then joined."""
+    from hltl_env.planning.decompose import agent_of_atom, join, split
+
+    parts = split(spec, world, agent_of_atom(spec))
+    results = []
+    for part in parts:
+        model = Model(part, world)
+        st = [starts[a] for a in part.agent_ids]
+        left = max(0.5, deadline - time.perf_counter())
+        _, paths = solve(model, st, restrict=restrict, max_expansions=max_expansions,
+                         time_limit=left, upper_bound=upper_bound)
+        results.append(dict(zip(part.agent_ids, paths, strict=True)))
+    return join(results, spec.agent_ids, starts)

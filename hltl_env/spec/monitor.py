@@ -493,7 +493,7 @@ class BatchMonitor:
             if rows.size == 0:
                 return reward
         positions = np.asarray(positions)
-        before = self._deff[rows]
+        before = self._deff.copy() if full else self._deff[rows]  # a view would be overwritten
         self._advance(rows, positions if full else positions[rows])
         self.t[rows] += 1
         d = self.distance[rows]

@@ -12,6 +12,7 @@ viz never imports ``planning`` or ``nl``: planner paths reach it as plain per-ag
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 from hltl_env.viz.render import FrameRenderer, MapRenderer, RgbRenderer
@@ -54,7 +55,5 @@ def register_render_modes() -> None:
     register_renderer("rerun", _rerun_factory)
 
 
-try:
+with contextlib.suppress(ImportError):  # envs not importable: frames still work
     register_render_modes()
-except ImportError:  # envs not importable (e.g. a partial install): frames still work
-    pass

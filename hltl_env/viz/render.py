@@ -29,7 +29,6 @@ from hltl_env.viz.style import (
     OBSTACLE,
     STATUS_COLORS,
     agent_color,
-    hex_color,
     region_color,
 )
 
@@ -184,7 +183,7 @@ class MapRenderer:
                     _stamp(img, *self.pixel(v), *big, tint[v])
         items = []
         fs = max(6.0, c * 0.5)
-        for k, name in enumerate(w.region_names):
+        for name in w.region_names:
             nodes = w.regions[name]
             if not len(nodes):
                 continue

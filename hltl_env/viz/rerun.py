@@ -46,6 +46,8 @@ from pettingzoo.utils.wrappers import BaseParallelWrapper
 from hltl_env.viz.style import FREE, OBSTACLE, STATUS_COLORS, agent_color, region_color
 
 APPLICATION_ID = "hltl_env"
+# static map archetypes per (world, spec): built once, logged into every episode's file
+_STATIC_CACHE: dict[tuple, tuple[Any, Any, list]] = {}
 TIMELINE = "step"
 
 
@@ -54,14 +56,6 @@ def view_xy(world: Any) -> np.ndarray:
     pos = np.asarray(world.positions, dtype=np.float32).copy()
     pos[:, 1] = pos[:, 1].max() - pos[:, 1]
     return pos
-
-
-def node_path(spec: Any, node: str) -> str:
-    """Entity sub-path of a spec node: its ancestors' ids then its own (``t1/t1_1/t1_1_2``)."""
-    parts = [node]
-    while spec.parent[parts[-1]]:
-        parts.append(spec.parent[parts[-1]])
-    return "/".join(rr.escape_entity_path_part(p) for p in reversed(parts))
 
 
 def episode_path(path: str | Path, episode: int, spec: str = "") -> Path:
@@ -106,17 +100,16 @@ class EpisodeRecorder:
     def __init__(self, world: Any, spec: Any, path: str | Path | None = None, *,
                  episode: int = 0, trail: int = 8, recording_id: str | None = None,
                  stream: rr.RecordingStream | None = None, name: str | None = None):
-        from hltl_env.spec import load_spec
+        from hltl_env.spec import Spec, load_spec
 
         self.world = world
-        self.spec = spec = load_spec(spec, world)
+        self.spec = spec = spec if isinstance(spec, Spec) else load_spec(spec, world)
         self.episode, self.trail = int(episode), int(trail)
         self.path = Path(path) if path is not None else None
         self.agents = spec.agent_ids
         self._xy = view_xy(world)
         self._colors = np.array([agent_color(i) for i in range(len(self.agents))],
                                 dtype=np.uint8)
-        self._paths = {n: node_path(spec, n) for n in spec.node_ids}
         self._trails: list[list[int]] = [[] for _ in self.agents]
         self._return = 0.0
         self._t = -1
@@ -131,11 +124,14 @@ class EpisodeRecorder:
             stream.send_recording_name(name or f"{spec.name} episode {self.episode}")
         self.rec = stream
         self._static_done = False
+        self.flush_every = 512
+        self._clear()
 
     # -- static --------------------------------------------------------------------------------
 
-    def _log_static(self) -> None:
-        rec, w, xy = self.rec, self.world, self._xy
+    def _static_items(self) -> list[tuple[str, Any]]:
+        w, xy = self.world, self._xy
+        items: list[tuple[str, Any]] = []
         tint = np.tile(FREE, (w.num_nodes, 1))
         for k, name in enumerate(w.region_names):
             tint[w.regions[name]] = region_color(k)
@@ -149,72 +145,120 @@ class EpisodeRecorder:
             for name in w.region_names:
                 in_region[w.regions[name]] = True
             plain = ~in_region
-            rec.log("world/map/cells", rr.Boxes2D(
+            items.append(("world/map/cells", rr.Boxes2D(
                 centers=xy[plain], sizes=np.full((int(plain.sum()), 2), 0.94, np.float32),
-                colors=FREE, draw_order=0.0), static=True)
+                colors=FREE, draw_order=0.0)))
             if len(ox):
                 obs = np.stack([ox, (gh - 1) - oy], axis=1).astype(np.float32)
-                rec.log("world/map/shelves", rr.Boxes2D(
+                items.append(("world/map/shelves", rr.Boxes2D(
                     centers=obs, sizes=np.ones((len(obs), 2), np.float32), colors=OBSTACLE,
-                    draw_order=0.0), static=True)
+                    draw_order=0.0)))
         else:
             edges = [[xy[a], xy[b]] for a, b in w.graph.edges]
-            rec.log("world/map/edges", rr.LineStrips2D(edges, colors=[150, 150, 150], radii=0.08,
-                                                       draw_order=0.0), static=True)
-            rec.log("world/map/nodes", rr.Points2D(
+            items.append(("world/map/edges", rr.LineStrips2D(edges, colors=[150, 150, 150], radii=0.08,
+                                                       draw_order=0.0)))
+            items.append(("world/map/nodes", rr.Points2D(
                 xy, colors=tint, radii=np.where(w.corridor, 0.12, 0.4).astype(np.float32),
-                draw_order=1.0), static=True)
+                draw_order=1.0)))
         for k, name in enumerate(w.region_names):
             nodes = w.regions[name]
             color = region_color(k)
             base = f"world/regions/{rr.escape_entity_path_part(name)}"
             if w.grid is not None:
-                rec.log(base, rr.Boxes2D(centers=xy[nodes],
+                items.append((base, rr.Boxes2D(centers=xy[nodes],
                                          sizes=np.full((len(nodes), 2), 0.94, np.float32),
-                                         colors=color, draw_order=0.5), static=True)
+                                         colors=color, draw_order=0.5)))
             c = xy[nodes].mean(axis=0)
-            rec.log(f"{base}/label", rr.Points2D([c], radii=0.05, colors=color, labels=[name],
-                                                 show_labels=True, draw_order=3.0), static=True)
-        for n in self.spec.node_ids:
-            level = self.spec.level[n]
-            rec.log(f"progress/{self._paths[n]}", rr.SeriesLines(
-                names=n, widths=max(1.0, 4.0 - level)), static=True)
-        rec.log("reward/step", rr.SeriesLines(names="reward", colors=[70, 130, 220]), static=True)
-        rec.log("reward/return", rr.SeriesLines(names="return", colors=[40, 170, 70]),
-                static=True)
+            items.append((f"{base}/label", rr.Points2D([c], radii=0.05, colors=color, labels=[name],
+                                                 show_labels=True, draw_order=3.0)))
+        items.append(("world/robots", rr.Points2D.from_fields(
+            colors=self._colors, radii=0.38, labels=list(self.agents), show_labels=True,
+            draw_order=5.0)))
+        for i, a in enumerate(self.agents):
+            items.append((f"world/trails/{rr.escape_entity_path_part(a)}", rr.LineStrips2D.from_fields(
+                colors=self._colors[i], radii=0.1, draw_order=4.0)))
+        names = list(self.spec.node_ids)
+        widths = [max(1.0, 4.0 - self.spec.level[n]) for n in names]
+        for entity in ("progress", "automaton/state", "automaton/distance"):
+            items.append((entity, rr.SeriesLines(names=names, widths=widths)))
+        items.append(("reward/step", rr.SeriesLines(names="reward", colors=[70, 130, 220])))
+        items.append(("reward/return", rr.SeriesLines(names="return", colors=[40, 170, 70]),
+                ))
+        return items
+
+    def _log_static(self) -> None:
+        key = (id(self.world), id(self.spec), tuple(self.agents))
+        hit = _STATIC_CACHE.get(key)
+        if hit is None or hit[0] is not self.world or hit[1] is not self.spec:
+            if len(_STATIC_CACHE) >= 8:
+                _STATIC_CACHE.pop(next(iter(_STATIC_CACHE)))
+            hit = _STATIC_CACHE[key] = (self.world, self.spec, self._static_items())
+        for entity, archetype in hit[2]:
+            self.rec.log(entity, archetype, static=True)
         self._static_done = True
 
     # -- per step ------------------------------------------------------------------------------
+    # Steps are buffered and sent as columns (``send_columns``) on ``flush``: one call per
+    # entity per flush instead of one ``log`` per entity per step, which is ~100x cheaper.
+    # Events are rare and logged at once.
 
-    def _log_world(self, positions: Sequence[int]) -> None:
-        rec = self.rec
+    def _clear(self) -> None:
+        self._times: list[int] = []
+        self._rows_xy: list[np.ndarray] = []
+        self._rows_trail: list[list[np.ndarray]] = []
+        self._rows_nodes: list[tuple[int, Any, Any, Any]] = []
+        self._rows_reward: list[tuple[int, float]] = []
+        self._rows_return: list[tuple[int, float]] = []
+
+    def _buffer_world(self, positions: Sequence[int]) -> None:
         pos = [int(p) for p in positions]
-        rec.log("world/robots", rr.Points2D(self._xy[pos], colors=self._colors, radii=0.38,
-                                            labels=list(self.agents), show_labels=True,
-                                            draw_order=5.0))
-        for i, a in enumerate(self.agents):
-            tr = self._trails[i]
+        self._times.append(self._t)
+        self._rows_xy.append(self._xy[pos])
+        strips = []
+        for i, tr in enumerate(self._trails):
             tr.append(pos[i])
             del tr[:-self.trail - 1]
-            if len(tr) >= 2:
-                rec.log(f"world/trails/{rr.escape_entity_path_part(a)}", rr.LineStrips2D(
-                    [self._xy[tr]], colors=self._colors[i], radii=0.1, draw_order=4.0))
+            strips.append(self._xy[tr])
+        self._rows_trail.append(strips)
 
-    def _log_nodes(self, info: dict[str, Any]) -> None:
+    def _buffer_nodes(self, info: dict[str, Any]) -> None:
+        self._rows_nodes.append((self._t, info.get("node_progress"), info.get("node_state"),
+                                 info.get("node_distance")))
+
+    def flush(self) -> None:
+        """Send the buffered steps to the stream (``close`` calls it; so does every
+        ``flush_every``-th step)."""
         rec = self.rec
-        progress = info.get("node_progress")
-        state = info.get("node_state")
-        dist = info.get("node_distance")
-        for k, n in enumerate(self.spec.node_ids):
-            p = self._paths[n]
-            if progress is not None:
-                rec.log(f"progress/{p}", rr.Scalars(float(progress[k])))
-            if state is not None:
-                rec.log(f"automaton/{p}/state", rr.Scalars(float(state[k])))
-            if dist is not None and np.isfinite(dist[k]):
-                rec.log(f"automaton/{p}/distance", rr.Scalars(float(dist[k])))
+        if self._times:
+            seq = [rr.TimeColumn(TIMELINE, sequence=self._times)]
+            A = len(self.agents)
+            rec.send_columns("world/robots", indexes=seq, columns=rr.Points2D.columns(
+                positions=np.concatenate(self._rows_xy)).partition([A] * len(self._times)))
+            for i, a in enumerate(self.agents):
+                rec.send_columns(f"world/trails/{rr.escape_entity_path_part(a)}", indexes=seq,
+                                 columns=rr.LineStrips2D.columns(
+                                     strips=[row[i] for row in self._rows_trail]))
+        rows = [r for r in self._rows_nodes if r[1] is not None]
+        if rows:
+            seq = [rr.TimeColumn(TIMELINE, sequence=[r[0] for r in rows])]
+            K = len(self.spec.node_ids)
+            for entity, j in (("progress", 1), ("automaton/state", 2),
+                              ("automaton/distance", 3)):
+                vals = np.array([r[j] for r in rows], dtype=np.float64)
+                if j == 3:
+                    vals[~np.isfinite(vals)] = np.nan  # a trap: a gap in the plot
+                rec.send_columns(entity, indexes=seq, columns=rr.Scalars.columns(
+                    scalars=vals.ravel()).partition([K] * len(rows)))
+        for entity, buf in (("reward/step", self._rows_reward),
+                            ("reward/return", self._rows_return)):
+            if buf:
+                rec.send_columns(entity, indexes=[rr.TimeColumn(
+                    TIMELINE, sequence=[t for t, _ in buf])],
+                    columns=rr.Scalars.columns(scalars=np.array([v for _, v in buf])))
+        self._clear()
 
     def _text(self, text: str, level: str = rr.TextLogLevel.INFO, color: Any = None) -> None:
+        self.rec.set_time(TIMELINE, sequence=self._t)
         self.rec.log("events", rr.TextLog(text, level=level, color=color))
 
     def _log_events(self, info: dict[str, Any]) -> None:
@@ -234,47 +278,51 @@ class EpisodeRecorder:
         """Log the static map (once) and letter 0: the start positions."""
         if not self._static_done:
             self._log_static()
+        if self._t >= 0:
+            self.flush()
         self._t, self._return = 0, 0.0
         self._trails = [[] for _ in self.agents]
-        self.rec.set_time(TIMELINE, sequence=0)
-        self._log_world(positions)
+        self._buffer_world(positions)
         names = self.world.node_names
         self._text(f"episode {self.episode} start: " + ", ".join(
             f"{a} at {names[int(p)]}" for a, p in zip(self.agents, positions, strict=True)))
         if info is not None:
-            self._log_nodes(info)
+            self._buffer_nodes(info)
             self._log_events(info)
-        self.rec.log("reward/return", rr.Scalars(0.0))
+        self._rows_return.append((0, 0.0))
 
     def step(self, positions: Sequence[int], reward: float, info: dict[str, Any] | None = None,
-             *, invalid: Sequence[str] | dict[str, Any] = (), truncated: bool = False) -> None:
+             *, invalid: Sequence[str] | dict[str, Any] = (), truncated: bool = False,
+             t: int | None = None) -> None:
         """Log letter t (the positions after step t), its reward, node series and events.
 
         ``invalid`` lists the agents whose move this step was invalid (or maps agent -> the
-        action it tried)."""
+        action it tried); ``t`` overrides the step number (default: previous + 1)."""
         if self._t < 0:
             raise RuntimeError("EpisodeRecorder.step() before reset()")
-        self._t += 1
-        self.rec.set_time(TIMELINE, sequence=self._t)
-        self._log_world(positions)
+        self._t = self._t + 1 if t is None else int(t)
+        self._buffer_world(positions)
         self._return += float(reward)
-        self.rec.log("reward/step", rr.Scalars(float(reward)))
-        self.rec.log("reward/return", rr.Scalars(self._return))
+        self._rows_reward.append((self._t, float(reward)))
+        self._rows_return.append((self._t, self._return))
         for a in invalid:
             what = f" (action {invalid[a]})" if isinstance(invalid, dict) else ""
-            self._text(f"invalid move: {a}{what} at {self.world.node_names[int(positions[self.agents.index(a)])]}",
-                       rr.TextLogLevel.WARN)
+            where = self.world.node_names[int(positions[self.agents.index(a)])]
+            self._text(f"invalid move: {a}{what} at {where}", rr.TextLogLevel.WARN)
         if info is not None:
-            self._log_nodes(info)
+            self._buffer_nodes(info)
             self._log_events(info)
         if truncated and not (info or {}).get("success") and not (info or {}).get("violation"):
             self._text(f"truncated at step {self._t}", rr.TextLogLevel.WARN)
+        if len(self._times) >= self.flush_every:
+            self.flush()
 
     def close(self) -> None:
         """Flush and finish the file (idempotent)."""
         if self._closed:
             return
         self._closed = True
+        self.flush()
         if self._owns_stream:
             self.rec.disconnect()
         else:

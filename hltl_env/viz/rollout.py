@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env.errors import HLTLError
-from hltl_env.spec import STATUS_NAMES, Monitor, load_spec
+from hltl_env.spec import STATUS_NAMES, Monitor, Spec, load_spec
 
 
 @dataclass
@@ -95,7 +95,7 @@ def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[
     Shorter paths wait at their last node. With ``stop_at_end`` the rollout stops when the root
     is done or failed, as an episode would.
     """
-    spec = load_spec(spec, world)
+    spec = spec if isinstance(spec, Spec) else load_spec(spec, world)
     rows = _as_paths(spec, paths)
     horizon = max(len(r) for r in rows)
     pos = np.array([r + [r[-1]] * (horizon - len(r)) for r in rows], dtype=np.int64).T

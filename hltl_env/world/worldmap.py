@@ -150,6 +150,35 @@ def _all_pairs_bfs(nbr: np.ndarray) -> np.ndarray:
     return dist
 
 
+def _toward_regions(nbr: np.ndarray, rdist: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Per region and node, the action (neighbour slot + 1) of one shortest-path step to it.
+
+    Among shortest paths, the one entering the fewest nodes of *other* regions wins (then the
+    lowest slot): walking to health must not pass through grocery when a corridor is as short,
+    or it would visit grocery on the way.
+    """
+    r, n = rdist.shape
+    toward = np.zeros((r, n), dtype=np.int32)
+    if not nbr.shape[1]:
+        return toward
+    sink = np.where(nbr < 0, n, nbr)
+    in_region = mask.any(axis=0)
+    for i in range(r):
+        other = np.append(in_region & ~mask[i], False).astype(np.int64)  # entering costs 1
+        rd = np.append(rdist[i], -2)
+        cost = np.full(n + 1, np.iinfo(np.int64).max // 4)
+        cost[:n][rdist[i] == 0] = 0
+        for d in range(1, int(rdist[i].max(initial=0)) + 1):
+            layer = np.flatnonzero(rdist[i] == d)
+            cand = sink[layer]
+            through = np.where(rd[cand] == d - 1, cost[cand] + other[cand],
+                               np.iinfo(np.int64).max)
+            best = through.argmin(axis=1)
+            cost[layer] = through[np.arange(layer.size), best]
+            toward[i, layer] = best + 1
+    return toward
+
+
 def build_world(md: MapData) -> WorldMap:
     """Build the tables of a validated map."""
     n = len(md.node_names)
@@ -175,12 +204,7 @@ def build_world(md: MapData) -> WorldMap:
     rdist = np.stack([dpos[:, mask[i]].min(axis=1) for i in range(r)]) if r else \
         np.zeros((0, n), dtype=np.int64)
     rdist = np.where(rdist == big, -1, rdist).astype(np.int32)
-    # first neighbour slot whose region distance is one less
-    sink = np.where(nbr < 0, n, nbr)
-    rd_ext = np.concatenate([rdist, np.full((r, 1), -2, dtype=np.int32)], axis=1)
-    step = (rd_ext[:, sink] == (rdist - 1)[:, :, None]) & (rdist > 0)[:, :, None]
-    toward = np.where(step.any(axis=2), step.argmax(axis=2) + 1, 0).astype(np.int32) \
-        if max_degree else np.zeros((r, n), dtype=np.int32)
+    toward = _toward_regions(nbr, rdist, mask)
 
     node_regions = tuple(tuple(region_names[i] for i in np.flatnonzero(mask[:, v]))
                          for v in range(n))

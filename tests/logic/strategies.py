@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+
 from hypothesis import strategies as st
 
 from hltl_env.logic import formula as fm
@@ -27,4 +29,17 @@ def _extend(children: st.SearchStrategy) -> st.SearchStrategy:
 formulas = st.recursive(leaves, _extend, max_leaves=8)
 letters = st.frozensets(st.sampled_from(ATOMS))
 traces = st.lists(letters, min_size=0, max_size=7)
-trace_lists = st.lists(traces, min_size=1, max_size=25)
+
+
+def _random_traces(seed: int, count: int = 30, max_len: int = 7) -> list[list[frozenset[str]]]:
+    rng = random.Random(seed)
+    out = [[]]  # always include the empty trace
+    for _ in range(count - 1):
+        n = rng.randint(1, max_len)
+        out.append([frozenset(x for x in ATOMS if rng.random() < 0.5) for _ in range(n)])
+    return out
+
+
+# Many traces per example, generated from one drawn seed (drawing each letter through hypothesis
+# costs more than the whole check).
+trace_lists = st.integers(0, 2**32 - 1).map(_random_traces)

@@ -216,6 +216,8 @@ def test_fuzzed_text_either_parses_and_round_trips_or_raises_parse_error(text):
 @given(st.text(max_size=30))
 def test_arbitrary_unicode_text_only_ever_raises_parse_error(text):
     try:
-        parse(text)
-    except ParseError:
-        pass
+        f = parse(text)
+    except ParseError as e:
+        assert e.line >= 1
+    else:
+        assert parse(str(f)) is f

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import itertools
 
 import numpy as np
@@ -25,7 +26,7 @@ def conjunction(n: int) -> str:
     return " & ".join(f"F p{i}" for i in range(1, n + 1))
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=2500, deadline=None)
 @given(formulas, trace_lists)
 def test_dfa_accepts_exactly_the_traces_the_semantics_accepts(f, traces):
     dfa = translate(f)
@@ -182,3 +183,23 @@ def test_all_short_traces_agree_on_a_formula_with_every_operator():
 def test_xor_of_a_formula_with_itself_simplifies_before_translation():
     f = parse("F(a & X b)")
     assert fm.Xor(f, f) is fm.FALSE
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas)
+def test_all_three_minimisers_find_the_same_partition_size(f):
+    # Small tables use plain-Python Moore, larger ones hashed numpy rows, wide alphabets BDD
+    # guards; they must agree (forced here on the same raw automaton).
+    tr = importlib.import_module("hltl_env.logic.translate")  # the package exports the function
+
+    bld = tr._Builder(f)
+    acc, succ = bld.explore()
+    tab = tr._fill_table(succ, bld.k)
+    sizes = {
+        "rows": tr._moore_rows(acc, tab.tolist()).max(),
+        "hashed": tr._moore_table(np.asarray(acc), np.repeat(tab, 70, axis=1)).max(),
+        "exact": tr._moore_exact_table(np.asarray(acc), tab).max(),
+        "symbolic": tr._moore_symbolic(bld, acc, succ).max(),
+    }
+    assert len(set(sizes.values())) == 1, sizes
+    assert sizes["rows"] + 1 == translate(f).num_states

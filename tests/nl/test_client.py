@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import Reply
+from nl_fakes import Reply
 
 from hltl_env.nl.client import (
     Cassette,

@@ -7,7 +7,7 @@ import argparse
 import json
 
 import pytest
-from conftest import classify, paper_answers, scripted
+from nl_fakes import classify, paper_answers, scripted
 
 from hltl_env.errors import PlanError, TranslationError
 from hltl_env.logic import equivalent
@@ -188,7 +188,7 @@ def test_server_errors_are_retried_inside_a_run(fake_server):
     seen = {"n": 0}
 
     def flaky(body):
-        from conftest import Reply
+        from nl_fakes import Reply
         seen["n"] += 1
         if seen["n"] in (1, 3):
             return Reply(status=429 if seen["n"] == 1 else 500, headers={"retry-after-ms": "1"})
@@ -201,7 +201,7 @@ def test_server_errors_are_retried_inside_a_run(fake_server):
 
 
 def test_timeout_in_a_run_is_a_translation_error(fake_server):
-    from conftest import Reply
+    from nl_fakes import Reply
     srv = fake_server(lambda body: Reply("late", delay=1.0))
     llm = OpenAIChat("fake", srv.url, api_key="dummy", max_retries=0, timeout=0.2)
     with pytest.raises(TranslationError, match="decompose Task_1 .*timed out"):
@@ -218,3 +218,28 @@ def test_offline_error_is_not_retried_and_names_the_task():
                                                r"place"):
         translate(outline="1. Shop\n  1.1 Robot_1 goes to pet\n  1.2 Robot_1 visits the bakery\n",
                   world=WORLD, agents={"r1": "dock"})
+
+
+def test_per_parent_calls_run_concurrently(fake_server):
+    import threading
+    import time
+
+    answers = scripted(paper_answers("opp_task1"))
+    state = {"now": 0, "peak": 0}
+    lock = threading.Lock()
+
+    def respond(body):
+        with lock:
+            state["now"] += 1
+            state["peak"] = max(state["peak"], state["now"])
+        time.sleep(0.05)
+        with lock:
+            state["now"] -= 1
+        return answers(body)
+
+    srv = fake_server(respond)
+    gold = load_spec("opp_task1")
+    llm = OpenAIChat("fake", srv.url, api_key="dummy", max_retries=0)
+    tr = translate(gold.instruction, world=WORLD, agents={a: "dock" for a in gold.agents},
+                   llm=llm, workers=8)
+    assert same_spec(tr.spec, gold) and state["peak"] >= 4

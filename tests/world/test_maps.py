@@ -82,7 +82,7 @@ def represented_cells(grid, name):
     """The grid cells a declared node of the regions map stands for (see its header)."""
     if name.startswith("j"):
         return [grid.node(f"{name[1:]},7")]
-    fixed = {"dock.n": "5,5", "dock.s": "5,3", "packing": "35,3"}
+    fixed = {"dock.n": "5,5", "dock.m": "5,4", "dock.s": "5,3", "packing": "35,3"}
     if name in fixed:
         return [grid.node(fixed[name])]
     section, side = name.split(".")
@@ -92,7 +92,7 @@ def represented_cells(grid, name):
 
 def test_regions_map_equals_grid_on_every_declared_node_pair(grid, regions):
     declared = [n for n, c in zip(regions.node_names, regions.corridor, strict=True) if not c]
-    assert len(declared) == 27 and regions.num_nodes == 85
+    assert len(declared) == 28 and regions.num_nodes == 85
     for a, b in itertools.combinations(declared, 2):
         d_grid = grid.dist[np.ix_(represented_cells(grid, a), represented_cells(grid, b))].min()
         assert regions.dist[regions.node(a), regions.node(b)] == d_grid, (a, b)

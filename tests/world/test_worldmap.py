@@ -63,13 +63,17 @@ def test_toward_region_step_decreases_region_distance_by_one(world):
                 assert world.region_dist[r, world.neighbors[v, a - 1]] == d - 1
 
 
-def test_toward_region_breaks_ties_by_lowest_action(world):
-    r = world.region_index["packing"]
-    for v in range(world.num_nodes):
-        a = world.toward_region[r, v]
-        if a > 1:  # no lower action also steps closer
-            lower = world.neighbors[v, : a - 1]
-            assert (world.region_dist[r, lower] != world.region_dist[r, v] - 1).all()
+def test_walking_toward_a_region_never_passes_through_another(world):
+    # ties between shortest paths go to the one that enters no other region
+    for target in world.region_names:
+        r = world.region_index[target]
+        for source in world.region_names:
+            for v in world.regions[source]:
+                v = int(v)
+                while world.toward_region[r, v]:
+                    v = int(world.neighbors[v, world.toward_region[r, v] - 1])
+                    assert set(world.regions_of(v)) <= {source, target}, (source, target)
+                assert world.region_mask[r, v]
 
 
 def test_region_distance_accepts_regions_nodes_and_ints(world):

@@ -1,0 +1,17 @@
+"""Planners: an H-LTL spec + a world -> a timed multi-robot plan, verified by the monitor.
+
+>>> from hltl_env.planning import plan
+>>> p = plan("opp_task2", "supermarket_regions", planner="exact",
+...          starts={"r1": "dock.n"})                          # doctest: +SKIP
+>>> p.makespan, p.done_step["t1"]                               # doctest: +SKIP
+(98, 98)
+
+``planner="exact"``: A* on makespan (optimal on the regions map, see ``exact``);
+``planner="fast"``: hierarchical dispatch with timing repair (see ``fast``). Both return only
+plans that ``spec.Monitor`` accepts, and raise ``PlanError`` naming the node otherwise.
+"""
+
+from hltl_env.errors import PlanError
+from hltl_env.planning.plan import PLANNERS, Plan, plan, resolve_starts, verify
+
+__all__ = ["PLANNERS", "Plan", "PlanError", "plan", "resolve_starts", "verify"]

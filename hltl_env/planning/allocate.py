@@ -1,0 +1,88 @@
+"""Task allocation: choose which robot plays each role (one role is one robot, one robot plays
+at most one role), as the anchor planner does for its 6-robot, 3-type experiments.
+
+Bindings are enumerated (robots of the role's type; a role without a type takes any robot);
+bindings that put the same start nodes in the same roles are the same problem and are solved
+once. When there are few, every binding is planned and the shortest plan wins (with the exact
+planner this is the optimum over allocations); otherwise the bindings are ranked by a cheap
+estimate (distance from the robot's start to the regions its role mentions) and the best few
+are planned.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Callable
+
+from hltl_env.errors import PlanError
+from hltl_env.spec import Spec
+
+MAX_FULL = 64
+MAX_RANKED = 8
+
+
+def candidates(spec: Spec) -> dict[str, list[str]]:
+    out = {}
+    for role, r in spec.roles.items():
+        c = [a for a, ag in spec.agents.items() if r.type is None or ag.type == r.type]
+        if not c:
+            types = sorted({ag.type for ag in spec.agents.values() if ag.type})
+            raise PlanError(f"no robot of type {r.type!r} for role {role} (robot types: "
+                            f"{', '.join(types) or 'none'})", node=spec.root)
+        out[role] = c
+    return out
+
+
+def bindings(spec: Spec, starts: dict[str, int]) -> list[dict[str, str]]:
+    roles = list(spec.roles)
+    cand = candidates(spec)
+    seen, out = set(), []
+    for combo in itertools.product(*(cand[r] for r in roles)):
+        if len(set(combo)) < len(combo):
+            continue
+        sig = tuple(starts[a] for a in combo)
+        if sig in seen:
+            continue
+        seen.add(sig)
+        out.append(dict(zip(roles, combo, strict=True)))
+    if not out:
+        raise PlanError(f"cannot give each of the roles {', '.join(roles)} its own robot "
+                        f"(candidates: {cand})", node=spec.root)
+    return out
+
+
+def _estimate(spec: Spec, world, starts: dict[str, int], binding: dict[str, str]) -> float:
+    total = 0.0
+    for role, agent in binding.items():
+        regions = {ap.rpartition("_")[0] for n in spec.node_ids for ap in spec.atoms(n)
+                   if ap.endswith("_" + role)}
+        ds = [world.region_distance(starts[agent], r) for r in regions if r in world.region_index]
+        total += min(ds, default=0.0) + max(ds, default=0.0)
+    return total
+
+
+def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, deadline: float,
+                **kw) -> tuple[dict[str, str], Spec, dict[str, list[int]]]:
+    """Best (binding, bound spec, paths) over the allocations tried."""
+    options = bindings(spec, starts)
+    if len(options) > MAX_FULL:
+        options = sorted(options, key=lambda b: _estimate(spec, world, starts, b))[:MAX_RANKED]
+    best = None
+    errors = []
+    for n, b in enumerate(options):
+        bound = spec.bind(b)
+        now = time.perf_counter()
+        share = now + max(0.05, (deadline - now) / (len(options) - n))
+        try:
+            paths = solver(bound, world, starts, deadline=share, **kw)
+        except PlanError as e:
+            errors.append(e)
+            continue
+        T = max(len(p) for p in paths.values()) - 1
+        if best is None or T < best[0]:
+            best = (T, b, bound, paths)
+    if best is None:
+        e = errors[0]
+        raise PlanError(f"no allocation of robots to roles works: {e}", node=e.node)
+    return best[1], best[2], best[3]

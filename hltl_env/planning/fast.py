@@ -1,0 +1,367 @@
+"""Fast planner: hierarchical dispatch on the real map, step by step, checked every step.
+
+1. *Decompose*: independent root parts are planned separately (``decompose``).
+2. *Which nodes matter* (top-down, every step): a child of a pending wanted node is wanted when
+   firing it now brings its parent closer to acceptance, or the parent cannot do without it.
+3. *What each robot does next*: for every wanted node with atoms, the next letter on a shortest
+   path of its automaton over letters the robots can produce; a robot's goal is its share of
+   that letter (be in region R / be outside). Goals that would complete a node its ancestors
+   do not allow yet rank last (the robot pre-positions); cooperative letters make the first
+   robot hold until its partners arrive. A robot keeps its goal until it is met or void.
+4. *Route* along distance fields that avoid every region the robot's atoms mention except the
+   goal, and *repair timing* on the fly: each step's joint move is run through the hierarchy
+   state first; robots whose move would make a node regress or fail hold still (they wait
+   outside a region, or keep waiting inside it) -- this is how "r1 stays until r3 arrives" and
+   "finish B only after A" come out.
+5. *Improve*: a pilot search re-runs the dispatch with one decision changed to another option
+   while the time budget lasts, keeping the shortest plan; a part that moves one robot only
+   is a small search problem, so the exact search, bounded by the dispatch makespan and the
+   budget, gets a try at it too (the dispatch plan stands if it runs out of time).
+The result is replayed through the monitor by ``plan()`` like every plan.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+
+import numpy as np
+
+from hltl_env.errors import PlanError
+from hltl_env.planning.model import DONE, FAILED, INF, Model, State
+
+
+_OFF = 1 << 20
+
+
+class _Dispatch:
+    def __init__(self, model: Model, starts: list[int]):
+        self.m = m = model
+        self.world = w = model.world
+        self.starts = starts
+        A = len(m.agents)
+        self.A = A
+        self.nl = m.node_letters  # (A, N, K)
+        self.bits = np.asarray(m.agent_bits)  # (A, N)
+        self.nbr = w.neighbors
+        self.deg = w.degree
+        self.fields: dict = {}
+        # per node: agent masks of its local atom bits and realizable-letter distances
+        self.atom_nodes = [k for k in range(m.K) if m.node_atoms[k]]
+        self.share_mask = {}
+        self.shares = {}
+        self.rdist = {}
+        self.next_letters = {}
+        for k in self.atom_nodes:
+            per = []
+            for i in range(A):
+                vals = sorted(set(int(x) for x in self.nl[i, :, k].tolist()))
+                per.append(vals)
+                mk = 0
+                for x in vals:
+                    mk |= x
+                self.share_mask[(i, k)] = mk
+            self.shares[k] = per
+            letters = {0}
+            for vals in per:
+                if len(vals) > 1:
+                    letters = {a | b for a in letters for b in vals}
+            self.shares_all = None
+            dfa = m.compiled.dfas[k]
+            allowed = np.zeros(1 << len(dfa.aps), dtype=bool)
+            allowed[sorted(letters)] = True
+            self.rdist[k] = dfa.distances(allowed).tolist()
+            self.next_letters[k] = sorted(letters)
+
+    # -- routing -------------------------------------------------------------------------------
+
+    def field(self, i: int, k: int, share: int) -> np.ndarray:
+        key = (i, k, share)
+        f = self.fields.get(key)
+        if f is not None:
+            return f
+        N = self.world.num_nodes
+        goal = self.nl[i, :, k] == share
+        if share == 0:
+            goal &= self.bits[i] == 0
+        passable = (self.bits[i] == 0) | goal
+        f = np.full(N, 1 << 40, dtype=np.int64)
+        q = deque()
+        for v in np.nonzero(goal)[0]:
+            f[v] = 0
+            q.append(int(v))
+        nbr, deg = self.nbr, self.deg
+        rest = []
+        while q:
+            v = q.popleft()
+            for j in range(deg[v]):
+                x = int(nbr[v, j])
+                if f[x] <= f[v] + 1:
+                    continue
+                if passable[x]:
+                    f[x] = f[v] + 1
+                    q.append(x)
+                else:
+                    rest.append(x)
+        # continue through non-passable nodes (a robot deep inside a region must get out)
+        # (their values are offset so that a route through a region is a last resort)
+        q = deque(sorted(set(int(x) for x in rest if f[x] >= _OFF), key=lambda x: min(
+            (f[int(nbr[x, j])] for j in range(deg[x])), default=1 << 30)))
+        for x in q:
+            f[x] = min(f[x], _OFF + 1 + min(f[int(nbr[x, j])] % _OFF for j in range(deg[x])))
+        while q:
+            v = q.popleft()
+            for j in range(deg[v]):
+                x = int(nbr[v, j])
+                if f[x] > f[v] + 1:
+                    f[x] = f[v] + 1
+                    q.append(x)
+        self.fields[key] = f
+        return f
+
+    # -- what matters --------------------------------------------------------------------------
+
+    def wanted(self, s: State) -> list[bool]:
+        m = self.m
+        want = [False] * m.K
+        if s[m.root] >= 0:
+            want[m.root] = True
+        for k in reversed(m.order):
+            if not want[k] or s[k] < 0:
+                continue
+            q = s[k]
+            fm = m.frozen_mask(s, k)
+            d_now = m.dist[k][fm][q]
+            for bit, ch in m.child_bits[k]:
+                if s[ch] < 0:
+                    continue
+                q2 = m.tables[k][q][bit]
+                d2 = 0.0 if m.accepting[k][q2] else m.dist[k][fm | bit][q2]
+                if (q2 != q and d2 <= d_now) or m.dist[k][fm | bit][q] > d_now:
+                    want[ch] = True
+        return want
+
+    def allowed(self, s: State, k: int) -> bool:
+        """Would node ``k`` completing now be welcome all the way up?"""
+        m = self.m
+        while True:
+            p = m.parent[k]
+            if p < 0:
+                return True
+            if s[p] < 0:
+                return True
+            bit = m.bit_in_parent[k]
+            fm = m.frozen_mask(s, p) | bit
+            q2 = m.tables[p][s[p]][bit]
+            if m.accepting[p][q2]:
+                k = p
+                continue
+            return m.dist[p][fm][q2] < INF
+
+    def options(self, s: State, want: list[bool], pos: list[int], i: int):
+        """Candidate goals of robot ``i``: (gated, leave-only, cost, node, share), best first."""
+        m = self.m
+        out = []
+        for k in self.atom_nodes:
+            if not want[k] or s[k] < 0:
+                continue
+            mk = self.share_mask[(i, k)]
+            if not mk:
+                continue
+            q = s[k]
+            rd = self.rdist[k]
+            dq = rd[q]
+            if dq == INF or dq == 0:
+                continue
+            row = m.tables[k][q]
+            cur = [int(self.nl[j, pos[j], k]) for j in range(self.A)]
+            cur_letter = 0
+            for c in cur:
+                cur_letter |= c
+            seen = set()
+            for L in self.next_letters[k]:
+                q2 = row[L]
+                if rd[q2] != dq - 1 or q2 == q:
+                    continue
+                share = L & mk
+                if (share, q2) in seen:
+                    continue
+                seen.add((share, q2))
+                partners = any((L & self.share_mask[(j, k)]) != cur[j]
+                               for j in range(self.A) if j != i)
+                if share == cur[i]:
+                    if not partners:
+                        continue
+                    cost = 0
+                else:
+                    cost = int(self.field(i, k, share)[pos[i]])
+                gated = m.accepting[k][q2] and not self.allowed(s, k)
+                # "just leave" goals come last: leaving happens on the way to anything else
+                out.append((gated, share == 0 and not partners, cost, k, share))
+        out.sort()
+        return out
+
+    # -- one rollout ---------------------------------------------------------------------------
+
+    def harmful(self, s: State, s2: State) -> bool:
+        m = self.m
+        if s2[m.root] == FAILED:
+            return True
+        for k in range(m.K):
+            if s[k] < 0 or s2[k] < 0 and s2[k] == DONE:
+                continue
+            p = m.parent[k]
+            if p >= 0 and s2[p] < 0:
+                continue
+            if s2[k] == FAILED:
+                if p < 0:
+                    return True
+                continue
+            if m.distance(s2, k) > m.distance(s, k):
+                return True
+        return False
+
+    def rollout(self, forced: dict[int, int], horizon: int, record: list | None = None):
+        m = self.m
+        pos = list(self.starts)
+        s = m.initial(m.label(pos))
+        paths = [[v] for v in pos]
+        goal: list = [None] * self.A
+        decision = 0
+        stall = 0
+        s_prev = None
+        for t in range(1, horizon + 1):
+            if s[m.root] == DONE:
+                return t - 1, paths
+            changed = s != s_prev
+            s_prev = s
+            if changed:
+                want = self.wanted(s)
+            nxt = list(pos)
+            for i in range(self.A):
+                g = goal[i]
+                if g is None and not changed:
+                    continue
+                if g is not None and changed:
+                    _, _, _, k, share = g
+                    valid = (s[k] >= 0 and want[k]
+                             and any(o[3] == k and o[4] == share
+                                     for o in self.options(s, want, pos, i)))
+                    if not valid:
+                        goal[i] = g = None
+                if g is None:
+                    opts = self.options(s, want, pos, i)
+                    if not opts:
+                        continue
+                    choice = forced.get(decision, 0) if len(opts) > 1 else 0
+                    choice = min(choice, len(opts) - 1)
+                    if record is not None and len(opts) > 1:
+                        record.append((decision, len(opts)))
+                    if len(opts) > 1:
+                        decision += 1
+                    goal[i] = g = opts[choice]
+                _, _, _, k, share = g
+                f = self.field(i, k, share)
+                v = pos[i]
+                if int(self.nl[i, v, k]) == share and (share != 0 or self.bits[i][v] == 0):
+                    continue  # there: hold
+                best = v
+                for j in range(self.deg[v]):
+                    x = int(self.nbr[v, j])
+                    if f[x] < f[best]:
+                        best = x
+                nxt[i] = best
+            s2 = m.step(s, m.label(nxt))
+            if s2 != s and self.harmful(s, s2):
+                movers = [i for i in range(self.A) if nxt[i] != pos[i]
+                          and self.bits[i][nxt[i]] != self.bits[i][pos[i]]]
+                for i in movers:
+                    nxt[i] = pos[i]
+                    s2 = m.step(s, m.label(nxt))
+                    if not self.harmful(s, s2):
+                        break
+            if s2[m.root] == FAILED:
+                raise PlanError(f"no plan found: node {m.pending_path(s)} could not be "
+                                "satisfied without breaking another", node=m.pending_path(s))
+            if nxt == pos and s2 == s:
+                stall += 1
+                if stall > 2:
+                    node = m.pending_path(s)
+                    raise PlanError(f"no plan found: node {node} cannot be satisfied "
+                                    "(the dispatcher is stuck)", node=node)
+            else:
+                stall = 0
+            s, pos = s2, nxt
+            for i in range(self.A):
+                paths[i].append(pos[i])
+        if s[m.root] == DONE:
+            return horizon, paths
+        node = m.pending_path(s)
+        raise PlanError(f"no plan found within {horizon} steps: node {node} is not done",
+                        node=node)
+
+
+def solve_model(model: Model, starts: list[int], *, deadline: float,
+                width: int = 8) -> tuple[int, list[list[int]]]:
+    d = _Dispatch(model, starts)
+    w = model.world
+    horizon = int(4 * (w.dist.max() + 1) * max(4, len(d.atom_nodes))) + 10
+    record: list = []
+    T, paths = d.rollout({}, horizon, record)
+    forced: dict[int, int] = {}
+    # pilot: change one decision (to each of its other options), keep the first improvement,
+    # start over; stop when a full pass finds nothing or the deadline passes
+    improved = True
+    while improved and time.perf_counter() < deadline:
+        improved = False
+        for dec, n in record:
+            for alt in range(min(n, width)):
+                if alt == forced.get(dec, 0) or time.perf_counter() >= deadline:
+                    continue
+                trial = {k: v for k, v in forced.items() if k < dec}
+                trial[dec] = alt
+                rec2: list = []
+                try:
+                    T2, p2 = d.rollout(trial, T - 1, rec2)
+                except PlanError:
+                    continue
+                T, paths, forced, record, improved = T2, p2, trial, rec2, True
+                break
+            if improved:
+                break
+    return T, paths
+
+
+def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int = 0,
+               restrict: bool | None = None, pilot: bool = True) -> dict[str, list[int]]:
+    """Fast plan for a bound spec (independent root parts are planned separately)."""
+    from hltl_env.planning.decompose import agent_of_atom, join, split
+
+    parts = split(spec, world, agent_of_atom(spec))
+    results = []
+    for n, part in enumerate(parts):
+        model = Model(part, world)
+        st = [starts[a] for a in part.agent_ids]
+        now = time.perf_counter()
+        share = now + (deadline - now) / (len(parts) - n) if pilot else now
+        T, paths = solve_model(model, st, deadline=share)
+        if pilot and sum(1 for b in model.agent_bits if any(b)) == 1:
+            paths = _polish_single(model, st, T, paths, share)
+        results.append(dict(zip(part.agent_ids, paths, strict=True)))
+    return join(results, spec.agent_ids, starts)
+
+
+def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: float):
+    """A one-robot part is a small search problem: try to beat the dispatch plan exactly,
+    bounded by its makespan and by the deadline (the dispatch plan stands if time runs out)."""
+    from hltl_env.planning import exact
+
+    left = deadline - time.perf_counter()
+    if left <= 0.02:
+        return paths
+    try:
+        T2, p2 = exact.solve(model, starts, upper_bound=T - 1, time_limit=left,
+                             max_expansions=50_000)
+    except PlanError:
+        return paths
+    return p2 if T2 < T else paths

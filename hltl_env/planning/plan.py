@@ -1,0 +1,177 @@
+"""``plan(spec, world) -> Plan``: the one entry point of both planners.
+
+Every returned plan has been replayed through ``hltl_env.spec.Monitor`` (the design's
+completion-event semantics) and accepted; a plan the monitor rejects is never returned.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hltl_env.errors import HLTLError, PlanError
+from hltl_env.spec import Monitor, Spec, load_spec
+from hltl_env.world import WorldMap, load_map
+
+PLANNERS = ("fast", "exact")
+
+
+@dataclass
+class Plan:
+    """A timed multi-robot plan: every robot's node at every step, verified by the monitor."""
+
+    paths: dict[str, list[int]]
+    makespan: int
+    total_travel: int
+    done_step: dict[str, int]
+    binding: dict[str, str] | None
+    spec: Spec = field(repr=False)
+    planner: str = "fast"
+    runtime_s: float = 0.0
+    world: WorldMap | None = field(default=None, repr=False)
+
+    def positions(self, t: int) -> list[int]:
+        """Node of every agent (``spec.agent_ids`` order) at step ``t`` (clamped to the end)."""
+        t = min(t, self.makespan)
+        return [self.paths[a][t] for a in self.spec.agent_ids]
+
+    def timeline(self, agent: str) -> list[tuple[int, str]]:
+        """``(step, region)`` each time the agent enters a region (its start region at step 0)."""
+        w = self.world
+        out: list[tuple[int, str]] = []
+        prev: tuple[str, ...] = ()
+        for t, v in enumerate(self.paths[agent]):
+            regs = w.regions_of(v) if w is not None else ()
+            for r in regs:
+                if r not in prev:
+                    out.append((t, r))
+            prev = regs
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain data (node names as well as indices) for ``--json``."""
+        names = self.world.node_names if self.world is not None else None
+        return {
+            "spec": self.spec.name,
+            "map": self.world.name if self.world is not None else self.spec.map,
+            "planner": self.planner,
+            "makespan": self.makespan,
+            "total_travel": self.total_travel,
+            "runtime_s": round(self.runtime_s, 6),
+            "binding": self.binding,
+            "done_step": dict(sorted(self.done_step.items(), key=lambda kv: (kv[1], kv[0]))),
+            "paths": {a: list(map(int, p)) for a, p in self.paths.items()},
+            "path_names": ({a: [names[v] for v in p] for a, p in self.paths.items()}
+                           if names is not None else None),
+            "bound_spec": self.spec.to_dict(),
+        }
+
+    def save(self, path: str | Path) -> Path:
+        p = Path(path)
+        p.write_text(json.dumps(self.to_json(), indent=1) + "\n")
+        return p
+
+
+def verify(spec: Spec, world: WorldMap, paths: Mapping[str, list[int]]) -> Monitor:
+    """Replay ``paths`` through the monitor; returns it (``.success``, ``.done_step``)."""
+    agents = spec.agent_ids
+    T = max(len(paths[a]) for a in agents) - 1
+    for a in agents:
+        p = paths[a]
+        for t in range(1, len(p)):
+            u, v = p[t - 1], p[t]
+            if u != v and not world.graph.has_edge(u, v):
+                raise PlanError(f"internal error: plan moves {a} from {u} to {v} at step {t}, "
+                                "which is not an edge")
+    m = Monitor(spec, world, reward="sparse")
+    m.reset([paths[a][0] for a in agents])
+    for t in range(1, T + 1):
+        if m.terminated:
+            break
+        m.step([paths[a][min(t, len(paths[a]) - 1)] for a in agents])
+    return m
+
+
+def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None,
+                   seed: int | None) -> dict[str, int]:
+    """Start node per agent: given explicitly, else seeded random distinct cells of its region."""
+    starts = dict(starts or {})
+    out: dict[str, int] = {}
+    rng = np.random.default_rng(seed)
+    by_region: dict[str, list[str]] = {}
+    for a, ag in spec.agents.items():
+        if a in starts:
+            out[a] = world.node(starts[a])
+        elif ag.start is None:
+            raise PlanError(f"agent {a} has no start (give `start:` in the spec or starts=)")
+        elif ag.start in world.region_index:
+            by_region.setdefault(ag.start, []).append(a)
+        else:
+            out[a] = world.node(ag.start)
+    for region, agents in by_region.items():
+        for a, v in zip(agents, world.start_nodes(region, len(agents), rng), strict=True):
+            out[a] = v
+    unknown = set(starts) - set(spec.agents)
+    if unknown:
+        raise PlanError(f"starts given for unknown agent(s) {sorted(unknown)} "
+                        f"(agents: {', '.join(spec.agent_ids)})")
+    return out
+
+
+def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
+         starts: Mapping[str, Any] | None = None, seed: int | None = None,
+         budget: float = 30.0, improve: float = 0.5, max_expansions: int = 400_000,
+         restrict: bool | None = None) -> Plan:
+    """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
+
+    ``planner``: ``"fast"`` (hierarchical dispatch, for big maps and many robots) or ``"exact"``
+    (A*, makespan-optimal on the regions map). ``starts``: agent -> node (index or name); the
+    rest start on seeded random distinct cells of their start region. ``budget``: seconds for
+    the exact search, which never runs longer; ``improve``: seconds the fast planner may spend
+    improving its first plan (0 = first plan only).
+    Specs with ``roles`` are bound to robots (``Plan.binding``, ``Plan.spec`` is the bound spec).
+    """
+    from hltl_env.planning import allocate, exact, fast
+
+    t0 = time.perf_counter()
+    if planner not in PLANNERS:
+        raise HLTLError(f"unknown planner {planner!r} (allowed: {', '.join(PLANNERS)})")
+    if world is None or isinstance(world, str | Path):
+        name = world
+        if name is None:
+            probe = load_spec(spec)
+            if not probe.map:
+                raise PlanError("the spec names no map; pass world=")
+            name = probe.map
+        world = load_map(name)
+    spec = load_spec(spec, world)
+    start_nodes = resolve_starts(spec, world, starts, seed)
+    solver = exact.solve_spec if planner == "exact" else fast.solve_spec
+    deadline = t0 + (budget if planner == "exact" else min(budget, improve))
+    if spec.roles:
+        binding, bound, paths = allocate.solve_roles(spec, world, start_nodes, solver,
+                                                     deadline=deadline,
+                                                     max_expansions=max_expansions,
+                                                     restrict=restrict)
+    else:
+        binding, bound = None, spec
+        paths = solver(spec, world, start_nodes, deadline=deadline,
+                       max_expansions=max_expansions, restrict=restrict)
+    m = verify(bound, world, paths)
+    if not m.success:
+        raise PlanError(f"internal error: the {planner} planner produced a plan the monitor "
+                        f"rejects (pending: {sorted(n for n in bound.node_ids if n not in m.done_step)})",
+                        node=bound.root)
+    T = m.done_step[bound.root]
+    paths = {a: list(map(int, p[:T + 1])) + [int(p[-1])] * max(0, T + 1 - len(p))
+             for a, p in paths.items()}
+    travel = sum(sum(1 for t in range(1, len(p)) if p[t] != p[t - 1]) for p in paths.values())
+    return Plan(paths=paths, makespan=T, total_travel=travel, done_step=dict(m.done_step),
+                binding=binding, spec=bound, planner=planner,
+                runtime_s=time.perf_counter() - t0, world=world)

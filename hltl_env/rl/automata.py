@@ -1,0 +1,165 @@
+"""The spec monitor as a pure function of an automaton configuration, for counterfactual replay.
+
+``Monitor`` keeps one episode's automaton configuration in mutable lists. A learner that wants to
+ask "what would this letter have done had the automata been elsewhere?" (counterfactual reward
+machines, Toro Icarte et al. 2022) needs the same step as a function:
+``AutomataStepper.step(config, atoms_mask) -> (config', reward, terminal)``.
+
+A *configuration* is the tuple ``(state_0..state_{K-1}, status_0..status_{K-1})`` in
+``spec.node_ids`` order (DFA state and pending/done/failed status of every node). Everything else
+the monitor tracks is derived from it: the frozen-children masks (children whose status is not
+pending) and the effective distances (distance table of the frozen mask, at the state). Rewards
+use the reset distances of the episode's first letter (``set_reset``), as ``Monitor`` does. The
+test ``tests/rl/test_automata.py`` checks the stepper against ``Monitor`` step by step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from hltl_env.spec import CompiledSpec
+
+PENDING, DONE, FAILED = 0, 1, 2
+INF = math.inf
+Config = tuple[int, ...]
+
+
+class AutomataStepper:
+    """Steps automaton configurations through the compiled tables of a spec (no episode state).
+
+    ``reward`` is the monitor's mode (``progress``, ``potential`` or ``sparse``). Transitions
+    are cached per ``(config, atoms_mask)``; a spec has few distinct letters, so replaying one
+    letter from many configurations is mostly dictionary look-ups.
+    """
+
+    def __init__(self, compiled: CompiledSpec, reward: str = "progress", gamma: float = 0.99):
+        c = compiled
+        self.compiled, self.reward, self.gamma = c, reward, float(gamma)
+        self.K = c.num_nodes
+        self._tables = [t.tolist() for t in c.tables]
+        self._accepting = [a.tolist() for a in c.accepting]
+        self._dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
+        self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
+                       c.parent[k], c.bit_in_parent[k]) for k in c.order]
+        self._letters: dict[int, tuple[int, ...]] = {}
+        self._cache: dict[tuple[Config, int], tuple[Config, float, bool]] = {}
+        self.reset_distance: list[float] = [1.0] * self.K
+        self.norm: list[float] = [1.0] * self.K
+
+    # -- derived quantities ----------------------------------------------------------------------
+
+    def frozen(self, config: Config) -> list[int]:
+        """Per node: the mask of its children's local bits that are frozen (done or failed)."""
+        K, c = self.K, self.compiled
+        fr = [0] * K
+        for k in range(K):
+            if config[K + k] and c.parent[k] >= 0:
+                fr[c.parent[k]] |= c.bit_in_parent[k]
+        return fr
+
+    def distances(self, config: Config) -> list[float]:
+        """Effective distance to acceptance of every node (0 done, inf failed)."""
+        K, fr = self.K, self.frozen(config)
+        out = []
+        for k in range(K):
+            s = config[K + k]
+            out.append(0.0 if s == DONE else INF if s == FAILED
+                       else float(self._dist[k][fr[k]][config[k]]))
+        return out
+
+    def terminal(self, config: Config) -> bool:
+        return config[self.K + self.compiled.root] != PENDING
+
+    def success(self, config: Config) -> bool:
+        return config[self.K + self.compiled.root] == DONE
+
+    def potential(self, config: Config) -> float:
+        rd = self.reset_distance
+        return -sum(r if d == INF else d for d, r in zip(self.distances(config), rd, strict=True)
+                    if r != INF)
+
+    # -- stepping --------------------------------------------------------------------------------
+
+    def letters(self, atoms_mask: int) -> tuple[int, ...]:
+        got = self._letters.get(atoms_mask)
+        if got is None:
+            got = self._letters[atoms_mask] = self.compiled.letters_of(atoms_mask)
+        return got
+
+    def initial(self, atoms_mask: int) -> Config:
+        """The configuration after letter 0 (the reset positions); also fixes the reset distances
+        the shaped rewards normalise by (the monitor's ``reset_distance``)."""
+        start = (0,) * self.K + (PENDING,) * self.K
+        config = self._advance(start, atoms_mask)[0]
+        rd = self.distances(config)
+        if rd != self.reset_distance:
+            self.reset_distance = rd
+            self.norm = [d if 0 < d < INF else 1.0 for d in rd]
+            self._cache.clear()
+        return config
+
+    def step(self, config: Config, atoms_mask: int) -> tuple[Config, float, bool]:
+        """``(config', reward, terminal)`` of one letter after reset, as ``Monitor.step``."""
+        key = (config, atoms_mask)
+        got = self._cache.get(key)
+        if got is None:
+            got = self._cache[key] = self._advance(config, atoms_mask)
+        return got
+
+    def _advance(self, config: Config, atoms_mask: int) -> tuple[Config, float, bool]:
+        K = self.K
+        if config[K + self.compiled.root]:
+            return config, 0.0, True
+        letters = self.letters(atoms_mask)
+        state, status = list(config[:K]), list(config[K:])
+        frozen = self.frozen(config)
+        distance = self.distances(config)
+        rd, norm = self.reset_distance, self.norm
+        fired = touched = 0
+        progress = 0.0
+        for k, table, accepting, kids, dists, parent, bit in self._plan:
+            if status[k]:
+                continue
+            letter = letters[k]
+            if fired and kids:
+                for b, child in kids:
+                    if fired >> child & 1:
+                        letter |= b
+            q0 = state[k]
+            q = table[q0][letter]
+            if q == q0 and not touched >> k & 1:
+                continue
+            state[k] = q
+            before = distance[k]
+            if accepting[q]:
+                status[k], d = DONE, 0.0
+                fired |= 1 << k
+            else:
+                d = dists[frozen[k]][q]
+                if d == INF:
+                    status[k] = FAILED
+            if status[k] and parent >= 0:
+                frozen[parent] |= bit
+                touched |= 1 << parent
+            distance[k] = d
+            if d != before and rd[k] != INF:
+                progress += ((rd[k] if before == INF else before)
+                             - (rd[k] if d == INF else d)) / norm[k]
+        new = tuple(state) + tuple(status)
+        root = status[self.compiled.root]
+        terminal = 1.0 if root == DONE else -1.0 if root == FAILED else 0.0
+        if self.reward == "progress":
+            r = progress + terminal
+        elif self.reward == "sparse":
+            r = terminal
+        else:
+            phi_after = 0.0 if root else self.potential(new)
+            r = terminal + self.gamma * phi_after - self.potential(config)
+        return new, r, bool(root)
+
+    def describe(self, config: Config) -> dict[str, Any]:
+        """Readable form: node -> (state, status name)."""
+        names = ("pending", "done", "failed")
+        return {n: (config[k], names[config[self.K + k]])
+                for k, n in enumerate(self.compiled.node_ids)}

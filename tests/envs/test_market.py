@@ -1,0 +1,364 @@
+"""HLTLMarket-v0 (joint Gymnasium env) and its vector twin: conformance, determinism, the
+vector-vs-single differential, task semantics end to end, and a random-policy soak."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import hltl_env  # noqa: F401 -- registers HLTLMarket-v0
+from hltl_env.envs import (
+    ENV_ID,
+    HLTLMarketEnv,
+    HLTLMarketVectorEnv,
+    InvalidActionError,
+    register_envs,
+)
+from hltl_env.errors import HLTLError
+from tests.envs.scripted import COMBOS, action_to, assert_same, core, run_phases, stay
+
+register_envs()  # until hltl_env/__init__.py calls it
+
+INFO_KEYS = ("node_state", "node_distance", "node_status", "node_progress", "node_event",
+             "success", "violation", "invalid_move", "step")
+OPP1 = [  # opp_task1 by shortest paths: rendezvous at furniture, then each robot's errands
+    {"r1": "furniture", "r2": "health"},
+    {"r3": "furniture", "r2": "grocery"},
+    {"r1": "outdoor", "r3": "packing", "r2": "packing"},
+    {"r1": "pet", "r3": "dock", "r2": "dock"},
+    {"r1": "packing"},
+    {"r1": "dock"},
+]
+DOCK_N = {"r1": "dock.n", "r2": "dock.n", "r3": "dock.n"}  # see test_regions_map_dock_trap
+
+
+def events_by_step(steps):
+    return {(node, what): t for t, (_, _, _, info) in enumerate(steps, 1)
+            for node, what in info["events"]}
+
+
+# -- conformance -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec, map", COMBOS)
+def test_passes_gymnasium_check_env(spec, map):
+    env = gym.make(ENV_ID, spec=spec, map=map, render_mode="ansi")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings are failures here
+        check_env(env.unwrapped)
+    env.close()
+
+
+@pytest.mark.parametrize("spec, map", COMBOS)
+def test_same_seed_and_actions_give_identical_trajectories(spec, map):
+    def rollout():
+        env = HLTLMarketEnv(spec=spec, map=map, max_steps=60)
+        env.action_space.seed(3)
+        out = [env.reset(seed=11)]
+        for _ in range(150):
+            step = env.step(env.action_space.sample())
+            out.append(step)
+            if step[2] or step[3]:
+                out.append(env.reset())
+        return out
+
+    a, b = rollout(), rollout()
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert_same(list(x), list(y))
+
+
+def test_make_by_id_and_by_module_prefix_and_make_vec_by_vector_entry_point():
+    env = gym.make("hltl_env:HLTLMarket-v0", spec="opp_task2", map="supermarket_regions")
+    assert isinstance(env.unwrapped, HLTLMarketEnv) and env.unwrapped.hltl_spec.name == "opp_task2"
+    assert env.unwrapped.spec.id == ENV_ID  # gym.make owns env.spec; the H-LTL spec is hltl_spec
+    envs = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point",
+                        spec="opp_task2", map="supermarket_regions")
+    assert isinstance(envs.unwrapped, HLTLMarketVectorEnv) and envs.num_envs == 3
+    obs, info = envs.reset(seed=0)
+    assert obs["observation"].shape == (3, 2 + 3 * 13 + 1)
+    assert envs.observation_space.contains(obs)
+    envs.close()
+
+
+def test_reset_info_and_step_info_carry_the_per_node_breakdown():
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    _, info = env.reset(seed=0)
+    assert info["node_ids"] == env.hltl_spec.node_ids
+    for key in INFO_KEYS:
+        assert key in info
+    assert info["node_state"].shape == (18,) and info["invalid_move"].shape == (3,)
+    assert not info["success"] and not info["violation"] and info["events"] == []
+    _, _, _, _, info = env.step(np.zeros(3, dtype=int))
+    assert info["step"] == 1 and set(INFO_KEYS) <= set(info)
+
+
+def test_masked_out_move_keeps_the_robot_in_place_and_is_flagged():
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    env.reset(seed=0, options={"start": {"r1": "0,0", "r2": "0,0", "r3": "0,0"}})
+    w, v = env.world, env.world.node("0,0")
+    bad = int(np.flatnonzero(w.neighbors[v] < 0)[0]) + 1  # a corner lacks two neighbours
+    obs, _, _, _, info = env.step(np.array([bad, 1, 0]))
+    assert env.positions[0] == v and env.positions[1] == w.neighbors[v, 0]
+    assert list(info["invalid_move"]) == [True, False, False]
+    assert obs["action_mask"][bad] == 0 and env.action_masks()[bad] == False  # noqa: E712
+
+
+def test_action_outside_the_space_raises_a_clear_error():
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    with pytest.raises(HLTLError, match="reset"):
+        env.step(np.zeros(3, dtype=int))
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match=r"agent r2: action 9 is not in Discrete\(5\)"):
+        env.step(np.array([0, 9, 0]))
+    with pytest.raises(InvalidActionError, match="one int per agent"):
+        env.step(np.array([0, 1]))
+
+
+def test_action_masks_is_the_flat_mask_maskable_ppo_expects():
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    obs, _ = env.reset(seed=1)
+    m = env.action_masks()
+    assert m.dtype == bool and m.shape == (int(env.action_space.nvec.sum()),)
+    assert (m == obs["action_mask"].astype(bool)).all()
+    assert (obs["action_mask"].reshape(3, 5)[:, 0] == 1).all()  # stay is always valid
+    assert (env.state() == obs["observation"]).all()
+
+
+def test_episode_is_truncated_at_max_steps():
+    env = HLTLMarketEnv(core=core("opp_task1", max_steps=7))
+    obs, _ = env.reset(seed=0)
+    steps = stay(env, 7)
+    assert [s[2] for s in steps] == [False] * 6 + [True]
+    assert not any(s[1] for s in steps)
+    assert env.state()[-1] == 1.0
+
+
+def test_region_actions_reach_the_region():
+    env = HLTLMarketEnv(spec="opp_task2", action_mode="region")
+    env.reset(seed=0)
+    furniture = env.world.region_names.index("furniture") + 1
+    d = env.world.region_distance(env.positions[0], "furniture")
+    for _ in range(d):
+        env.step(np.array([furniture]))
+    assert "furniture" in env.world.regions_of(env.positions[0])
+
+
+# -- semantics end to end ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("map", ["supermarket", "supermarket_regions"])
+def test_scripted_opp_task1_succeeds_with_every_node_done_in_order(map):
+    env = HLTLMarketEnv(core=core("opp_task1", map))
+    env.reset(seed=3, options={"start": DOCK_N} if map == "supermarket_regions" else None)
+    steps = run_phases(env, OPP1)
+    r, term, trunc, info = steps[-1]
+    assert term and not trunc and info["success"] and not info["violation"]
+    assert ("t1", "done") in info["events"]
+    ev = events_by_step(steps)
+    assert {n for n, what in ev if what == "done"} == set(env.hltl_spec.node_ids)
+    assert not [k for k in ev if k[1] == "failed"]
+    done = {n: t for (n, _), t in ev.items()}
+    # the rendezvous completes 1.1.1 (r1 waited), 1.1.2 and 1.1.3 and so t1_1 in one step
+    assert done["t1_1_1"] == done["t1_1_2"] == done["t1_1_3"] == done["t1_1"]
+    assert done["t1_4_1"] < done["t1_4_2"] < done["t1_4_3"] < done["t1_4_4"] == done["t1_4"]
+    assert done["t1_1"] < done["t1_2_1"] < done["t1_2_2"] == done["t1_2"]
+    assert done["t1_3_1"] < done["t1_3_2"] < done["t1_3_3"] < done["t1_3_4"] == done["t1_3"]
+    assert done["t1"] == len(steps) == max(done.values())
+    # progress reward telescopes: 1 per node plus 1 for success
+    assert sum(s[0] for s in steps) == pytest.approx(len(env.hltl_spec.node_ids) + 1)
+    assert (info["node_status"] == 1).all() and (info["node_progress"] == 1).all()
+
+
+def test_order_violation_r3_packing_then_dock_before_the_rendezvous_fails_the_root():
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    env.reset(seed=3)
+    steps = run_phases(env, [{"r3": "packing"}, {"r3": "dock"}])
+    r, term, _, info = steps[-1]
+    assert term and info["violation"] and not info["success"]
+    # t1_2 (packing, then dock) is done before t1_1, so F(t1_1 & F t1_2) can no longer hold
+    assert ("t1_2", "done") in info["events"] and ("t1", "failed") in info["events"]
+    assert r == pytest.approx(0.5 + 1.0 - 1.0)  # t1_2_2's last half, t1_2, the failure
+
+
+def test_until_r1_leaving_furniture_before_r3_arrives_restarts_t1_1_1_without_failing():
+    # t1_1_1 = F(furniture_r1 & (furniture_r1 U furniture_r3)): leaving breaks this attempt,
+    # but F lets r1 try again, so the node falls back to its initial state -- no failure.
+    env = HLTLMarketEnv(core=core("opp_task1"))
+    env.reset(seed=3)
+    k = env.hltl_spec.node_ids.index("t1_1_1")
+    steps = run_phases(env, [{"r1": "furniture"}])
+    waiting = steps[-1][3]["node_state"][k]
+    assert waiting != 0
+    w, v = env.world, env.positions[0]
+    out = next(u for u in w.neighbors[v] if u >= 0 and not w.regions_of(u))
+    _, r, term, _, info = env.step(np.array([action_to(w, v, out), 0, 0]))
+    assert r == 0.0  # waiting and not-yet-started are equally far from acceptance
+    assert info["node_state"][k] == 0 and info["node_status"][k] == 0
+    assert not info["violation"] and not term
+    # r3 arriving while r1 is away completes t1_1_2 but not t1_1_1
+    steps = run_phases(env, [{"r3": "furniture"}])
+    ev = events_by_step(steps)
+    assert ("t1_1_2", "done") in ev and ("t1_1_1", "done") not in ev
+    # r1 back while r3 waits: t1_1_1 and t1_1_3 complete, and so t1_1
+    steps = run_phases(env, [{"r1": "furniture"}])
+    ev = events_by_step(steps)
+    assert {("t1_1_1", "done"), ("t1_1_3", "done"), ("t1_1", "done")} <= set(ev)
+
+
+OPP3_R1 = [{"r1": "health"}, {"r1": "grocery"}, {"r1": "pet"}, {"r1": "electronics"},
+           {"r1": "packing"}, {"r1": "dock"}]
+
+
+def test_task3_one_of_r2_r3_finishing_is_enough():
+    env = HLTLMarketEnv(core=core("opp_task3"))
+    env.reset(seed=0)
+    # r3 attempts (outdoor) but goes home without packing: t1_3 fails; r2 finishes t1_2
+    steps = run_phases(env, [{"r2": "outdoor", "r3": "outdoor"}, {"r3": "dock"}])
+    ev = events_by_step(steps)
+    assert ("t1_3", "failed") in ev and not steps[-1][1]
+    steps += run_phases(env, [{"r2": "packing"}, {"r2": "dock"}] + OPP3_R1)
+    r, term, _, info = steps[-1]
+    assert term and info["success"] and ("t1", "done") in info["events"]
+
+
+def test_task3_both_r2_and_r3_failing_fails_the_root_at_the_second_failure():
+    env = HLTLMarketEnv(core=core("opp_task3"))
+    env.reset(seed=0)
+    steps = run_phases(env, [{"r2": "outdoor", "r3": "outdoor"}, {"r2": "dock"}])
+    ev = events_by_step(steps)
+    assert ("t1_2", "failed") in ev and not steps[-1][1]  # one alternative left
+    steps = run_phases(env, [{"r3": "dock"}])
+    r, term, _, info = steps[-1]
+    assert term and info["violation"]
+    assert ("t1_3", "failed") in info["events"] and ("t1", "failed") in info["events"]
+
+
+def test_regions_map_dock_trap_a_robot_starting_at_dock_s_reenters_the_dock_on_leaving():
+    # On supermarket_regions the corridor node between dock.s and dock.n is not in the dock, so
+    # the walk dock.s -> dock.n leaves and re-enters it: "F(!dock & F dock)" fires at once.
+    env = HLTLMarketEnv(core=core("opp_task2", "supermarket_regions"))
+    env.reset(seed=0, options={"start": {"r1": "dock.s"}})
+    steps = run_phases(env, [{"r1": "grocery"}])
+    ev = events_by_step(steps)
+    assert ev.get(("t1_3", "done")) == 2 and ("t1", "failed") in ev
+
+
+@pytest.mark.parametrize("reward", ["sparse", "potential"])
+def test_sparse_and_potential_rewards_on_the_scripted_success(reward):
+    env = HLTLMarketEnv(core=core("opp_task1", reward=reward, gamma=0.9))
+    env.reset(seed=3)
+    steps = run_phases(env, OPP1)
+    assert steps[-1][3]["success"]
+    rewards = [s[0] for s in steps]
+    if reward == "sparse":
+        assert rewards[-1] == 1.0 and not any(rewards[:-1])
+        return
+    # r = gamma * Phi(s') - Phi(s) (+1 at success, Phi = 0 there), Phi = -sum of distances
+    _, info0 = env.reset(seed=3)
+    phis = [-info0["node_distance"].sum()] + [-s[3]["node_distance"].sum() for s in steps]
+    phis[-1] = 0.0
+    expected = [0.9 * b - a for a, b in zip(phis, phis[1:], strict=False)]
+    expected[-1] += 1.0
+    assert rewards == pytest.approx(expected, abs=1e-12)
+
+
+# -- the vector env ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec, map", COMBOS)
+@pytest.mark.parametrize("reward", ["progress", "potential"])
+def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, map, reward):
+    c = core(spec, map, max_steps=30, reward=reward)
+    N = 5
+    vec = HLTLMarketVectorEnv(num_envs=N, core=c)
+    singles = [HLTLMarketEnv(core=c) for _ in range(N)]
+    rng = np.random.default_rng(1)
+    vo, vi = vec.reset(seed=40)
+    assert vec.observation_space.contains(vo)
+    out = [singles[i].reset(seed=40 + i) for i in range(N)]
+    prev, resets = [False] * N, 0
+
+    def compare(i, o, r, term, trunc, info, vo, vr, vterm, vtrunc, vi):
+        assert_same(o, {k: v[i] for k, v in vo.items()}, f"env {i} obs")
+        if reward == "potential":  # float sums in another order
+            assert r == pytest.approx(vr[i], abs=1e-12)
+        else:
+            assert r == vr[i]
+        assert (term, trunc) == (vterm[i], vtrunc[i])
+        assert_same({k: info[k] for k in INFO_KEYS}, {k: vi[k][i] for k in INFO_KEYS},
+                    f"env {i} info")
+        ev = [(c.node_ids[k], "done" if e == 1 else "failed")
+              for k, e in enumerate(vi["node_event"][i]) if e]
+        assert sorted(ev) == sorted(info["events"])
+
+    zeros = np.zeros(N)
+    for i, (o, info) in enumerate(out):
+        info["invalid_move"] = np.zeros(c.num_agents, bool)
+        compare(i, o, 0.0, False, False, info, vo, zeros, zeros, zeros, vi)
+    for _ in range(120):
+        a = rng.integers(0, c.num_actions, (N, c.num_agents))
+        vo, vr, vterm, vtrunc, vi = vec.step(a)
+        for i in range(N):
+            if prev[i]:  # NextStep auto-reset: this step is the reset
+                o, info = singles[i].reset()
+                info["invalid_move"] = np.zeros(c.num_agents, bool)
+                r, term, trunc = 0.0, False, False
+                resets += 1
+            else:
+                o, r, term, trunc, info = singles[i].step(a[i])
+            compare(i, o, r, term, trunc, info, vo, vr, vterm, vtrunc, vi)
+            prev[i] = term or trunc
+    assert resets >= N  # auto-resets were exercised
+
+
+def test_vector_env_reset_mask_resets_only_the_masked_envs_and_seeds_lists_work():
+    c = core("opp_task1", "supermarket_regions")
+    vec = HLTLMarketVectorEnv(num_envs=4, core=c)
+    vec.reset(seed=[5, 6, 7, 8])
+    one = HLTLMarketEnv(core=c)
+    one.reset(seed=7)
+    assert list(vec.positions[2]) == one.positions
+    for _ in range(3):
+        vec.step(np.zeros((4, 3), dtype=int))
+    before = vec.positions.copy()
+    obs, info = vec.reset(options={"reset_mask": np.array([False, True, False, False])})
+    assert (vec.positions[[0, 2, 3]] == before[[0, 2, 3]]).all()
+    assert info["step"].tolist() == [3, 0, 3, 3]
+
+
+def test_vector_env_rejects_actions_outside_the_space():
+    vec = HLTLMarketVectorEnv(num_envs=2, core=core("opp_task1"))
+    vec.reset(seed=0)
+    with pytest.raises(InvalidActionError, match="shape"):
+        vec.step(np.zeros((2, 2), dtype=int))
+    with pytest.raises(InvalidActionError, match=r"env 1, agent r3: action 7"):
+        vec.step(np.array([[0, 0, 0], [0, 0, 7]]))
+
+
+# -- soak --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec, map", COMBOS)
+def test_random_policy_soak_stays_inside_the_spaces(spec, map):
+    """200k random steps in total over the six configurations: 32k vectorised + 1.5k single."""
+    c = core(spec, map, max_steps=200)
+    vec = HLTLMarketVectorEnv(num_envs=256, core=c)
+    obs, _ = vec.reset(seed=hash((spec, map)) % 1000)
+    vec.action_space.seed(0)
+    space = vec.observation_space
+    for _ in range(125):
+        obs, r, term, trunc, info = vec.step(vec.action_space.sample())
+        assert space.contains(obs) and np.isfinite(r).all()
+    env = HLTLMarketEnv(core=c)
+    obs, _ = env.reset(seed=1)
+    env.action_space.seed(1)
+    for _ in range(1500):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        if term or trunc:
+            obs, _ = env.reset()

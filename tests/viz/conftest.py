@@ -1,0 +1,67 @@
+"""Shared helpers: strict Rerun logging, and reading ``.rrd`` files back with Rerun's reader."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import pytest
+import rerun as rr
+from rerun.chunk import RrdReader
+
+
+@pytest.fixture(autouse=True)
+def strict_rerun():
+    """Logging mistakes raise instead of warning."""
+    rr.set_strict_mode(True)
+    yield
+    rr.set_strict_mode(False)
+
+
+class Recording:
+    """The chunks of an ``.rrd`` file as plain Python: entity -> column -> {step: value}."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        reader = RrdReader(str(path))
+        self.recordings = reader.recordings()
+        self.temporal: dict[str, dict[str, dict[int, Any]]] = defaultdict(lambda: defaultdict(dict))
+        self.static: dict[str, dict[str, Any]] = defaultdict(dict)
+        for chunk in reader.stream().collect().stream():
+            batch = chunk.to_record_batch()
+            names = batch.schema.names
+            entity = chunk.entity_path
+            if chunk.is_static:
+                for n in names:
+                    if ":" in n:
+                        self.static[entity][n] = batch.column(n).to_pylist()[-1]
+                continue
+            if "step" not in names:
+                continue
+            steps = batch.column("step").to_pylist()
+            for n in names:
+                if ":" not in n:
+                    continue
+                for s, v in zip(steps, batch.column(n).to_pylist(), strict=True):
+                    if v is not None:
+                        self.temporal[entity][n].setdefault(s, [])
+                        self.temporal[entity][n][s] = (self.temporal[entity][n][s] + v
+                                                       if n == "TextLog:text" else v)
+
+    @property
+    def entities(self) -> set[str]:
+        return set(self.temporal) | set(self.static)
+
+    def series(self, entity: str, column: str) -> dict[int, Any]:
+        return dict(sorted(self.temporal[entity][column].items()))
+
+    def texts(self) -> list[tuple[int, str]]:
+        """Every event text with its step, in step order."""
+        out = [(s, t) for s, ts in self.series("/events", "TextLog:text").items() for t in ts]
+        return sorted(out, key=lambda x: x[0])
+
+
+@pytest.fixture
+def read_rrd():
+    return Recording
