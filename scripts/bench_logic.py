@@ -231,7 +231,8 @@ def monitor_step_rows(steps: int = 20000) -> tuple[list[tuple[str, float]], floa
         pos = [int(world.neighbors[p, k - 1]) if (k := rng.integers(0, world.degree[p] + 1))
                else p for p in pos]
         walk.append(pos)
-    busy = scripted_opp_task1(world)
+    episode = scripted_opp_task1(world)
+    busy = (episode * (steps // len(episode) + 1))[:steps]
     def timed(trace) -> float:
         m = Monitor(spec, world)
         m.reset(trace[0])
@@ -242,17 +243,27 @@ def monitor_step_rows(steps: int = 20000) -> tuple[list[tuple[str, float]], floa
             m.step(p)
         return (time.perf_counter() - t0) / len(trace) * 1e6
 
-    dfas = [translate(spec.formulas[n]) for n in spec.node_ids]
+    dfas = {n: translate(spec.formulas[n]) for n in spec.node_ids}
     region_of = {int(c): r for r in world.region_names for c in world.regions[r]}
 
     def naive(trace) -> float:
-        states = [0] * len(dfas)
+        """Bottom-up over the nodes, each stepped through ``dfa.step`` on a packed letter."""
+        order = spec.bottom_up
         t0 = time.perf_counter()
-        for p in trace[: steps // 10]:
+        for t, p in enumerate(trace[: steps // 10]):
+            if t % len(episode) == 0:
+                states, done = {n: 0 for n in order}, set()
             true = {f"{region_of[c]}_{a}" for c, a in zip(p, ("r1", "r2", "r3"), strict=True)
                     if c in region_of}
-            for k, d in enumerate(dfas):
-                states[k] = d.step(states[k], d.letter(true))
+            fired = set()
+            for n in order:
+                if n in done:
+                    continue
+                d = dfas[n]
+                states[n] = d.step(states[n], d.letter(true | fired))
+                if d.accepting[states[n]]:
+                    done.add(n)
+                    fired.add(n)
         return (time.perf_counter() - t0) / (steps // 10) * 1e6
 
     busy_us = timed(busy)

@@ -78,6 +78,7 @@ class MarketCore:
         self._build_actions()
         self._build_layout()
         self._default_groups: list | None = None
+        self._salt = np.arange(1, self.num_agents + 1, dtype=np.uint64) * _GOLDEN  # wraps
         self.start = self.parse_start(start)
 
     # -- actions -------------------------------------------------------------------------------
@@ -251,7 +252,7 @@ class MarketCore:
                 if j % m == 0:
                     chosen = []
                 left = m - len(chosen)
-                bits = _mix(base + np.uint64(agent + 1) * _GOLDEN)
+                bits = _mix(base + self._salt[agent])
                 pick = (bits % np.uint64(left)).astype(np.int64)
                 # the pick-th cell not chosen yet: step over chosen indices in increasing order
                 for c in sorted_columns(chosen):

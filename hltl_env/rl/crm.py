@@ -35,9 +35,72 @@ from typing import Any
 
 import numpy as np
 
-from hltl_env.envs.core import DEFAULT_MAX_STEPS, MarketCore
 from hltl_env.errors import HLTLError
 from hltl_env.rl.automata import AutomataStepper, Config
+from hltl_env.spec import REWARDS, CompiledSpec, load_spec
+from hltl_env.world import WorldMap, load_map
+
+DEFAULT_MAX_STEPS = 500
+
+
+class Tables:
+    """Moves, masks and starts of one spec on one map, built from the ``WorldMap`` alone, with
+    the envs' conventions: action 0 stays, ``k`` takes neighbour slot ``k - 1`` (``neighbor``)
+    or one shortest-path step toward region ``k - 1`` (``region``)."""
+
+    def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
+                 max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
+                 start: Mapping[str, Any] | None = None):
+        if reward not in REWARDS:
+            raise HLTLError(f"unknown reward {reward!r} (allowed: {', '.join(REWARDS)})")
+        if action_mode not in ("neighbor", "region"):
+            raise HLTLError(f"unknown action_mode {action_mode!r} (allowed: neighbor, region)")
+        if map is None:
+            probe = load_spec(spec)
+            if not probe.map:
+                raise HLTLError(f"spec {probe.name!r} names no map; pass map=")
+            map = probe.map
+        self.world: WorldMap = map if isinstance(map, WorldMap) else load_map(map)
+        self.spec = load_spec(spec, self.world)
+        self.compiled = CompiledSpec(self.spec, self.world)
+        self.reward, self.gamma, self.max_steps = reward, float(gamma), int(max_steps)
+        self.action_mode = action_mode
+        self.agent_ids = self.spec.agent_ids
+        w = self.world
+        nbr = np.asarray(w.neighbors).tolist()
+        self.move_list: list[list[int]] = []
+        self.mask_list: list[list[int]] = []
+        for v in range(w.num_nodes):
+            if action_mode == "neighbor":
+                dest = [v] + [u if u >= 0 else v for u in nbr[v]]
+                ok = [1] + [int(u >= 0) for u in nbr[v]]
+            else:
+                dest, ok = [v], [1]
+                for r in range(len(w.region_names)):
+                    k = int(w.toward_region[r][v])
+                    dest.append(nbr[v][k - 1] if k > 0 else v)
+                    ok.append(int(k > 0 or w.region_mask[r][v]))
+            self.move_list.append(dest)
+            self.mask_list.append(ok)
+        given = dict(start or {})
+        self.start = {a: given.get(a, self.spec.agents[a].start) for a in self.agent_ids}
+
+    def sample_start(self, rng: np.random.Generator) -> list[int]:
+        """Start nodes: fixed nodes as given; agents sharing a start region get distinct cells."""
+        w, pos = self.world, [0] * len(self.agent_ids)
+        groups: dict[str, list[int]] = {}
+        for i, a in enumerate(self.agent_ids):
+            ref = self.start[a]
+            if isinstance(ref, str) and ref in w.region_index:
+                groups.setdefault(ref, []).append(i)
+            elif ref is None:
+                raise HLTLError(f"agent {a} has no start; pass start={{{a!r}: region or node}}")
+            else:
+                pos[i] = w.node(ref)
+        for region, idx in groups.items():
+            for i, v in zip(idx, w.start_nodes(region, len(idx), rng), strict=True):
+                pos[i] = int(v)
+        return pos
 
 FORMAT = "hltl-crm-q/1"
 

@@ -33,7 +33,6 @@ OPP1 = [  # opp_task1 by shortest paths: rendezvous at furniture, then each robo
     {"r1": "packing"},
     {"r1": "dock"},
 ]
-DOCK_N = {"r1": "dock.n", "r2": "dock.n", "r3": "dock.n"}  # see test_regions_map_dock_trap
 
 
 def events_by_step(steps):
@@ -154,7 +153,7 @@ def test_region_actions_reach_the_region():
 @pytest.mark.parametrize("map", ["supermarket", "supermarket_regions"])
 def test_scripted_opp_task1_succeeds_with_every_node_done_in_order(map):
     env = HLTLMarketEnv(core=core("opp_task1", map))
-    env.reset(seed=3, options={"start": DOCK_N} if map == "supermarket_regions" else None)
+    env.reset(seed=3)
     steps = run_phases(env, OPP1)
     r, term, trunc, info = steps[-1]
     assert term and not trunc and info["success"] and not info["violation"]
@@ -238,14 +237,14 @@ def test_task3_both_r2_and_r3_failing_fails_the_root_at_the_second_failure():
     assert ("t1_3", "failed") in info["events"] and ("t1", "failed") in info["events"]
 
 
-def test_regions_map_dock_trap_a_robot_starting_at_dock_s_reenters_the_dock_on_leaving():
-    # On supermarket_regions the corridor node between dock.s and dock.n is not in the dock, so
-    # the walk dock.s -> dock.n leaves and re-enters it: "F(!dock & F dock)" fires at once.
+def test_regions_map_walking_out_of_the_dock_does_not_count_as_returning_to_it():
+    # "F(!dock_r1 & F dock_r1)" must not fire on the way out: every dock node of the region
+    # map is joined inside the dock (a corridor node between dock.s and dock.n would be a trap)
     env = HLTLMarketEnv(core=core("opp_task2", "supermarket_regions"))
     env.reset(seed=0, options={"start": {"r1": "dock.s"}})
     steps = run_phases(env, [{"r1": "grocery"}])
     ev = events_by_step(steps)
-    assert ev.get(("t1_3", "done")) == 2 and ("t1", "failed") in ev
+    assert ev == {("t1_1_2_2", "done"): len(steps)}
 
 
 @pytest.mark.parametrize("reward", ["sparse", "potential"])

@@ -1,0 +1,247 @@
+"""Recordings read back with Rerun's own reader: what was logged is what the env and monitor did."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hltl_env.envs as envs
+import hltl_env.viz  # noqa: F401 -- registers the render modes
+from hltl_env.planning.plan import plan
+from hltl_env.viz.rerun import (
+    EpisodeRecorder,
+    ParallelRerunRecorder,
+    RerunRecorder,
+    RerunRenderer,
+    episode_path,
+    record_rollout,
+    view_xy,
+)
+from hltl_env.viz.rollout import replay
+from hltl_env.world import load_map
+
+envs.register_envs()
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return load_map("supermarket")
+
+
+@pytest.fixture(scope="module")
+def task2_plan(grid):
+    return plan("opp_task2", grid, seed=0, budget=5)
+
+
+def _planner_actions(world, path, t, v):
+    """The action that moves from v to path[t+1] (0 = stay)."""
+    nxt = path[min(t + 1, len(path) - 1)]
+    hits = np.flatnonzero(world.neighbors[v] == nxt)
+    return int(hits[0]) + 1 if nxt != v else 0
+
+
+def _run_gym(env, steps, rng, plan_paths=None):
+    """Step ``env`` (random valid moves, or a plan); returns positions, rewards, infos."""
+    obs, info = env.reset(seed=3)
+    base = env.unwrapped
+    positions, rewards, infos = [base.positions], [0.0], [info]
+    for t in range(steps):
+        if plan_paths is not None:
+            act = [_planner_actions(base.world, plan_paths[a], t, v)
+                   for a, v in zip(base.agent_ids, base.positions, strict=True)]
+        else:
+            mask = obs["action_mask"].reshape(len(base.agent_ids), -1)
+            act = [int(rng.choice(np.flatnonzero(m))) for m in mask]
+        obs, r, term, trunc, info = env.step(np.array(act))
+        positions.append(base.positions)
+        rewards.append(float(r))
+        infos.append(info)
+        if term or trunc:
+            break
+    return positions, rewards, infos
+
+
+def test_robot_positions_at_each_step_equal_the_envs(tmp_path, read_rrd, grid):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task3", max_steps=40),
+                        tmp_path / "run.rrd")
+    positions, _, _ = _run_gym(env, 40, np.random.default_rng(0))
+    env.close()
+    rec = read_rrd(env.paths[0])
+    logged = rec.series("/world/robots", "Points2D:positions")
+    assert sorted(logged) == list(range(len(positions)))
+    xy = view_xy(grid)
+    for t in (0, 1, len(positions) // 2, len(positions) - 1):
+        np.testing.assert_allclose(logged[t], xy[positions[t]])
+    assert rec.static["/world/robots"]["Points2D:labels"] == ["r1", "r2", "r3"]
+    trail = rec.series("/world/trails/r2", "LineStrips2D:strips")
+    last = len(positions) - 1
+    np.testing.assert_allclose(trail[last][0][-1], xy[positions[last][1]])
+    assert len(trail[last][0]) == min(last + 1, 9)  # the short trail: 8 steps back
+
+
+def test_node_done_events_appear_at_the_steps_the_monitor_reported(tmp_path, read_rrd, grid,
+                                                                   task2_plan):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2",
+                                 start={"r1": task2_plan.paths["r1"][0]}),
+                        tmp_path / "plan.rrd")
+    _, _, infos = _run_gym(env, 400, None, plan_paths=task2_plan.paths)
+    env.close()
+    monitor_done = {n: t for t, info in enumerate(infos) for n, k in info["events"]
+                    if k == "done"}
+    assert infos[-1]["success"]
+    assert monitor_done == task2_plan.done_step
+    texts = read_rrd(env.paths[0]).texts()
+    logged_done = {txt.split()[1]: s for s, txt in texts if txt.endswith(" done")}
+    assert logged_done == monitor_done
+    success = [s for s, txt in texts if txt.startswith("success")]
+    assert success == [task2_plan.makespan]
+
+
+def test_reward_series_match_the_env(tmp_path, read_rrd):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=60),
+                        tmp_path / "r.rrd")
+    _, rewards, infos = _run_gym(env, 60, np.random.default_rng(5))
+    env.close()
+    rec = read_rrd(env.paths[0])
+    step = rec.series("/reward/step", "Scalars:scalars")
+    assert sorted(step) == list(range(1, len(rewards)))
+    np.testing.assert_allclose([step[t][0] for t in sorted(step)], rewards[1:])
+    ret = rec.series("/reward/return", "Scalars:scalars")
+    np.testing.assert_allclose([ret[t][0] for t in sorted(ret)], np.cumsum(rewards))
+    prog = rec.series("/progress", "Scalars:scalars")
+    for t in (0, len(infos) - 1):
+        np.testing.assert_allclose(prog[t], infos[t]["node_progress"])
+    state = rec.series("/automaton/state", "Scalars:scalars")
+    np.testing.assert_allclose(state[len(infos) - 1], infos[-1]["node_state"])
+    names = rec.static["/progress"]["SeriesLines:names"]
+    assert names == list(infos[0]["node_ids"])
+
+
+def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=200),
+                        tmp_path / "v.rrd")
+    obs, info = env.reset(seed=1)
+    base = env.unwrapped
+    mask = obs["action_mask"].reshape(3, -1)
+    bad = int(np.flatnonzero(mask[0] == 0)[0])  # a move into a wall for r1
+    obs, *_, info = env.step(np.array([bad, 0, 0]))
+    assert info["invalid_move"][0]
+    rng = np.random.default_rng(2)
+    violation_at = None
+    for t in range(2, 200):
+        m = obs["action_mask"].reshape(3, -1)
+        obs, r, term, trunc, info = env.step(np.array([rng.choice(np.flatnonzero(x)) for x in m]))
+        if term or trunc:
+            violation_at = t if info["violation"] else None
+            break
+    env.close()
+    assert violation_at is not None, "seeded random walk should violate opp_task1"
+    texts = read_rrd(env.paths[0]).texts()
+    assert (1, f"invalid move: r1 at {base.world.node_names[base.positions[0]]}") in texts or \
+        any(s == 1 and txt.startswith("invalid move: r1") for s, txt in texts)
+    assert any(s == violation_at and txt.startswith("violation") for s, txt in texts)
+    assert any(s == violation_at and txt.endswith("failed") for s, txt in texts)
+    assert texts[0][0] == 0 and texts[0][1].startswith("episode 0 start: r1 at")
+
+
+def test_one_file_per_episode(tmp_path, read_rrd):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2", max_steps=5),
+                        tmp_path / "ep.rrd")
+    for _ in range(3):
+        _run_gym(env, 5, np.random.default_rng(0))
+    env.close()
+    assert env.paths == [tmp_path / "ep.rrd", tmp_path / "ep-ep1.rrd", tmp_path / "ep-ep2.rrd"]
+    ids = [read_rrd(p).recordings[0].recording_id for p in env.paths]
+    assert ids == ["opp_task2-ep0", "opp_task2-ep1", "opp_task2-ep2"]
+    assert episode_path("x/{spec}_{episode:02d}.rrd", 4, "t") == tmp_path.__class__("x/t_04.rrd")
+
+
+def test_pettingzoo_recorder_matches_the_parallel_env(tmp_path, read_rrd, grid):
+    env = ParallelRerunRecorder(envs.parallel_env(spec="opp_task3", max_steps=30),
+                                tmp_path / "pz.rrd")
+    obs, infos = env.reset(seed=4)
+    rng = np.random.default_rng(4)
+    positions, rewards = [env.unwrapped.positions], [0.0]
+    while env.agents:
+        actions = {a: int(rng.choice(np.flatnonzero(obs[a]["action_mask"]))) for a in env.agents}
+        obs, rew, term, trunc, infos = env.step(actions)
+        positions.append(env.unwrapped.positions)
+        rewards.append(float(next(iter(rew.values()))))
+    env.close()
+    rec = read_rrd(env.paths[0])
+    logged = rec.series("/world/robots", "Points2D:positions")
+    xy = view_xy(grid)
+    for t in range(len(positions)):
+        np.testing.assert_allclose(logged[t], xy[positions[t]])
+    step = rec.series("/reward/step", "Scalars:scalars")
+    np.testing.assert_allclose([v[0] for v in step.values()], rewards[1:])
+
+
+def test_render_mode_rerun_writes_one_recording_per_episode(tmp_path, read_rrd, grid):
+    renderer = RerunRenderer(tmp_path / "mode-{episode}.rrd")
+    env = gym.make("HLTLMarket-v0", spec="opp_task2", max_steps=6, render_mode="rerun",
+                   renderer=renderer)
+    seen = []
+    for ep in range(2):
+        env.reset(seed=ep)
+        env.render()
+        pos = [env.unwrapped.positions]
+        for _ in range(6):
+            env.step(env.action_space.sample())
+            env.render()
+            pos.append(env.unwrapped.positions)
+        seen.append(pos)
+    env.close()
+    assert renderer.paths == [tmp_path / "mode-0.rrd", tmp_path / "mode-1.rrd"]
+    for path, pos in zip(renderer.paths, seen, strict=True):
+        logged = read_rrd(path).series("/world/robots", "Points2D:positions")
+        assert sorted(logged) == list(range(7))
+        np.testing.assert_allclose(logged[6], view_xy(grid)[pos[6]])
+
+
+def test_planner_rollout_recording_has_the_static_map(tmp_path, read_rrd, grid, task2_plan):
+    ro = replay(task2_plan.spec, grid, task2_plan.paths)
+    assert ro.success and ro.done_step == task2_plan.done_step
+    rec = read_rrd(record_rollout(ro, tmp_path / "plan.rrd"))
+    ents = rec.entities
+    assert {"/world/map/cells", "/world/map/shelves", "/world/regions/dock",
+            "/world/regions/packing/label"} <= ents
+    assert rec.static["/world/regions/furniture/label"]["Points2D:labels"] == ["furniture"]
+    n_cells = len(rec.static["/world/map/cells"]["Boxes2D:centers"])
+    n_region = sum(len(rec.static[f"/world/regions/{r}"]["Boxes2D:centers"])
+                   for r in grid.region_names)
+    assert n_cells + n_region == grid.num_nodes
+    done = {txt.split()[1]: s for s, txt in rec.texts() if txt.endswith(" done")}
+    assert done == task2_plan.done_step
+
+
+def test_graph_map_recording_has_nodes_and_edges(tmp_path, read_rrd):
+    world = load_map("supermarket_regions")
+    p = plan("opp_task2", world, seed=0, budget=5)
+    ro = replay(p.spec, world, p.paths)
+    rec = read_rrd(record_rollout(ro, tmp_path / "g.rrd"))
+    assert len(rec.static["/world/map/edges"]["LineStrips2D:strips"]) == \
+        world.graph.number_of_edges()
+    assert len(rec.static["/world/map/nodes"]["Points2D:positions"]) == world.num_nodes
+    logged = rec.series("/world/robots", "Points2D:positions")
+    np.testing.assert_allclose(logged[ro.steps], view_xy(world)[ro.positions[-1]])
+
+
+def test_replay_flags_jumps_as_invalid_moves(tmp_path, read_rrd, grid):
+    a, b = grid.node("3,2"), grid.node("30,10")
+    ro = replay("opp_task2", grid, {"r1": [a, a, b]}, stop_at_end=False)
+    assert ro.invalid == [(2, "r1", a, b)]
+    rec = read_rrd(record_rollout(ro, tmp_path / "j.rrd"))
+    assert any(s == 2 and t.startswith("invalid move: r1") for s, t in rec.texts())
+
+
+def test_recorder_writes_to_a_given_stream_without_a_file(grid):
+    import rerun as rr
+
+    stream = rr.RecordingStream("hltl_env_test", recording_id="mem")
+    mem = stream.memory_recording()
+    with EpisodeRecorder(grid, "opp_task2", stream=stream) as rec:
+        rec.reset([grid.node("3,2")], None)
+        rec.step([grid.node("4,2")], 0.0, None)
+    assert len(mem.drain_as_bytes()) > 0
