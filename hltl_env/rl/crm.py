@@ -136,13 +136,12 @@ class CRMAgent:
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
                  start: Mapping[str, Any] | None = None, alpha: float = 0.5,
                  epsilon: float = 0.1, counterfactual: bool = True, replays: int = 64,
-                 max_configs: int = 20_000, q_init: float = 0.0, seed: int = 0, core: MarketCore | None = None):
-        self.core = core or MarketCore(spec, map=map, reward=reward, gamma=gamma,
-                                       max_steps=max_steps, action_mode=action_mode, start=start)
-        c = self.core
+                 max_configs: int = 20_000, q_init: float = 0.0, seed: int = 0):
+        self.core = c = Tables(spec, map=map, reward=reward, gamma=gamma, max_steps=max_steps,
+                               action_mode=action_mode, start=start)
         self.kwargs = {"spec": c.spec.to_dict(), "map": c.world.name, "reward": c.reward,
                        "gamma": c.gamma, "max_steps": c.max_steps, "action_mode": c.action_mode,
-                       "start": {a: v for a, (kind, v) in c.start.items() if kind != "any"}}
+                       "start": dict(c.start)}
         self.gamma, self.alpha, self.epsilon = c.gamma, float(alpha), float(epsilon)
         self.counterfactual, self.replays = bool(counterfactual), int(replays)
         self.max_configs, self.seed = int(max_configs), int(seed)

@@ -119,8 +119,8 @@ def test_reward_series_match_the_env(tmp_path, read_rrd):
 
 
 def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd):
-    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=200),
-                        tmp_path / "v.rrd")
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=200,
+                                 start={"r1": "0,0"}), tmp_path / "v.rrd")
     obs, info = env.reset(seed=1)
     base = env.unwrapped
     mask = obs["action_mask"].reshape(3, -1)
@@ -138,8 +138,7 @@ def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd):
     env.close()
     assert violation_at is not None, "seeded random walk should violate opp_task1"
     texts = read_rrd(env.paths[0]).texts()
-    assert (1, f"invalid move: r1 at {base.world.node_names[base.positions[0]]}") in texts or \
-        any(s == 1 and txt.startswith("invalid move: r1") for s, txt in texts)
+    assert (1, "invalid move: r1 at 0,0") in texts
     assert any(s == violation_at and txt.startswith("violation") for s, txt in texts)
     assert any(s == violation_at and txt.endswith("failed") for s, txt in texts)
     assert texts[0][0] == 0 and texts[0][1].startswith("episode 0 start: r1 at")
