@@ -188,7 +188,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         from hltl_env.planning import plan as plan_fn
     except ImportError:
         from hltl_env.planning.plan import plan as plan_fn
-    from hltl_env.viz.plot import plot_progress
+    from hltl_env.viz.plot import plot_progress, snapshot
     from hltl_env.viz.rerun import record_rollout
     from hltl_env.viz.rollout import replay
 
@@ -205,7 +205,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
             rollouts.append(ro)
             rows.append((task, len(p.spec.agent_ids), ro, p, rrd))
     png = plot_progress(rollouts, out / "progress.png",
-                        title=f"per-node progress of the planned OPP tasks ({world.name} map)")
+                        title=f"per-node progress of the planned tasks ({world.name} map)")
+    frame = snapshot(rollouts[0], out / "store.png")
     t = Table(title=f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}",
               title_justify="left")
     for col, just in (("task", "left"), ("robots", "right"), ("makespan", "right"),
@@ -220,7 +221,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
                   "[green]yes[/]" if ro.success else "[red]no[/]", f"{p.runtime_s:.2f}")
     console.print(t)
     console.print("recordings: " + ", ".join(str(r[4]) for r in rows))
-    console.print(f"progress plot: {png}")
+    console.print(f"progress plot: {png}; a frame of {rows[0][0]} half-way: {frame}")
     console.print(f"open the recordings: [bold]hltl view {rows[0][4]}[/]  (or: rerun "
                   f"{out}/*.rrd)")
     return 0 if ok else 1
@@ -310,6 +311,11 @@ class _SB3Policy:
         else:
             raise HLTLError(f"cannot load {path} as a Stable-Baselines3 checkpoint:\n  "
                             + "\n  ".join(errors))
+        want, got = env.observation_space, self.model.observation_space
+        if want != got or env.action_space != self.model.action_space:
+            raise HLTLError(f"{path} was trained on other spaces than this env's "
+                            f"(observation {got} vs {want}; action {self.model.action_space} "
+                            f"vs {env.action_space}); use the same spec, map and action mode")
 
     def reset(self) -> None:
         pass
@@ -478,9 +484,17 @@ def _add_optional_commands(sub: Any) -> None:
         return plan_fn(spec)
 
     try:
-        add_translate_command(sub, verify_plan=verify_plan)
+        p = add_translate_command(sub, verify_plan=verify_plan)
     except TypeError:
-        add_translate_command(sub)
+        p = add_translate_command(sub)
+    if p is not None and "examples" not in (p.epilog or ""):
+        p.formatter_class = _Formatter
+        p.epilog = ("examples:\n"
+                    "  hltl translate --replay opp_task2 --map supermarket --agents r1 "
+                    "-o out/task2.yaml   # offline\n"
+                    "  hltl translate -f instruction.txt --map supermarket --agents r1,r2,r3 "
+                    "--base-url http://localhost:8000/v1 --model qwen -o specs/mine.yaml\n"
+                    "  hltl translate --outline outline.txt --map supermarket --agents 2 --rules")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -537,8 +551,9 @@ def build_parser() -> argparse.ArgumentParser:
         "demo", help="plan, record and plot the three order-picking tasks (offline)",
         description="The offline demo: plan the three order-picking tasks of the paper on the "
                     "supermarket map, replay each plan through the hierarchy monitor, write one "
-                    "Rerun recording per task (OUT/<task>.rrd) and a plot of every node's "
-                    "progress over time (OUT/progress.png), and print a summary table. No "
+                    "Rerun recording per task (OUT/<task>.rrd), a plot of every node's "
+                    "progress over time (OUT/progress.png) and a frame of the store half-way "
+                    "through the first task (OUT/store.png), and print a summary table. No "
                     "network, no viewer needed.",
         epilog="examples:\n  hltl demo\n  hltl demo --out /tmp/demo --seed 3\n"
                "  hltl demo --tasks opp_task2 --budget 2\n"

@@ -5,8 +5,10 @@ Order ``j`` has two leaves and two robots ``A = r(2j-1)``, ``B = r(2j)`` (robots
 round-robin when there are fewer than ``2k``): ``A`` picks in one section, ``B`` in another --
 or, for a cooperative order, ``A`` and ``B`` pick there together (``F(sec_A & sec_B)``). The
 order node is either a sequence (``F(o_1 & F o_2)``) or "any order" (``F o_1 & F o_2``).
-The root asks for every order, and with probability ``precedence`` an order must be finished
-before the next one (``F(o_j & F o_j+1)``), which couples their robots.
+The root asks for every order through a tree of wave nodes (at most ``fanout`` children each,
+as a node's automaton grows exponentially with its children); with probability ``precedence``
+an order (or wave) must be finished before its next sibling (``F(o_j & F o_j+1)``), which
+couples their robots.
 
 >>> spec = generate(30, 30, seed=0)      # 30 robots, 30 leaves (15 orders)
 >>> len([n for n, f in spec["nodes"].items() if n.count("_") == 2])
@@ -24,7 +26,7 @@ SECTIONS = ("grocery", "health", "outdoor", "pet", "furniture", "electronics")
 
 def generate(n_robots: int, n_leaves: int, *, coop: float = 0.2, precedence: float = 0.2,
              sequence: float = 0.5, seed: int | None = 0, map: str = "supermarket",
-             sections: tuple[str, ...] = SECTIONS) -> dict[str, Any]:
+             sections: tuple[str, ...] = SECTIONS, fanout: int = 3) -> dict[str, Any]:
     """A spec dict (``load_spec`` reads it) with ``n_leaves`` leaves (rounded up to even)."""
     if n_robots < 1 or n_leaves < 1:
         raise ValueError("need at least one robot and one leaf")
@@ -46,16 +48,22 @@ def generate(n_robots: int, n_leaves: int, *, coop: float = 0.2, precedence: flo
         nodes[o] = (f"F({o}_1 & F {o}_2)" if rng.random() < sequence
                     else f"F {o}_1 & F {o}_2")
         parts.append(o)
-    root_terms = []
-    j = 0
-    while j < k:
-        if j + 1 < k and rng.random() < precedence:
-            root_terms.append(f"F({parts[j]} & F {parts[j + 1]})")
-            j += 2
-        else:
-            root_terms.append(f"F {parts[j]}")
-            j += 1
-    ordered = {"t": " & ".join(root_terms)}
+    # the root asks for every order through a tree of "wave" nodes of at most ``fanout``
+    # children (a node's automaton is exponential in its children); inside a wave, with
+    # probability ``precedence`` an order must be finished before the next one
+    ordered: dict[str, str] = {}
+    level, n = parts, 0
+    waves: dict[str, str] = {}
+    while len(level) > fanout:
+        nxt = []
+        for g in range(0, len(level), fanout):
+            n += 1
+            w = f"w{n}"
+            waves[w] = _conj(level[g:g + fanout], rng, precedence)
+            nxt.append(w)
+        level = nxt
+    ordered["t"] = _conj(level, rng, precedence)
+    ordered.update(waves)
     for j in range(k):
         o = f"o{j + 1}"
         ordered[o] = nodes[o]
@@ -69,3 +77,15 @@ def generate(n_robots: int, n_leaves: int, *, coop: float = 0.2, precedence: flo
         "root": "t",
         "nodes": ordered,
     }
+
+
+def _conj(children: list[str], rng: np.random.Generator, precedence: float) -> str:
+    terms, j = [], 0
+    while j < len(children):
+        if j + 1 < len(children) and rng.random() < precedence:
+            terms.append(f"F({children[j]} & F {children[j + 1]})")
+            j += 2
+        else:
+            terms.append(f"F {children[j]}")
+            j += 1
+    return " & ".join(terms)

@@ -80,3 +80,20 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     return path
+
+
+def snapshot(rollout: Any, path: str | Path, t: int | None = None, trail: int = 24) -> Path:
+    """Write the ``rgb_array`` frame of a rollout at step ``t`` (default: half-way) as a PNG,
+    with each robot's last ``trail`` positions."""
+    from matplotlib.image import imsave
+
+    from hltl_env.viz.render import MapRenderer
+
+    t = rollout.steps // 2 if t is None else max(0, min(t, rollout.steps))
+    r = MapRenderer(rollout.world, rollout.spec)
+    trails = [rollout.positions[max(0, t - trail):t, i] for i in range(rollout.positions.shape[1])]
+    img = r.frame(rollout.positions[t], trails, rollout.status[t], rollout.progress[t])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    imsave(path, img)
+    return path

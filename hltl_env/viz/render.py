@@ -11,7 +11,7 @@ Layout: ``y`` grows upwards, as in the papers' drawings of the store (the dock b
 >>> from hltl_env.world import load_map
 >>> r = MapRenderer(load_map("supermarket"))
 >>> r.frame([r.world.node("3,2")]).shape
-(272, 656, 3)
+(256, 656, 3)
 """
 
 from __future__ import annotations
@@ -135,6 +135,11 @@ class MapRenderer:
         self._outline_mask = _disc_mask(0.42 * self.cell + 1.2)
         self._small_outline = _disc_mask(0.3 * self.cell + 1.2)
         self._trail_mask = _disc_mask(max(1.5, 0.14 * self.cell))
+        # per node: flat pixel indices of its robot disc / outline / trail dot, so a frame is a
+        # few fancy-indexed assignments instead of a Python loop over discs
+        self._idx_robot = self._index_table(*self._robot_mask)
+        self._idx_ring = self._index_table(*self._outline_mask)
+        self._idx_trail = self._index_table(*self._trail_mask)
         self._background = self._draw_background()
 
     # -- geometry ------------------------------------------------------------------------------
@@ -144,6 +149,12 @@ class MapRenderer:
         cols = MARGIN + (xy[:, 0] - self._lo[0] + 0.5) * c
         rows = MARGIN + (self._hi_y - xy[:, 1] + 0.5) * c
         return np.floor(rows).astype(int), np.floor(cols).astype(int)
+
+    def _index_table(self, mask: np.ndarray, half: int) -> np.ndarray:
+        dr, dc = np.nonzero(mask)
+        rows = np.clip(self.node_rows[:, None] + dr - half, 0, self.shape[0] - 1)
+        cols = np.clip(self.node_cols[:, None] + dc - half, 0, self.shape[1] - 1)
+        return rows * self.shape[1] + cols
 
     def pixel(self, node: int) -> tuple[int, int]:
         """(row, col) of the centre of a map node in the frame."""
@@ -228,29 +239,32 @@ class MapRenderer:
         ``node_progress`` (in ``spec.node_ids`` order) fill the progress strip.
         """
         img = self._background.copy()
+        flat = img.reshape(-1, 3)
         if trails is not None:
-            m, h = self._trail_mask
             for i, trail in enumerate(trails):
-                color = (agent_color(i).astype(np.int32) * 2 + 255) // 3
-                for v in trail:
-                    _stamp(img, *self.pixel(int(v)), m, h, color.astype(np.uint8))
+                if len(trail):
+                    color = (agent_color(i).astype(np.int32) * 2 + 255) // 3
+                    flat[self._idx_trail[np.asarray(trail, dtype=np.int64)].ravel()] = color
         positions = [int(p) for p in positions]
         count: dict[int, int] = {}
         for p in positions:
             count[p] = count.get(p, 0) + 1
         seen: dict[int, int] = {}
+        outline = np.array([20, 20, 20], dtype=np.uint8)
         for i, p in enumerate(positions):
+            color = AGENT_COLORS[i % len(AGENT_COLORS)]
+            if count[p] == 1:
+                flat[self._idx_ring[p]] = outline
+                flat[self._idx_robot[p]] = color
+                continue
+            # robots sharing a node: smaller discs on a small circle
             row, col = self.pixel(p)
-            if count[p] > 1:  # share the cell: smaller discs on a small circle
-                k = seen[p] = seen.get(p, -1) + 1
-                ang = 2 * np.pi * k / count[p] - np.pi / 2
-                row += int(round(0.22 * self.cell * np.sin(ang)))
-                col += int(round(0.22 * self.cell * np.cos(ang)))
-                disc, ring = self._small_mask, self._small_outline
-            else:
-                disc, ring = self._robot_mask, self._outline_mask
-            _stamp(img, row, col, *ring, np.array([20, 20, 20], dtype=np.uint8))
-            _stamp(img, row, col, *disc, AGENT_COLORS[i % len(AGENT_COLORS)])
+            k = seen[p] = seen.get(p, -1) + 1
+            ang = 2 * np.pi * k / count[p] - np.pi / 2
+            row += int(round(0.22 * self.cell * np.sin(ang)))
+            col += int(round(0.22 * self.cell * np.cos(ang)))
+            _stamp(img, row, col, *self._small_outline, outline)
+            _stamp(img, row, col, *self._small_mask, color)
         if self.strip_nodes and node_status is not None and self.spec is not None:
             index = {n: k for k, n in enumerate(self.spec.node_ids)}
             for (r, c0, c1), n in zip(self._bars, self.strip_nodes, strict=True):

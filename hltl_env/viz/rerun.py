@@ -7,23 +7,29 @@ own ``.rrd`` file, with one timeline ``step`` (0 = reset). Open several at once
 here touches Rerun's global recording: every call goes through an explicit stream, so recorders
 can run in parallel and no viewer is needed.
 
-Entities (``node_path`` nests node ids as in the spec tree, e.g. ``t1/t1_1/t1_1_2``):
+Entities:
 
-=============================  ===============  ==================================================
-entity                         archetype        what
-=============================  ===============  ==================================================
-``world/map/...``              static           grid cells / shelves (Boxes2D) or graph edges
-                                                and nodes (LineStrips2D, Points2D)
-``world/regions/<region>``     static           region cells tinted, the name as label
-``world/robots``               Points2D         every robot (agent order), labelled ``r1``...
-``world/trails/<agent>``       LineStrips2D     the last ``trail`` positions of each robot
-``progress/<node path>``       Scalars          fraction of the way to acceptance (1 = done)
-``automaton/<node path>/state``  Scalars        the node's DFA state
-``automaton/<node path>/distance`` Scalars      effective distance to acceptance (when finite)
-``reward/step``, ``reward/return`` Scalars      reward of the step, running return
-``events``                     TextLog          reset, node done / failed, success, violation,
-                                                invalid move, truncation
-=============================  ===============  ==================================================
+=================================  ============  ==============================================
+entity                             archetype     what
+=================================  ============  ==============================================
+``world/map/cells``, ``.../shelves``  Boxes2D     grid maps: free cells, obstacles (static)
+``world/map/edges``, ``.../nodes``    LineStrips2D, Points2D   graph maps (static)
+``world/regions/<region>``         Boxes2D       the region's cells, tinted (static, grids)
+``world/regions/<region>/label``   Points2D      the region's name at its centre (static)
+``world/robots``                   Points2D      every robot, agent order, labelled ``r1``...
+``world/trails/<agent>``           LineStrips2D  the robot's last ``trail`` (8) positions
+``progress``                       Scalars       one series per node (``spec.node_ids`` order,
+                                                 named by node id): 0..1, 1 = done
+``automaton/state``                Scalars       per node: its DFA state
+``automaton/distance``             Scalars       per node: effective distance to acceptance
+                                                 (NaN once the node can no longer be done)
+``reward/step``, ``reward/return``  Scalars      the step's reward, the running return
+``events``                         TextLog       episode start, node done / failed, success,
+                                                 violation, invalid move, truncation
+=================================  ============  ==============================================
+
+Steps are buffered and sent with ``send_columns`` (one call per entity per flush), which keeps
+recording cheap: see ``scripts/bench_recording.py``.
 
 Coordinates are map coordinates with ``y`` flipped (``y' = y_max - y``) so the store appears
 with the dock at the bottom left, as in the ``rgb_array`` frames and the papers' figures
@@ -477,12 +483,13 @@ class ParallelRerunRecorder(BaseParallelWrapper):
 class RerunRenderer:
     """The ``render_mode="rerun"`` renderer: each ``env.render()`` logs the current step.
 
-    A frame with ``t == 0`` starts a new episode (a new file, see ``episode_path``); call
-    ``render()`` after ``reset()`` and after every ``step()`` (a skipped call leaves a gap, the
-    next one logs at its own step). Invalid moves appear in the log when the frame carries them
-    (``frame.invalid``); ``RerunRecorder`` always sees them. Pass your own instance to choose
-    the file: ``gym.make("HLTLMarket-v0", render_mode="rerun",
-    renderer=RerunRenderer("out/ep{episode}.rrd"))``.
+    A frame with ``t == 0`` starts a new episode, written to a new file (``episode_path``)
+    once its first step is rendered -- an episode that never steps (such as the one Gymnasium's
+    ``check_env`` renders) writes nothing. Call ``render()`` after ``reset()`` and after every
+    ``step()``; a skipped call leaves a gap, the next one logs at its own step. Invalid moves
+    appear in the log when the frame carries them (``frame.invalid``); ``RerunRecorder`` always
+    sees them. Pass your own instance to choose the file: ``gym.make("HLTLMarket-v0",
+    render_mode="rerun", renderer=RerunRenderer("out/ep{episode}.rrd"))``.
     """
 
     def __init__(self, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
@@ -490,35 +497,44 @@ class RerunRenderer:
         self.episode = -1
         self.paths: list[Path] = []
         self.recorder: EpisodeRecorder | None = None
+        self._pending: tuple[Any, dict[str, Any]] | None = None  # reset frame, not yet written
         self._last_t = -1
 
-    def render(self, frame: Any) -> None:
-        info = {"node_state": frame.node_state, "node_distance": frame.node_distance,
+    @staticmethod
+    def _info(frame: Any) -> dict[str, Any]:
+        return {"node_state": frame.node_state, "node_distance": frame.node_distance,
                 "node_status": frame.node_status, "node_progress": frame.node_progress,
                 "events": list(frame.events), "success": frame.success,
                 "violation": frame.violation}
-        if frame.t == 0 or self.recorder is None:
-            if frame.t == 0 and self._last_t == 0 and self.recorder is not None:
+
+    def render(self, frame: Any) -> None:
+        if frame.t == 0:
+            if self._last_t == 0:
                 return  # render() twice after the same reset
             if self.recorder is not None:
                 self.recorder.close()
+                self.recorder = None
+            self._pending, self._last_t = (frame, self._info(frame)), 0
+            return
+        if frame.t <= self._last_t:
+            return
+        if self.recorder is None:
             self.episode += 1
             p = episode_path(self.path, self.episode, frame.spec.name)
             self.paths.append(p)
             self.recorder = EpisodeRecorder(frame.world, frame.spec, p, episode=self.episode,
                                             trail=self.trail)
-            self.recorder.reset(frame.positions, info if frame.t == 0 else None)
-            self._last_t = 0
-            if frame.t == 0:
-                return
-        if frame.t <= self._last_t:
-            return
-        self.recorder._t = frame.t - 1  # log at the frame's own step even after a gap
+            if self._pending is not None:
+                first, info = self._pending
+                self.recorder.reset(first.positions, info)
+            else:  # first render() mid-episode: start the file here
+                self.recorder.reset(frame.positions, None)
+            self._pending = None
         self._last_t = frame.t
         bad = _invalid_agents(frame.agent_ids, getattr(frame, "invalid", None))
         truncated = frame.t >= frame.max_steps and not (frame.success or frame.violation)
-        self.recorder.step(frame.positions, float(frame.reward), info, invalid=bad,
-                           truncated=truncated)
+        self.recorder.step(frame.positions, float(frame.reward), self._info(frame),
+                           invalid=bad, truncated=truncated, t=frame.t)
 
     def close(self) -> None:
         if self.recorder is not None:

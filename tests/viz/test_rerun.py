@@ -122,7 +122,6 @@ def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd):
     env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=200,
                                  start={"r1": "0,0"}), tmp_path / "v.rrd")
     obs, info = env.reset(seed=1)
-    base = env.unwrapped
     mask = obs["action_mask"].reshape(3, -1)
     bad = int(np.flatnonzero(mask[0] == 0)[0])  # a move into a wall for r1
     obs, *_, info = env.step(np.array([bad, 0, 0]))
@@ -244,3 +243,12 @@ def test_recorder_writes_to_a_given_stream_without_a_file(grid):
         rec.reset([grid.node("3,2")], None)
         rec.step([grid.node("4,2")], 0.0, None)
     assert len(mem.drain_as_bytes()) > 0
+
+
+def test_render_mode_rerun_writes_nothing_for_an_episode_without_steps(tmp_path):
+    renderer = RerunRenderer(tmp_path / "none-{episode}.rrd")
+    env = gym.make("HLTLMarket-v0", spec="opp_task2", render_mode="rerun", renderer=renderer)
+    env.reset(seed=0)
+    env.render()
+    env.close()
+    assert renderer.paths == [] and not list(tmp_path.iterdir())

@@ -1,0 +1,182 @@
+"""The two Stable-Baselines3 learners, as functions the scripts and tests share (``rl`` extra).
+
+- ``train_maskable_ppo``: sb3-contrib ``MaskablePPO`` on ``HLTLMarket-v0``, one policy choosing
+  the joint move (``MultiDiscrete``) from the flat ``Dict`` observation; the env's
+  ``action_masks()`` is enforced.
+- ``train_shared_ppo``: SB3 ``PPO`` with one set of weights for every robot, trained on the
+  PettingZoo env through SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``);
+  each robot is one row of the vector env. Observations are flattened to
+  ``[observation, action_mask]`` (``adapters.FlatObsParallelEnv``); the mask is an input, not
+  enforced (``MaskablePPO`` does not run on SuperSuit's vector envs), and a masked-out move is a
+  "stay".
+
+Both evaluate in the joint env (``hltl_env.rl.evaluate``) so the results are comparable with
+each other and with the tabular learner. Torch runs single-threaded by default (``threads``),
+so two trainings can share a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hltl_env.rl.adapters import FlatObsParallelEnv, flat_obs
+from hltl_env.rl.evaluate import EvalResult, Policy, agent_views, evaluate
+
+PPO_DEFAULTS: dict[str, Any] = {"n_steps": 256, "batch_size": 256, "n_epochs": 4,
+                                "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 3e-4,
+                                "ent_coef": 0.01, "clip_range": 0.2}
+
+
+@dataclass
+class TrainResult:
+    """What a training run did and where it saved the model."""
+
+    learner: str
+    steps: int
+    seconds: float
+    path: Path
+
+    @property
+    def steps_per_second(self) -> float:
+        return self.steps / self.seconds if self.seconds > 0 else float("nan")
+
+
+def env_kwargs(spec: Any, map: Any = None, reward: str = "progress", action_mode: str = "neighbor",
+               max_steps: int = 500) -> dict[str, Any]:
+    """The market kwargs both learners and the evaluation env use."""
+    out = {"spec": spec, "reward": reward, "action_mode": action_mode, "max_steps": max_steps}
+    if map is not None:
+        out["map"] = map
+    return out
+
+
+def make_env(**kwargs: Any):
+    """``gym.make("HLTLMarket-v0", **kwargs)`` (registers the id if needed)."""
+    import gymnasium as gym
+
+    from hltl_env.envs import ENV_ID, register_envs
+
+    register_envs()
+    return gym.make(ENV_ID, **kwargs)
+
+
+def _torch_threads(threads: int) -> None:
+    import torch
+
+    torch.set_num_threads(threads)
+
+
+def _save_meta(path: Path, meta: dict[str, Any]) -> None:
+    path.with_suffix(".json").write_text(json.dumps(meta, indent=1, default=str) + "\n")
+
+
+# -- MaskablePPO, joint control ------------------------------------------------------------------
+
+def train_maskable_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: int = 0,
+                       n_envs: int = 8, ppo: dict[str, Any] | None = None, threads: int = 1,
+                       verbose: int = 0) -> TrainResult:
+    """Train ``MaskablePPO`` for ``steps`` env steps; saves ``path`` (.zip) and ``path``.json."""
+    from sb3_contrib import MaskablePPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    _torch_threads(threads)
+    venv = DummyVecEnv([lambda: make_env(**kwargs) for _ in range(n_envs)])
+    venv.seed(seed)
+    model = MaskablePPO("MultiInputPolicy", venv, seed=seed, verbose=verbose, device="cpu",
+                        **{**PPO_DEFAULTS, **(ppo or {})})
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    seconds = time.perf_counter() - t0
+    path = Path(path).with_suffix(".zip")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    venv.close()
+    done = int(model.num_timesteps)
+    _save_meta(path, {"learner": "maskable_ppo", "env": kwargs, "steps": done,
+                      "seconds": seconds, "seed": seed, "n_envs": n_envs,
+                      "ppo": {**PPO_DEFAULTS, **(ppo or {})}})
+    return TrainResult("maskable_ppo", done, seconds, path)
+
+
+def load_maskable_ppo(path: str | Path):
+    from sb3_contrib import MaskablePPO
+
+    return MaskablePPO.load(Path(path).with_suffix(".zip"), device="cpu")
+
+
+def maskable_policy(model: Any) -> Policy:
+    """Greedy joint action of a ``MaskablePPO`` model, masked by the env."""
+    def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
+        a, _ = model.predict(obs, action_masks=env.unwrapped.action_masks(), deterministic=True)
+        return np.asarray(a, dtype=np.int64)
+    return act
+
+
+# -- parameter-sharing PPO through SuperSuit -----------------------------------------------------
+
+def shared_vec_env(kwargs: dict[str, Any], n_envs: int = 8, seed: int = 0):
+    """SuperSuit vector env for SB3: ``n_envs`` copies x robots rows, Box observations."""
+    import supersuit as ss
+
+    par = FlatObsParallelEnv(**kwargs)
+    venv = ss.pettingzoo_env_to_vec_env_v1(par)
+    venv = ss.concat_vec_envs_v1(venv, n_envs, num_cpus=0, base_class="stable_baselines3")
+    venv.seed(seed)
+    return venv
+
+
+def train_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: int = 0,
+                     n_envs: int = 8, ppo: dict[str, Any] | None = None, threads: int = 1,
+                     verbose: int = 0) -> TrainResult:
+    """Train shared-weights ``PPO`` for ``steps`` *env* steps (each robot's row counts once per
+    env step, so SB3's agent-step counter runs ``num_agents`` times faster)."""
+    from stable_baselines3 import PPO
+
+    _torch_threads(threads)
+    venv = shared_vec_env(kwargs, n_envs, seed)
+    agents = venv.num_envs // n_envs
+    model = PPO("MlpPolicy", venv, seed=seed, verbose=verbose, device="cpu",
+                **{**PPO_DEFAULTS, **(ppo or {})})
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps * agents)
+    seconds = time.perf_counter() - t0
+    path = Path(path).with_suffix(".zip")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    venv.close()
+    done = int(model.num_timesteps) // agents
+    _save_meta(path, {"learner": "shared_ppo", "env": kwargs, "steps": done,
+                      "agent_steps": int(model.num_timesteps), "seconds": seconds,
+                      "seed": seed, "n_envs": n_envs, "ppo": {**PPO_DEFAULTS, **(ppo or {})}})
+    return TrainResult("shared_ppo", done, seconds, path)
+
+
+def load_shared_ppo(path: str | Path):
+    from stable_baselines3 import PPO
+
+    return PPO.load(Path(path).with_suffix(".zip"), device="cpu")
+
+
+def shared_policy(model: Any) -> Policy:
+    """Greedy joint action: the shared policy applied to every robot's own view."""
+    def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
+        batch = np.stack([flat_obs(v) for v in agent_views(obs, env)])
+        a, _ = model.predict(batch, deterministic=True)
+        return np.asarray(a, dtype=np.int64).reshape(-1)
+    return act
+
+
+def evaluate_model(policy: Policy, kwargs: dict[str, Any], episodes: int = 20,
+                   seed: int = 10_000) -> EvalResult:
+    """Greedy evaluation in the joint env on seeded starts (``evaluate``)."""
+    env = make_env(**kwargs)
+    try:
+        return evaluate(env, policy, episodes=episodes, seed=seed)
+    finally:
+        env.close()

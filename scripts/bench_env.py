@@ -1,0 +1,258 @@
+#!/usr/bin/env python
+"""Steps per second of the market envs, each beside a bare baseline measured in the same run.
+
+The baseline is the same env with no monitor: the same spaces, action checks, movement tables,
+start draws and observation/info containers, but no automaton, no per-node features and no
+per-node info. Both follow one stream of uniformly random actions (masked-out moves included)
+and reset at the same steps (the baseline replays the env's episode ends), so the ratio is the
+price of tracking the hierarchy. Rounds alternate env and baseline; the best round counts.
+
+Targets (issue 3): the parallel and joint envs keep >= 75% of their baseline's speed; the vector
+env reaches 5 million env-steps/s at N = 4096 on one core (BLAS is pinned to one thread).
+
+    python scripts/bench_env.py [--spec opp_task1] [--map supermarket] [--rounds 3]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core; idle BLAS threads also spin on a busy machine
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, MarketCore, MarketParallelEnv  # noqa: E402
+from hltl_env.envs.core import StartStream, draw_key  # noqa: E402
+
+VECTOR_TARGET = 5e6
+RATIO_TARGET = 0.75
+
+
+# -- bare baselines: the envs minus the monitor ----------------------------------------------
+
+
+class BareJoint(gym.Env):
+    def __init__(self, core: MarketCore):
+        self.core = c = core
+        ref = HLTLMarketEnv(core=c)
+        self.observation_space, self.action_space = ref.observation_space, ref.action_space
+        self._xy = c.xy.tolist()
+        self._template = np.zeros(c.obs_size, dtype=np.float32)
+        self._starts = StartStream(c)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = self._starts.next(self.np_random, seed is not None)
+        self.t, self.invalid = 0, [False] * self.core.num_agents
+        return self._obs(), self._info()
+
+    def step(self, action):
+        c = self.core
+        acts = c.check_joint_action(action)
+        move, mask = c.move_list, c.mask_list
+        self.invalid = [not mask[p][a] for p, a in zip(self.pos, acts, strict=True)]
+        self.pos = [move[p][a] for p, a in zip(self.pos, acts, strict=True)]
+        self.t += 1
+        return self._obs(), 0.0, False, self.t >= c.max_steps, self._info()
+
+    def _global(self):
+        g = self._template.copy()
+        g[:self.core.pos_size] = [v for p in self.pos for v in self._xy[p]]
+        g[-1] = min(self.t / self.core.max_steps, 1.0)
+        return g
+
+    def _obs(self):
+        return {"observation": self._global(), "action_mask": self.core.mask[self.pos].ravel()}
+
+    def _info(self):
+        return {"invalid_move": np.array(self.invalid, dtype=bool), "step": self.t}
+
+
+class BareParallel(BareJoint):
+    def __init__(self, core: MarketCore):
+        super().__init__(core)
+        self.agents = self.possible_agents = list(core.agent_ids)
+
+    def reset(self, seed=None, options=None):
+        return super().reset(seed=seed)
+
+    def step(self, actions):
+        c = self.core
+        acts = [c.check_action(a, actions[a]) for a in self.possible_agents]
+        _, r, term, trunc, _ = super().step(acts)
+        ags = self.possible_agents
+        return (self._obs(), dict.fromkeys(ags, r), dict.fromkeys(ags, term),
+                dict.fromkeys(ags, trunc), self._info())
+
+    def _obs(self):
+        g, c = self._global(), self.core
+        return {a: {"observation": g[c.agent_index[i]], "action_mask": c.mask[p].copy()}
+                for i, (a, p) in enumerate(zip(self.possible_agents, self.pos, strict=True))}
+
+    def _info(self):
+        return {a: {"invalid_move": self.invalid[i], "step": self.t}
+                for i, a in enumerate(self.possible_agents)}
+
+
+class BareVector:
+    def __init__(self, core: MarketCore, n: int):
+        self.core, self.n = core, n
+        c = core
+        self._move, self._mask = c.move.ravel(), c.mask.ravel()
+
+    def reset(self, seed=0):
+        from gymnasium.utils import seeding
+
+        c, N = self.core, self.n
+        self.keys = np.array([draw_key(seeding.np_random(seed + i)[0]) for i in range(N)],
+                             dtype=np.uint64)
+        self.episodes = np.zeros(N, dtype=np.int64)
+        self.pos = c.sample_starts(self.keys, self.episodes)
+        self.t = np.zeros(N, dtype=np.int64)
+
+    def step(self, a, reset_rows):
+        c = self.core
+        N, A, n = self.n, c.num_agents, c.num_actions
+        a = np.asarray(a)
+        if a.shape != (N, A) or a.min() < 0 or a.max() >= n:
+            raise ValueError("bad actions")
+        flat = self.pos * n + a
+        new = self._move[flat]
+        invalid = self._mask[flat] == 0
+        self.pos = new
+        self.t += 1
+        if reset_rows.size:
+            self.episodes[reset_rows] += 1
+            self.pos[reset_rows] = c.sample_starts(self.keys[reset_rows],
+                                                   self.episodes[reset_rows])
+            self.t[reset_rows] = 0
+        obs = np.zeros((N, c.obs_size), dtype=np.float32)
+        obs[:, :c.pos_size] = c.xy[self.pos].reshape(N, 2 * A)
+        np.minimum(self.t * (1.0 / c.max_steps), 1.0, out=obs[:, -1], casting="unsafe")
+        mask = c.mask[self.pos].reshape(N, A * n)
+        trunc = self.t >= c.max_steps
+        return ({"observation": obs, "action_mask": mask}, np.zeros(N), np.zeros(N, bool), trunc,
+                {"invalid_move": invalid, "step": self.t.copy()})
+
+
+# -- timing ----------------------------------------------------------------------------------
+
+
+def time_single(env, actions, parallel: bool, schedule=None):
+    """Seconds for ``len(actions)`` steps; returns (seconds, episode-end schedule)."""
+    env.reset(seed=0)
+    ends = []
+    agents = list(env.core.agent_ids)
+    if parallel:
+        actions = [dict(zip(agents, a.tolist(), strict=True)) for a in actions]
+    t0 = time.perf_counter()
+    for k, a in enumerate(actions):
+        out = env.step(a)
+        if schedule is None:
+            term, trunc = out[2], out[3]
+            done = (term[agents[0]] or trunc[agents[0]]) if parallel else (term or trunc)
+            ends.append(done)
+        else:
+            done = schedule[k]
+        if done:
+            env.reset()
+    return time.perf_counter() - t0, ends
+
+
+def time_vector(env, actions, schedule=None):
+    if schedule is None:
+        env.reset(seed=0)
+        ends = []
+        t0 = time.perf_counter()
+        for a in actions:
+            out = env.step(a)
+            ends.append(np.flatnonzero(out[2] | out[3]))
+        return time.perf_counter() - t0, ends
+    env.reset(seed=0)
+    none = np.zeros(0, dtype=np.int64)
+    t0 = time.perf_counter()
+    for k, a in enumerate(actions):
+        env.step(a, schedule[k - 1] if k else none)  # NextStep: reset one step after the end
+    return time.perf_counter() - t0, None
+
+
+def best_of(rounds: int, run_env, run_base):
+    te = tb = float("inf")
+    schedule = None
+    for _ in range(rounds):
+        t, s = run_env()
+        schedule = s if schedule is None else schedule
+        te = min(te, t)
+        tb = min(tb, run_base(schedule)[0])
+    return te, tb, schedule
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spec", default="opp_task1")
+    ap.add_argument("--map", default="supermarket")
+    ap.add_argument("--steps", type=int, default=20000, help="steps of the single envs")
+    ap.add_argument("--vec-env-steps", type=int, default=1_000_000,
+                    help="env-steps per vector-env measurement (split over the N copies)")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1, 256, 4096])
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args(argv)
+
+    console = Console()
+    core = MarketCore(args.spec, map=args.map)
+    rng = np.random.default_rng(0)
+    A, n = core.num_agents, core.num_actions
+    rows = []
+
+    actions = list(rng.integers(0, n, (args.steps, A)))
+    for name, make_env, make_base, parallel in [
+        ("parallel env", lambda: MarketParallelEnv(core=core), lambda: BareParallel(core), True),
+        ("joint env (HLTLMarket-v0)", lambda: HLTLMarketEnv(core=core), lambda: BareJoint(core),
+         False),
+    ]:
+        env, base = make_env(), make_base()
+        te, tb, ends = best_of(args.rounds, lambda: time_single(env, actions, parallel),
+                               lambda s: time_single(base, actions, parallel, s))
+        eps = max(1, sum(ends))
+        rows.append((name, args.steps / te, args.steps / tb, args.steps / eps, "ratio"))
+
+    for N in args.sizes:
+        steps = max(20, args.vec_env_steps // N)
+        acts = list(rng.integers(0, n, (steps, N, A)))
+        env, base = HLTLMarketVectorEnv(num_envs=N, core=core), BareVector(core, N)
+        te, tb, ends = best_of(args.rounds, lambda: time_vector(env, acts),
+                               lambda s: time_vector(base, acts, s))
+        eps = max(1, sum(len(e) for e in ends))
+        rows.append((f"vector env N={N}", N * steps / te, N * steps / tb, N * steps / eps,
+                     "absolute" if N == 4096 else None))
+
+    table = Table(title=f"env steps/s on {args.spec} / {core.world.name} "
+                        "(uniform random actions, best of "
+                        f"{args.rounds} rounds)")
+    for col in ("env", "steps/s", "bare baseline", "ratio", "mean episode", "target", "result"):
+        table.add_column(col, justify="left" if col == "env" else "right")
+    ok = True
+    for name, se, sb, ep_len, kind in rows:
+        if kind == "ratio":
+            target, passed = f">= {RATIO_TARGET:.0%} of baseline", se / sb >= RATIO_TARGET
+        elif kind == "absolute":
+            target, passed = f">= {VECTOR_TARGET / 1e6:g}M/s", se >= VECTOR_TARGET
+        else:
+            target, passed = "-", None
+        ok &= passed is not False
+        result = "-" if passed is None else ("[green]PASS" if passed else "[red]FAIL")
+        table.add_row(name, f"{se:,.0f}", f"{sb:,.0f}", f"{se / sb:.0%}", f"{ep_len:.0f}",
+                      target, result)
+    console.print(table)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
