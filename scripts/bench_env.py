@@ -200,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--map", default="supermarket")
     ap.add_argument("--steps", type=int, default=20000, help="steps of the single envs")
     ap.add_argument("--vec-env-steps", type=int, default=1_000_000,
-                    help="env-steps per vector-env measurement (split over the N copies)")
+                    help="env-steps per vector-env measurement (N copies x at most 2000 steps)")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 256, 4096])
     ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
@@ -218,17 +218,18 @@ def main(argv: list[str] | None = None) -> int:
          False),
     ]:
         env, base = make_env(), make_base()
-        te, tb, ends = best_of(args.rounds, lambda: time_single(env, actions, parallel),
-                               lambda s: time_single(base, actions, parallel, s))
+        te, tb, ends = best_of(args.rounds,
+                               lambda e=env, p=parallel: time_single(e, actions, p),
+                               lambda s, b=base, p=parallel: time_single(b, actions, p, s))
         eps = max(1, sum(ends))
         rows.append((name, args.steps / te, args.steps / tb, args.steps / eps, "ratio"))
 
     for N in args.sizes:
-        steps = max(20, args.vec_env_steps // N)
+        steps = max(20, min(2000, args.vec_env_steps // N))
         acts = list(rng.integers(0, n, (steps, N, A)))
         env, base = HLTLMarketVectorEnv(num_envs=N, core=core), BareVector(core, N)
-        te, tb, ends = best_of(args.rounds, lambda: time_vector(env, acts),
-                               lambda s: time_vector(base, acts, s))
+        te, tb, ends = best_of(args.rounds, lambda e=env, a=acts: time_vector(e, a),
+                               lambda s, b=base, a=acts: time_vector(b, a, s))
         eps = max(1, sum(len(e) for e in ends))
         rows.append((f"vector env N={N}", N * steps / te, N * steps / tb, N * steps / eps,
                      "absolute" if N == 4096 else None))

@@ -238,6 +238,9 @@ class MarketCore:
         reproduces each sub-env's single-env twin exactly.
         """
         keys = np.asarray(keys, dtype=np.uint64).reshape(-1)
+        if keys.size == 1:
+            ep = int(np.asarray(episodes).reshape(-1)[0])
+            return np.array([self.sample_one(int(keys[0]), ep, start)], dtype=np.int64)
         episodes = np.asarray(episodes, dtype=np.uint64).reshape(-1)
         M, A = keys.size, self.num_agents
         out = np.empty((M, A), dtype=np.int64)
@@ -260,6 +263,39 @@ class MarketCore:
                 chosen.append(pick)
                 out[:, agent] = cells[pick]
         return out
+
+
+    def sample_one(self, key: int, episode: int,
+                   start: dict[str, tuple[str, Any]] | None = None) -> list[int]:
+        """``sample_starts`` for one episode in plain Python ints (same numbers, ~20x faster)."""
+        A = self.num_agents
+        base = key ^ _mix_int((episode * A + _G) & _MASK)
+        out = [0] * A
+        for idx, cells, fixed in self.start_groups(start):
+            if cells is None:
+                out[idx[0]] = fixed
+                continue
+            cl = cells.tolist()
+            m, chosen = len(cl), []
+            for j, agent in enumerate(idx):
+                if j % m == 0:
+                    chosen = []
+                bits = _mix_int((base + (agent + 1) * _G) & _MASK)
+                pick = bits % (m - len(chosen))
+                for c in sorted(chosen):
+                    pick += pick >= c
+                chosen.append(pick)
+                out[agent] = cl[pick]
+        return out
+
+
+_G, _MASK = 0x9E3779B97F4A7C15, (1 << 64) - 1
+
+
+def _mix_int(x: int) -> int:
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK
+    return x ^ (x >> 31)
 
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -295,8 +331,7 @@ class StartStream:
             self.key, self.episode = draw_key(rng), 0
         else:
             self.episode += 1
-        return self.core.sample_starts(np.array([self.key], dtype=np.uint64),
-                                       np.array([self.episode]), start)[0].tolist()
+        return self.core.sample_one(self.key, self.episode, start)
 
 
 def draw_key(rng: np.random.Generator) -> int:
@@ -374,22 +409,22 @@ class Episode:
             self.node_event = self._no_event
             return
         self._seen = list(m.state)
-        status = np.array(m.status, dtype=np.int8)
-        progress = np.array(m.progress, dtype=np.float64)
-        self.node_state = _frozen(np.array(m.state, dtype=np.int64))
-        self.node_distance = _frozen(np.array(m.distance, dtype=np.float64))
-        self.node_status = _frozen(status)
-        self.node_progress = _frozen(progress)
+        status, progress = m.status, m.progress
+        self.node_state = np.array(m.state, dtype=np.int64)
+        self.node_distance = np.array(m.distance, dtype=np.float64)
+        self.node_status = np.array(status, dtype=np.int8)
+        self.node_progress = np.array(progress, dtype=np.float64)
         if m.events:
-            ev = np.zeros(self.core.num_tree_nodes, dtype=np.int8)
+            ev = [0] * self.core.num_tree_nodes
             index = self.core.compiled.index
             for node, what in m.events:
                 ev[index[node]] = 1 if what == "done" else 2
-            self.node_event = _frozen(ev)
+            self.node_event = np.array(ev, dtype=np.int8)
         else:
             self.node_event = self._no_event
-        self._template = np.empty(self.core.obs_size, dtype=np.float32)
-        self._template[self.core.pos_size:-1] = node_features(status, progress)
+        feats = [f for s, p in zip(status, progress, strict=True)
+                 for f in (s == 1, s == 2, p)]
+        self._template = np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
 
     def global_obs(self) -> np.ndarray:
         """The global state vector (see ``MarketCore``): positions, node features, time."""

@@ -76,7 +76,7 @@ class HLTLMarketEnv(gym.Env):
     ## Observation Space
 
     ``Dict(observation=Box(0, 1, (2 A + 3 K + 1,), float32), action_mask=Box(0, 1, (A n,), int8))``
-    for ``A`` robots, ``K`` spec nodes and ``n`` actions per robot (opp_task1: 58 and 15):
+    for ``A`` robots, ``K`` spec nodes and ``n`` actions per robot (opp_task1: 61 and 15):
 
     | index               | observation                                            | min | max |
     |---------------------|--------------------------------------------------------|-----|-----|
@@ -137,7 +137,7 @@ class HLTLMarketEnv(gym.Env):
     >>> env = gym.make("HLTLMarket-v0", spec="opp_task1", map="supermarket_regions")
     >>> obs, info = env.reset(seed=0)
     >>> obs["observation"].shape, obs["action_mask"].shape, env.action_space
-    ((58,), (12,), MultiDiscrete([4 4 4]))
+    ((61,), (12,), MultiDiscrete([4 4 4]))
 
     ## Vectorized environment
 
@@ -260,7 +260,7 @@ class HLTLMarketVectorEnv(VectorEnv):
     >>> envs = gym.make_vec("HLTLMarket-v0", num_envs=8, vectorization_mode="vector_entry_point")
     >>> obs, info = envs.reset(seed=0)
     >>> obs["observation"].shape, info["node_status"].shape
-    ((8, 58), (8, 17))
+    ((8, 61), (8, 18))
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4,

@@ -80,7 +80,7 @@ class MarketParallelEnv(ParallelEnv):
     >>> env = parallel_env(spec="opp_task1", map="supermarket_regions")
     >>> obs, infos = env.reset(seed=0)
     >>> env.agents, obs["r1"]["observation"].shape, env.action_space("r1")
-    (['r1', 'r2', 'r3'], (58,), Discrete(4))
+    (['r1', 'r2', 'r3'], (61,), Discrete(4))
 
     ## Version History
 

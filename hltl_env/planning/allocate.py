@@ -4,7 +4,8 @@ at most one role), as the anchor planner does for its 6-robot, 3-type experiment
 Bindings are enumerated (robots of the role's type; a role without a type takes any robot);
 bindings that put the same start nodes in the same roles are the same problem and are solved
 once. When there are few, every binding is planned and the shortest plan wins (with the exact
-planner this is the optimum over allocations); otherwise the bindings are ranked by a cheap
+planner this is the optimum over allocations; the fast planner makes a first plan for each and
+spends its improvement time on the best); otherwise the bindings are ranked by a cheap
 estimate (distance from the robot's start to the regions its role mentions) and the best few
 are planned.
 """
@@ -70,10 +71,13 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
         options = sorted(options, key=lambda b: _estimate(spec, world, starts, b))[:MAX_RANKED]
     best = None
     errors = []
+    two_phase = getattr(solver, "anytime", False)
     for n, b in enumerate(options):
         bound = spec.bind(b)
         now = time.perf_counter()
-        share = now + max(0.05, (deadline - now) / (len(options) - n))
+        # an anytime solver gives a first plan per binding; the improvement time then goes to
+        # the best binding. Others share the deadline.
+        share = now if two_phase else now + max(0.05, (deadline - now) / (len(options) - n))
         try:
             paths = solver(bound, world, starts, deadline=share, **kw)
         except PlanError as e:
@@ -85,4 +89,8 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
     if best is None:
         e = errors[0]
         raise PlanError(f"no allocation of robots to roles works: {e}", node=e.node)
+    if two_phase and time.perf_counter() < deadline:
+        paths = solver(best[2], world, starts, deadline=deadline, **kw)
+        if max(len(p) for p in paths.values()) - 1 <= best[0]:
+            best = (best[0], best[1], best[2], paths)
     return best[1], best[2], best[3]

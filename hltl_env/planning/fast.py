@@ -273,13 +273,18 @@ class _Dispatch:
                 nxt[i] = best
             s2 = m.step(s, m.label(nxt))
             if s2 != s and self.harmful(s, s2):
+                # let label-changing moves in one at a time, keeping those that do no harm
                 movers = [i for i in range(self.A) if nxt[i] != pos[i]
                           and self.bits[i][nxt[i]] != self.bits[i][pos[i]]]
+                want_pos = list(nxt)
                 for i in movers:
                     nxt[i] = pos[i]
-                    s2 = m.step(s, m.label(nxt))
-                    if not self.harmful(s, s2):
-                        break
+                for i in movers:
+                    nxt[i] = want_pos[i]
+                    s3 = m.step(s, m.label(nxt))
+                    if s3 != s and self.harmful(s, s3):
+                        nxt[i] = pos[i]
+                s2 = m.step(s, m.label(nxt))
             if s2[m.root] == FAILED:
                 raise PlanError(f"no plan found: node {m.pending_path(s)} could not be "
                                 "satisfied without breaking another", node=m.pending_path(s))
@@ -344,8 +349,10 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
         st = [starts[a] for a in part.agent_ids]
         now = time.perf_counter()
         share = now + (deadline - now) / (len(parts) - n) if pilot else now
-        T, paths = solve_model(model, st, deadline=share)
-        if pilot and sum(1 for b in model.agent_bits if any(b)) == 1:
+        single = sum(1 for b in model.agent_bits if any(b)) == 1
+        # one robot: its first plan, then the bounded exact search; several: pilot rounds
+        T, paths = solve_model(model, st, deadline=now if single else share)
+        if single and pilot:
             paths = _polish_single(model, st, T, paths, share)
         results.append(dict(zip(part.agent_ids, paths, strict=True)))
     return join(results, spec.agent_ids, starts)
@@ -365,3 +372,6 @@ def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: flo
     except PlanError:
         return paths
     return p2 if T2 < T else paths
+
+
+solve_spec.anytime = True  # type: ignore[attr-defined]  # allocate: first plans, then improve

@@ -126,7 +126,7 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
 
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
-         budget: float = 30.0, improve: float = 0.5, max_expansions: int = 400_000,
+         budget: float = 30.0, improve: float = 0.6, max_expansions: int = 400_000,
          restrict: bool | None = None) -> Plan:
     """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
 
@@ -154,15 +154,34 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     start_nodes = resolve_starts(spec, world, starts, seed)
     solver = exact.solve_spec if planner == "exact" else fast.solve_spec
     deadline = t0 + (budget if planner == "exact" else min(budget, improve))
-    if spec.roles:
-        binding, bound, paths = allocate.solve_roles(spec, world, start_nodes, solver,
-                                                     deadline=deadline,
-                                                     max_expansions=max_expansions,
-                                                     restrict=restrict)
-    else:
-        binding, bound = None, spec
-        paths = solver(spec, world, start_nodes, deadline=deadline,
-                       max_expansions=max_expansions, restrict=restrict)
+    used = planner
+
+    def run(solve, until: float):
+        if spec.roles:
+            return allocate.solve_roles(spec, world, start_nodes, solve, deadline=until,
+                                        max_expansions=max_expansions, restrict=restrict)
+        return None, spec, solve(spec, world, start_nodes, deadline=until,
+                                 max_expansions=max_expansions, restrict=restrict)
+
+    try:
+        binding, bound, paths = run(solver, deadline)
+    except PlanError as e:
+        if isinstance(e, exact.Budget):
+            raise
+        first = e
+        # the fast planner is not complete: the exact search (same budget) gets a try
+        if planner == "fast":
+            try:
+                binding, bound, paths = run(exact.solve_spec, t0 + budget)
+                used = "fast (exact fallback)"
+            except PlanError as e2:
+                first = e2
+            else:
+                first = None
+        if first is not None:
+            if isinstance(first, exact.Budget):
+                raise first from None
+            raise _diagnose(spec, world, start_nodes, first, t0 + budget) from None
     m = verify(bound, world, paths)
     if not m.success:
         raise PlanError(f"internal error: the {planner} planner produced a plan the monitor "
@@ -173,5 +192,47 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
              for a, p in paths.items()}
     travel = sum(sum(1 for t in range(1, len(p)) if p[t] != p[t - 1]) for p in paths.values())
     return Plan(paths=paths, makespan=T, total_travel=travel, done_step=dict(m.done_step),
-                binding=binding, spec=bound, planner=planner,
+                binding=binding, spec=bound, planner=used,
                 runtime_s=time.perf_counter() - t0, world=world)
+
+
+def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanError,
+              deadline: float) -> PlanError:
+    """Name the deepest node whose own subtree has no plan (the node that cannot be met).
+
+    Each subtree, deepest first, is planned alone by the exact search within what is left of
+    the budget; the first one without a plan is the culprit. If every proper subtree has a plan
+    the root is named (its children cannot be combined as it asks).
+    """
+    from dataclasses import replace
+
+    from hltl_env.planning import exact
+    from hltl_env.spec import validate
+
+    if spec.roles:
+        return error
+    for n in spec.bottom_up:
+        if n == spec.root:
+            break
+        if time.perf_counter() > deadline:
+            return error
+        keep, todo = set(), [n]
+        while todo:
+            x = todo.pop()
+            keep.add(x)
+            todo.extend(spec.children[x])
+        sub = validate(replace(spec, root=n, nodes={k: v for k, v in spec.nodes.items()
+                                                    if k in keep}, source=None, lines={}),
+                       world)
+        try:
+            exact.solve_spec(sub, world, starts, deadline=min(deadline, time.perf_counter() + 2),
+                             max_expansions=50_000)
+        except exact.Budget:
+            continue
+        except PlanError as e:
+            return PlanError(f"no plan: node {n} cannot be satisfied ({e})", node=n)
+    root = spec.root
+    if error.node == root:
+        return error
+    return PlanError(f"no plan: node {root} cannot be satisfied: each of its parts has a plan, "
+                     f"but not together as {root} asks ({error})", node=root)

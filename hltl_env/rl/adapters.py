@@ -8,7 +8,8 @@
   terminate and truncate together (team task), which is what ``pettingzoo_env_to_vec_env_v1``
   needs; no ``black_death`` is required.
 - ``RLlibObsParallelEnv`` (RLlib action masking): RLlib's action-masking module reads the keys
-  ``observations`` and ``action_mask``; this renames ``observation`` and keeps the mask. RLlib's
+  ``observations`` and ``action_mask``; this renames ``observation`` and keeps the mask (as
+  float32: the module takes its log). RLlib's
   PettingZoo wrapper sets ``__all__`` only when every returned flag is true; the market already
   marks every remaining agent truncated at ``max_steps``.
 
@@ -17,7 +18,6 @@ Both are thin ``ParallelEnv``s over ``hltl_env.envs.parallel_env(**kwargs)``.
 
 from __future__ import annotations
 
-import functools
 from typing import Any
 
 import numpy as np
@@ -85,9 +85,8 @@ class FlatObsParallelEnv(_Wrapper):
         n = inner["observation"].shape[0] + inner["action_mask"].shape[0]
         self._space = spaces.Box(0.0, 1.0, (n,), dtype=np.float32)
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 -- one space object per agent, as PettingZoo wants
     def observation_space(self, agent: str) -> spaces.Box:
-        return self._space
+        return self._space  # the same object every call, as PettingZoo's tests want
 
     def _map(self, obs: dict[str, dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
         return {a: flat_obs(o) for a, o in obs.items()}
@@ -101,12 +100,13 @@ class RLlibObsParallelEnv(_Wrapper):
         self._spaces = {}
         for a in self.possible_agents:
             inner = self.env.observation_space(a)
-            self._spaces[a] = spaces.Dict({"observations": inner["observation"],
-                                           "action_mask": inner["action_mask"]})
+            self._spaces[a] = spaces.Dict({
+                "observations": inner["observation"],
+                "action_mask": spaces.Box(0.0, 1.0, inner["action_mask"].shape, np.float32)})
 
     def observation_space(self, agent: str) -> spaces.Dict:
         return self._spaces[agent]
 
     def _map(self, obs: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, np.ndarray]]:
-        return {a: {"observations": o["observation"], "action_mask": o["action_mask"]}
-                for a, o in obs.items()}
+        return {a: {"observations": o["observation"],
+                    "action_mask": o["action_mask"].astype(np.float32)} for a, o in obs.items()}

@@ -121,14 +121,41 @@ def maskable_policy(model: Any) -> Policy:
 # -- parameter-sharing PPO through SuperSuit -----------------------------------------------------
 
 def shared_vec_env(kwargs: dict[str, Any], n_envs: int = 8, seed: int = 0):
-    """SuperSuit vector env for SB3: ``n_envs`` copies x robots rows, Box observations."""
+    """SuperSuit vector env for SB3: ``n_envs`` copies x robots rows, Box observations.
+
+    SuperSuit's own SB3 wrapper (``base_class="stable_baselines3"``) breaks on
+    ``VecEnv.seed`` (its ``ConcatVecEnv`` has none) and reports truncation as termination; the
+    wrapper here seeds the next reset and sets ``TimeLimit.truncated`` so PPO bootstraps at the
+    step limit.
+    """
     import supersuit as ss
+    from supersuit.vector.sb3_vector_wrapper import SB3VecEnvWrapper
+
+    class SeededSB3VecEnv(SB3VecEnvWrapper):
+        _next_seed: int | None = None
+
+        def seed(self, seed: int | None = None):
+            self._next_seed = seed
+            return [seed] * self.num_envs
+
+        def reset(self, seed: int | None = None, options: dict | None = None):
+            seed = self._next_seed if seed is None else seed
+            self._next_seed = None
+            observations, self.reset_infos = self.venv.reset(seed=seed, options=options)
+            return observations
+
+        def step_wait(self):
+            obs, rewards, term, trunc, infos = self.venv.step_wait()
+            for i, info in enumerate(infos):
+                info["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
+            return obs, rewards, np.logical_or(term, trunc), infos
 
     par = FlatObsParallelEnv(**kwargs)
     venv = ss.pettingzoo_env_to_vec_env_v1(par)
-    venv = ss.concat_vec_envs_v1(venv, n_envs, num_cpus=0, base_class="stable_baselines3")
-    venv.seed(seed)
-    return venv
+    venv = ss.concat_vec_envs_v1(venv, n_envs, num_cpus=0, base_class="gymnasium")
+    out = SeededSB3VecEnv(venv)
+    out.seed(seed)
+    return out
 
 
 def train_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: int = 0,

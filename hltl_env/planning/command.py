@@ -1,0 +1,76 @@
+"""``hltl plan SPEC [--map M] [--planner exact|fast] [--seed S] [--json OUT]``.
+
+The lead wires it into ``hltl_env/cli.py``::
+
+    from hltl_env.planning.command import add_plan_command
+    add_plan_command(subparsers)        # sets func=run_plan on the "plan" sub-parser
+
+Prints a table (robot, binding, timeline of regions entered) and the per-node completion steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from rich.console import Console
+from rich.table import Table
+
+from hltl_env.errors import HLTLError
+from hltl_env.planning.plan import PLANNERS, Plan, plan
+
+
+def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = subparsers.add_parser("plan", help="plan a spec: timed multi-robot paths, verified by "
+                                           "the monitor")
+    p.add_argument("spec", help="shipped spec name or path (YAML)")
+    p.add_argument("--map", dest="map", default=None,
+                   help="map name or path (default: the spec's map)")
+    p.add_argument("--planner", choices=PLANNERS, default="fast")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random start cells")
+    p.add_argument("--budget", type=float, default=30.0,
+                   help="seconds the exact search may run (default 30)")
+    p.add_argument("--json", dest="json_out", default=None, metavar="OUT",
+                   help="write the plan as JSON to OUT")
+    p.set_defaults(func=run_plan)
+    return p
+
+
+def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
+    console = console or Console()
+    try:
+        result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget)
+    except HLTLError as e:
+        console.print(f"[red]no plan:[/red] {e}")
+        return 1
+    print_plan(result, console)
+    if args.json_out:
+        result.save(args.json_out)
+        console.print(f"plan written to {args.json_out}")
+    return 0
+
+
+def print_plan(p: Plan, console: Console) -> None:
+    title = (f"{p.spec.name} on {p.world.name if p.world else p.spec.map}: {p.planner} planner, "
+             f"makespan {p.makespan}, travel {p.total_travel}, {p.runtime_s:.3f} s")
+    t = Table(title=title)
+    t.add_column("robot")
+    if p.binding:
+        t.add_column("role")
+    t.add_column("moves", justify="right")
+    t.add_column("timeline (step: region entered)")
+    roles = {a: r for r, a in (p.binding or {}).items()}
+    for a in p.spec.agent_ids:
+        path = p.paths[a]
+        moves = sum(1 for i in range(1, len(path)) if path[i] != path[i - 1])
+        line = "  ".join(f"{s}:{r}" for s, r in p.timeline(a))
+        row = [a] + ([roles.get(a, "-")] if p.binding else []) + [str(moves), line]
+        t.add_row(*row)
+    console.print(t)
+    d = Table(title="node completion (step)")
+    d.add_column("node")
+    d.add_column("level", justify="right")
+    d.add_column("done at", justify="right")
+    d.add_column("formula")
+    for n in sorted(p.spec.node_ids, key=lambda n: (p.done_step.get(n, 1 << 30), n)):
+        d.add_row(n, str(p.spec.level[n]), str(p.done_step.get(n, "-")), p.spec.nodes[n])
+    console.print(d)

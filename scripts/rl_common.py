@@ -1,0 +1,85 @@
+"""Command-line plumbing the RL scripts share: env arguments, planner comparison, reports.
+
+The planner comparison lives here (scripts may import ``hltl_env.planning``; ``hltl_env.rl`` does
+not): every evaluation start is planned with the fast planner and the learner's steps are set
+against the plan's makespan on the same start.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from hltl_env.rl.evaluate import EvalResult, attach_makespans
+
+REWARDS = ("progress", "potential", "sparse")
+
+
+def env_parser(description: str, default_steps: int = 200_000) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--spec", default="opp_task2", help="shipped spec name or path")
+    p.add_argument("--map", default=None, help="map (default: the spec's); e.g. supermarket_regions")
+    p.add_argument("--reward", default="progress", choices=REWARDS)
+    p.add_argument("--action-mode", default="neighbor", choices=("neighbor", "region"))
+    p.add_argument("--max-steps", type=int, default=500, help="episode truncation length")
+    p.add_argument("--steps", type=int, default=default_steps, help="training budget (env steps)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="checkpoint path (default runs/<learner>/<name>)")
+    p.add_argument("--eval", metavar="CHECKPOINT", default=None,
+                   help="skip training: load CHECKPOINT and evaluate it")
+    p.add_argument("--eval-episodes", type=int, default=20)
+    p.add_argument("--eval-seed", type=int, default=10_000,
+                   help="evaluation episode i is reset with eval-seed + i (same starts for all)")
+    p.add_argument("--no-planner", action="store_true", help="skip the planner comparison")
+    p.add_argument("--json", default=None, help="write the metrics to this JSON file")
+    return p
+
+
+def default_out(learner: str, args: argparse.Namespace) -> Path:
+    name = f"{Path(str(args.spec)).stem}-{args.map or 'specmap'}-{args.reward}-{args.action_mode}" \
+           f"-s{args.seed}"
+    return Path("runs") / learner / name
+
+
+_MAKESPANS: dict[tuple[str, str | None, tuple], float] = {}
+
+
+def planner_makespans(spec: Any, map: str | None, starts: list[dict[str, int]]) -> list[float]:
+    """Fast-planner makespan from each start (nan where it finds no plan)."""
+    from hltl_env.errors import HLTLError
+    from hltl_env.planning.plan import plan
+
+    out = []
+    for s in starts:
+        key = (str(spec), map, tuple(sorted(s.items())))
+        if key not in _MAKESPANS:
+            try:
+                _MAKESPANS[key] = float(plan(spec, map, planner="fast", starts=s,
+                                             budget=10.0).makespan)
+            except HLTLError:
+                _MAKESPANS[key] = math.nan
+        out.append(_MAKESPANS[key])
+    return out
+
+
+def finish(args: argparse.Namespace, learner: str, result: EvalResult,
+           train: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Attach planner makespans, print one line, write ``--json``; returns the metrics."""
+    if not args.no_planner:
+        attach_makespans(result, planner_makespans(args.spec, args.map, result.starts))
+    metrics = {"learner": learner, "spec": str(args.spec), "map": args.map,
+               "reward": args.reward, "action_mode": args.action_mode, "seed": args.seed,
+               "max_steps": args.max_steps, "train": train, "eval": result.to_dict()}
+    head = f"{learner} {args.spec} {args.map or ''} {args.reward}"
+    if train:
+        head += f"  trained {train['steps']} steps in {train['seconds']:.0f}s " \
+                f"({train['steps_per_second']:.0f} steps/s)"
+    print(head)
+    print("  eval:", result.line())
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(metrics, indent=1, default=float) + "\n")
+    return metrics

@@ -1,0 +1,48 @@
+import numpy as np
+import pytest
+
+from hltl_env.rl.automata import AutomataStepper
+from hltl_env.spec import CompiledSpec, Monitor, load_spec
+from hltl_env.world import load_map
+
+
+@pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
+@pytest.mark.parametrize("name", ["opp_task1", "opp_task2"])
+def test_stepper_matches_monitor_on_random_walks(name, reward):
+    world = load_map("supermarket_regions")
+    spec = load_spec(name, world)
+    compiled = CompiledSpec(spec, world)
+    monitor = Monitor(spec, world, reward=reward, compiled=compiled)
+    stepper = AutomataStepper(compiled, reward=reward)
+    bits = compiled.agent_bits
+    rng = np.random.default_rng(0)
+    nbr = world.neighbors
+    for _ in range(20):
+        pos = [int(v) for v in world.start_nodes("dock", len(spec.agent_ids), rng)]
+        monitor.reset(pos)
+        mask = int(np.bitwise_or.reduce([bits[i][p] for i, p in enumerate(pos)]))
+        config = stepper.initial(mask)
+        assert config == tuple(monitor.state) + tuple(monitor.status)
+        for _ in range(200):
+            pos = [int(rng.choice([p, *[u for u in nbr[p] if u >= 0]])) for p in pos]
+            r = monitor.step(pos)
+            mask = int(np.bitwise_or.reduce([bits[i][p] for i, p in enumerate(pos)]))
+            config, r2, terminal = stepper.step(config, mask)
+            assert config == tuple(monitor.state) + tuple(monitor.status)
+            assert r2 == pytest.approx(r, abs=1e-9)
+            assert terminal == monitor.terminated
+            if terminal:
+                break
+
+
+def test_distances_follow_the_monitor():
+    world = load_map("supermarket_regions")
+    spec = load_spec("opp_task2", world)
+    compiled = CompiledSpec(spec, world)
+    monitor = Monitor(spec, world, compiled=compiled)
+    stepper = AutomataStepper(compiled)
+    start = [int(world.regions["dock"][0])]
+    monitor.reset(start)
+    config = stepper.initial(int(compiled.agent_bits[0][start[0]]))
+    assert stepper.distances(config) == monitor.distance
+    assert stepper.potential(config) == pytest.approx(-sum(monitor.distance))
