@@ -3,24 +3,44 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+# RLlib pins gymnasium 1.2.2, so it gets its own venv (make test-rllib); torch is always pinned
+# to the local CPU build and installed before anything that depends on it.
+TORCH        ?= torch==2.13.0
+RLLIB_VENV   ?= .venv-rllib
+RLLIB_PY     := $(RLLIB_VENV)/bin/python
+RLLIB_STAMP  := $(RLLIB_VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench clean test-rllib
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e ".[dev]"
+	$(PY) -m pip install -q "$(TORCH)"
+	$(PY) -m pip install -q -e ".[dev,rl]"
 	touch $(STAMP)
+
+$(RLLIB_STAMP): pyproject.toml
+	test -x $(RLLIB_PY) || $(PYTHON) -m venv $(RLLIB_VENV)
+	$(RLLIB_PY) -m pip install -q --upgrade pip
+	$(RLLIB_PY) -m pip install -q "$(TORCH)"
+	$(RLLIB_PY) -m pip install -q -e ".[rllib]" "pytest>=8"
+	touch $(RLLIB_STAMP)
 
 demo: $(STAMP)  ## run the offline demo on the shipped specs and map
 	$(VENV)/bin/hltl demo
 
 test: $(STAMP)  ## run the whole test suite
-	$(VENV)/bin/ruff check hltl_env tests scripts
+	$(VENV)/bin/ruff check hltl_env tests scripts tests_rllib
 	$(PY) -m pytest
+	$(MAKE) test-rllib
+
+test-rllib: $(RLLIB_STAMP)  ## RLlib smoke test, in its own venv (gymnasium 1.2.2)
+	$(RLLIB_PY) -m pytest tests_rllib -p no:cacheprovider
 
 bench: $(STAMP)
 	for s in scripts/bench_*.py; do $(PY) $$s || exit 1; done
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(RLLIB_VENV)

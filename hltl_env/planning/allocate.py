@@ -7,7 +7,7 @@ once. When there are few, every binding is planned and the shortest plan wins (w
 planner this is the optimum over allocations; the fast planner makes a first plan for each and
 spends its improvement time on the best); otherwise the bindings are ranked by a cheap
 estimate (distance from the robot's start to the regions its role mentions) and the best few
-are planned.
+are planned. The fast planner makes first plans for the 4 best-estimated bindings only.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from hltl_env.spec import Spec
 
 MAX_FULL = 64
 MAX_RANKED = 8
+MAX_FIRST = 4  # anytime (fast) solver: first plans for the 4 best-estimated bindings
 
 
 def candidates(spec: Spec) -> dict[str, list[str]]:
@@ -67,11 +68,13 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
                 **kw) -> tuple[dict[str, str], Spec, dict[str, list[int]]]:
     """Best (binding, bound spec, paths) over the allocations tried."""
     options = bindings(spec, starts)
+    two_phase = getattr(solver, "anytime", False)
+    if two_phase and len(options) > MAX_FIRST:
+        options = sorted(options, key=lambda b: _estimate(spec, world, starts, b))[:MAX_FIRST]
     if len(options) > MAX_FULL:
         options = sorted(options, key=lambda b: _estimate(spec, world, starts, b))[:MAX_RANKED]
     best = None
     errors = []
-    two_phase = getattr(solver, "anytime", False)
     for n, b in enumerate(options):
         bound = spec.bind(b)
         now = time.perf_counter()
@@ -84,7 +87,7 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
             errors.append(e)
             continue
         T = max(len(p) for p in paths.values()) - 1
-        if best is None or T < best[0]:
+        if best is None or best[0] > T:
             best = (T, b, bound, paths)
     if best is None:
         e = errors[0]

@@ -230,13 +230,12 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
 
 
 def _unreachable_node(model: Model, h: _Relaxed, s: State, rho: dict[int, Pos]) -> str:
-    worst = None
-    for k, i, tab in h.pairs:
-        if s[k] >= 0 and tab.get((s[k], rho[i]), INF) == INF:
-            if worst is None or model.compiled.spec.level[model.node_ids[k]] > \
-                    model.compiled.spec.level[model.node_ids[worst]]:
-                worst = k
-    return model.node_ids[worst if worst is not None else model.root]
+    """The deepest node whose automaton the robots cannot drive to acceptance at all."""
+    level = model.compiled.spec.level
+    bad = [k for k, i, tab in h.pairs if s[k] >= 0 and tab.get((s[k], rho[i]), INF) == INF]
+    if not bad:
+        return model.node_ids[model.root]
+    return model.node_ids[max(bad, key=lambda k: level[model.node_ids[k]])]
 
 
 def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list[list[int]]]:
@@ -253,23 +252,17 @@ def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list
         for step in range(1, c + 1):
             for n, i in enumerate(active):
                 (u, r), (w, r2) = rho_a[n], rho_b[n]
-                if c > 1:  # jump: transit robots advance, others keep still
-                    rr = r - step if r > 1 else r
-                else:
-                    rr = r2
+                # in a jump transit robots advance and everyone else keeps still
+                rr = (r - step if r > 1 else r) if c > 1 else r2
                 if rr == 0:
                     paths[i].append(w)
                 else:
                     _, d, p = seg[i]
                     paths[i].append(p[d - rr - 1])
             for i in range(A):
-                if i not in seg and i not in active:
+                if i not in active:
                     paths[i].append(starts[i])
             T += 1
-        for i in range(A):
-            if i not in active:
-                while len(paths[i]) < T + 1:
-                    paths[i].append(starts[i])
     return T, paths
 
 

@@ -30,8 +30,8 @@ import numpy as np
 from hltl_env.errors import PlanError
 from hltl_env.planning.model import DONE, FAILED, INF, Model, State
 
-
 _OFF = 1 << 20
+POLISH_EXPANSIONS = 25_000  # fixed, so plans do not depend on the machine's speed
 
 
 class _Dispatch:
@@ -307,7 +307,7 @@ class _Dispatch:
 
 
 def solve_model(model: Model, starts: list[int], *, deadline: float,
-                width: int = 8) -> tuple[int, list[list[int]]]:
+                width: int = 8, max_rollouts: int = 40) -> tuple[int, list[list[int]]]:
     d = _Dispatch(model, starts)
     w = model.world
     horizon = int(4 * (w.dist.max() + 1) * max(4, len(d.atom_nodes))) + 10
@@ -315,14 +315,18 @@ def solve_model(model: Model, starts: list[int], *, deadline: float,
     T, paths = d.rollout({}, horizon, record)
     forced: dict[int, int] = {}
     # pilot: change one decision (to each of its other options), keep the first improvement,
-    # start over; stop when a full pass finds nothing or the deadline passes
+    # start over; stop when a full pass finds nothing, after ``max_rollouts`` rollouts (so the
+    # result does not depend on the machine's speed) or at the deadline (a safety cap)
     improved = True
-    while improved and time.perf_counter() < deadline:
+    rollouts = 0
+    while improved and time.perf_counter() < deadline and rollouts < max_rollouts:
         improved = False
         for dec, n in record:
             for alt in range(min(n, width)):
-                if alt == forced.get(dec, 0) or time.perf_counter() >= deadline:
+                if alt == forced.get(dec, 0) or time.perf_counter() >= deadline \
+                        or rollouts >= max_rollouts:
                     continue
+                rollouts += 1
                 trial = {k: v for k, v in forced.items() if k < dec}
                 trial[dec] = alt
                 rec2: list = []
@@ -368,7 +372,7 @@ def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: flo
         return paths
     try:
         T2, p2 = exact.solve(model, starts, upper_bound=T - 1, time_limit=left,
-                             max_expansions=50_000)
+                             max_expansions=POLISH_EXPANSIONS)
     except PlanError:
         return paths
     return p2 if T2 < T else paths

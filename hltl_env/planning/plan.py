@@ -126,15 +126,15 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
 
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
-         budget: float = 30.0, improve: float = 0.6, max_expansions: int = 400_000,
+         budget: float = 30.0, improve: float = 2.0, max_expansions: int = 400_000,
          restrict: bool | None = None) -> Plan:
     """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
 
     ``planner``: ``"fast"`` (hierarchical dispatch, for big maps and many robots) or ``"exact"``
     (A*, makespan-optimal on the regions map). ``starts``: agent -> node (index or name); the
     rest start on seeded random distinct cells of their start region. ``budget``: seconds for
-    the exact search, which never runs longer; ``improve``: seconds the fast planner may spend
-    improving its first plan (0 = first plan only).
+    the exact search, which never runs longer; ``improve``: cap in seconds on the fast planner's
+    improvement rounds (otherwise bounded by counts, so plans do not depend on machine speed).
     Specs with ``roles`` are bound to robots (``Plan.binding``, ``Plan.spec`` is the bound spec).
     """
     from hltl_env.planning import allocate, exact, fast

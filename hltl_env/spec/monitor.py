@@ -137,6 +137,10 @@ class CompiledSpec:
         return sum(1 << i for i, a in enumerate(self.atoms) if a in true_atoms)
 
 
+def _copy(value: Any) -> Any:
+    return value.copy() if isinstance(value, list | dict) else value
+
+
 def _reward_mode(reward: str) -> str:
     if reward not in REWARDS:
         raise HLTLError(f"unknown reward mode {reward!r} (allowed: {', '.join(REWARDS)})")
@@ -173,6 +177,7 @@ class Monitor:
         self._accepting = [a.tolist() for a in c.accepting]
         self._dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
         self._letters: dict[int, tuple[int, ...]] = {}
+        self._starts: dict[int, tuple] = {}  # letter 0 -> the state after reset
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
         self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
                        c.parent[k], c.bit_in_parent[k]) for k in c.order]
@@ -210,14 +215,30 @@ class Monitor:
             g |= bits[i][p]
         return g
 
+    _SNAPSHOT = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
+                 "done_step", "failed_step", "events", "terminated", "success", "failed",
+                 "_quiet", "_phi")
+
     def _start(self, atoms_mask: int) -> None:
+        self.t, self.episode_reward = 0, 0.0
+        snap = self._starts.get(atoms_mask)
+        if snap is None:  # first reset from this letter: compute it, keep a copy
+            self._compute_start(atoms_mask)
+            snap = self._starts[atoms_mask] = tuple(
+                _copy(getattr(self, a)) for a in self._SNAPSHOT)
+        for name, value in zip(self._SNAPSHOT, snap, strict=True):
+            setattr(self, name, _copy(value))
+
+    def _compute_start(self, atoms_mask: int) -> None:
         K = self.compiled.num_nodes
         self.t = -1
         self.state = [0] * K
         self.status = [PENDING] * K
         self.frozen = [0] * K  # per node: mask of local bits of frozen children
         self.distance = [float(self._dist[k][0][0]) for k in range(K)]
+        self.reset_distance = self.distance
         self.norm = [1.0] * K
+        self.progress = [0.0] * K
         self.done_step: dict[str, int] = {}
         self.failed_step: dict[str, int] = {}
         self.terminated = self.success = self.failed = False
@@ -225,8 +246,8 @@ class Monitor:
         self._advance(atoms_mask)
         self.reset_distance = list(self.distance)
         self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
+        self.progress = [1.0 if s == DONE else 0.0 for s in self.status]
         self._phi = self._potential()
-        self.episode_reward = 0.0
 
     def _advance(self, atoms_mask: int) -> float:
         if self.terminated:
@@ -278,8 +299,10 @@ class Monitor:
                 frozen[parent] |= bit
                 touched |= 1 << parent
             distance[k] = d
+            rd = self.reset_distance[k]
+            self.progress[k] = (1.0 if status[k] == DONE else 0.0 if status[k] or rd == INF
+                                or rd == 0 else max(0.0, min(1.0, 1.0 - d / rd)))
             if self.t and d != before:
-                rd = self.reset_distance[k]
                 progress += ((rd if before == INF else before) - (rd if d == INF else d)) \
                     / self.norm[k] if rd != INF else 0.0
         self.events = events
@@ -309,19 +332,6 @@ class Monitor:
 
     # -- reading -------------------------------------------------------------------------------
 
-    @property
-    def progress(self) -> list[float]:
-        """Per node: fraction of the way from its reset distance to acceptance (1 when done)."""
-        out = []
-        for d, r, s in zip(self.distance, self.reset_distance, self.status, strict=True):
-            if s == DONE:
-                out.append(1.0)
-            elif s == FAILED or r == INF or r == 0:
-                out.append(0.0)
-            else:
-                out.append(max(0.0, min(1.0, 1.0 - d / r)))
-        return out
-
     def info(self) -> dict[str, Any]:
         """Per-node breakdown (arrays in ``node_ids`` order), events, success and violation."""
         return {
@@ -350,6 +360,10 @@ class BatchMonitor:
     Arrays have shape (N, K) in ``node_ids`` order. ``reset(positions, rows)`` restarts the given
     rows (all by default); ``step(positions)`` advances every row that has not terminated and
     returns the rewards (N,). ``done_now``/``failed_now`` mark this step's events.
+
+    Two shortcuts keep it cheap, both exact: a row whose atoms are the same as at its last
+    step, and whose last step changed nothing, cannot change now (it is skipped); and a reset
+    copies the state the first reset from the same letter computed (a template per letter).
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -378,59 +392,70 @@ class BatchMonitor:
             doff[k], off = off, off + table.size
         self._D = np.concatenate(tables)
         self._initial_distance = np.array([c.distances[k][0][0] for k in range(K)])
-        # one group per level, deepest first; per group the constants of its nodes
-        C = np.zeros((K, K), dtype=np.float32)  # fired child -> its bit in the parent's letter
-        for k, cb in enumerate(c.child_bits):
-            for bit, child in cb:
-                C[child, k] = bit
-        P = np.zeros((K, K), dtype=np.float32)  # frozen child -> its bit in the parent's mask
-        for k in range(K):
-            if c.parent[k] >= 0:
-                P[k, c.parent[k]] = c.bit_in_parent[k]
+        # one group per level, deepest first, columns sorted by parent so that the children of a
+        # parent are contiguous: their event and frozen bits reach the parent by np.add.reduceat
+        levels = sorted({c.spec.level[n] for n in c.node_ids}, reverse=True)
+        cols = [sorted((k for k in range(K) if c.spec.level[c.node_ids[k]] == lv),
+                       key=lambda k: (c.parent[k], k)) for lv in levels]
         self._groups = []
-        for lv in sorted({c.spec.level[n] for n in c.node_ids}, reverse=True):
-            ks = np.array([k for k in range(K) if c.spec.level[c.node_ids[k]] == lv])
-            has_kids = any(c.child_bits[k] for k in ks)
+        for g, ks in enumerate(cols):
+            ks = np.array(ks)
+            parents = np.array([c.parent[k] for k in ks])
+            up = None
+            if g + 1 < len(cols):  # this level has parents, in the next group
+                starts = np.flatnonzero(np.r_[True, parents[1:] != parents[:-1]])
+                column = {k: j for j, k in enumerate(cols[g + 1])}
+                up = (starts, parents[starts], np.array([column[p] for p in parents[starts]]),
+                      np.array([c.bit_in_parent[k] for k in ks], dtype=np.int64),
+                      len(cols[g + 1]))
             self._groups.append((ks, toff[ks].astype(i32), L[ks].astype(i32),
-                                 aoff[ks].astype(i32), doff[ks], S[ks],
-                                 C[:, ks] if has_kids else None,
-                                 P[ks] if lv > 1 else None))
+                                 aoff[ks].astype(i32), doff[ks], S[ks], up))
+        self._agent_bits = c.agent_bits
         self._node_letters = c.node_letters.astype(i32)
+        self._templates: dict[int, tuple[np.ndarray, ...]] = {}
         shape = (num_envs, K)
         self.state = np.zeros(shape, dtype=i32)
         self.status = np.zeros(shape, dtype=np.int8)
         self.frozen = np.zeros(shape, dtype=np.int64)
         self.distance = np.zeros(shape)
         self.reset_distance = np.zeros(shape)
+        self.progress = np.zeros(shape)
         self._deff = np.zeros(shape)       # distance, a failed node counting its reset distance
-        self._inv_norm = np.ones(shape)
+        self._inv_norm = np.ones(shape)     # 1 / reset distance (1 where that is 0 or inf)
+        self._valid = np.ones(shape)        # 0 for nodes that failed at reset
         self.done_now = np.zeros(shape, dtype=bool)
         self.failed_now = np.zeros(shape, dtype=bool)
         self.t = np.zeros(num_envs, dtype=np.int64)
         self.terminated = np.zeros(num_envs, dtype=bool)
         self.success = np.zeros(num_envs, dtype=bool)
         self.failed = np.zeros(num_envs, dtype=bool)
+        self._phi = np.zeros(num_envs)
+        self._atoms = np.full(num_envs, -1, dtype=np.int64)
+        self._quiet = np.zeros(num_envs, dtype=bool)
 
-    def _advance(self, rows: np.ndarray | slice, positions: np.ndarray) -> None:
-        """Read one letter (from ``positions``) in ``rows``; updates every per-node array."""
-        full = isinstance(rows, slice)
-        state = self.state if full else self.state[rows]
-        status = self.status if full else self.status[rows]
-        frozen = self.frozen if full else self.frozen[rows]
-        dist = self.distance if full else self.distance[rows]
+    def _atoms_of(self, positions: np.ndarray) -> np.ndarray:
+        bits = self._agent_bits
+        g = bits[0][positions[:, 0]]
+        for i in range(1, bits.shape[0]):
+            g = g | bits[i][positions[:, i]]
+        return g
+
+    def _advance(self, state: np.ndarray, status: np.ndarray, frozen: np.ndarray,
+                 dist: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Read one letter in every given row, in place; returns (done_now, failed_now)."""
         nl = self._node_letters
         letters = nl[0][positions[:, 0]]
         for i in range(1, nl.shape[0]):
             letters |= nl[i][positions[:, i]]
         done_now = np.zeros(state.shape, dtype=bool)
         failed_now = np.zeros(state.shape, dtype=bool)
-        fired = np.zeros(state.shape, dtype=np.float32)
-        any_fired = False
-        for ks, toff, L, aoff, doff, S, C, P in self._groups:
+        incoming = None  # composite bits for the next group, from this group's events
+        for ks, toff, L, aoff, doff, S, up in self._groups:
             st, sts = state[:, ks], status[:, ks]
             letter = letters[:, ks]
-            if C is not None and any_fired:
-                letter |= (fired @ C).astype(np.int32)
+            if incoming is not None:
+                letter |= incoming
+                incoming = None
             pend = sts == PENDING
             nxt = np.where(pend, self._T[toff + st * L + letter], st)
             acc = pend & self._A[aoff + nxt]
@@ -439,17 +464,15 @@ class BatchMonitor:
             state[:, ks], dist[:, ks] = nxt, d
             status[:, ks] = sts + acc + 2 * fail.astype(np.int8)
             done_now[:, ks], failed_now[:, ks] = acc, fail
-            if acc.any():
-                fired[:, ks] = acc
-                any_fired = True
-            if P is not None:
+            if up is not None:
+                starts, parents, parent_cols, bits, next_size = up
+                if acc.any():
+                    incoming = np.zeros((len(st), next_size), dtype=np.int32)
+                    incoming[:, parent_cols] = np.add.reduceat(acc * bits, starts, axis=1)
                 newly = acc | fail
                 if newly.any():
-                    frozen += (newly.astype(np.float32) @ P).astype(np.int64)
-        if not full:
-            self.state[rows], self.status[rows], self.frozen[rows] = state, status, frozen
-            self.distance[rows] = dist
-        self.done_now[rows], self.failed_now[rows] = done_now, failed_now
+                    frozen[:, parents] += np.add.reduceat(newly * bits, starts, axis=1)
+        return done_now, failed_now
 
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).
@@ -462,17 +485,43 @@ class BatchMonitor:
         if rows.size == 0:
             return
         positions = np.asarray(positions)[rows]
-        self.state[rows] = 0
-        self.status[rows] = PENDING
-        self.frozen[rows] = 0
-        self.distance[rows] = self._initial_distance
+        atoms = self._atoms_of(positions)
+        keys, first, inverse = np.unique(atoms, return_index=True, return_inverse=True)
+        for key, i in zip(keys.tolist(), first.tolist(), strict=True):
+            if key not in self._templates:
+                self._templates[key] = self._template(positions[i:i + 1])
+        stacked = [np.concatenate(parts) for parts in
+                   zip(*(self._templates[key] for key in keys.tolist()), strict=True)]
+        (self.state[rows], self.status[rows], self.frozen[rows], self.distance[rows],
+         self.done_now[rows], self.failed_now[rows], self.progress[rows], self._deff[rows],
+         self._inv_norm[rows], self._valid[rows], self._quiet[rows]) = \
+            (a[inverse] for a in stacked)
+        self.reset_distance[rows] = self.distance[rows]
+        self._phi[rows] = -self._deff[rows].sum(axis=1)
         self.t[rows] = 0
-        self._advance(rows, positions)
-        d = self.distance[rows]
-        self.reset_distance[rows] = d
-        self._deff[rows] = np.where(np.isinf(d), 0.0, d)
-        self._inv_norm[rows] = 1.0 / np.where((d > 0) & np.isfinite(d), d, 1.0)
+        self._atoms[rows] = atoms
         self._finish(rows)
+
+    def _template(self, positions: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The per-node arrays right after a reset at ``positions`` (one row)."""
+        K = self.compiled.num_nodes
+        state = np.zeros((1, K), dtype=np.int32)
+        status = np.zeros((1, K), dtype=np.int8)
+        frozen = np.zeros((1, K), dtype=np.int64)
+        dist = self._initial_distance[None].copy()
+        done_now, failed_now = self._advance(state, status, frozen, dist, positions)
+        deff = np.where(np.isinf(dist), 0.0, dist)
+        finite = np.isfinite(dist)
+        inv_norm = 1.0 / np.where((dist > 0) & finite, dist, 1.0)
+        valid = finite.astype(np.float64)  # a node failed at reset has progress 0 for ever
+        progress = np.clip(1.0 - deff * inv_norm, 0.0, 1.0) * valid
+        # does reading the same letter again change anything? (if not, the row starts quiet)
+        again = [a.copy() for a in (state, status, frozen, dist)]
+        self._advance(*again, positions)
+        quiet = np.array([all((x == y).all() for x, y in zip(again, (state, status, frozen, dist),
+                                                               strict=True))])
+        return (state, status, frozen, dist, done_now, failed_now, progress, deff, inv_norm,
+                valid, quiet)
 
     def _finish(self, rows: np.ndarray | slice) -> np.ndarray:
         root = self.status[rows, self.compiled.root]
@@ -483,39 +532,44 @@ class BatchMonitor:
 
     def step(self, positions: np.ndarray) -> np.ndarray:
         """Advance every running row; terminated rows stay frozen and get 0."""
-        live = ~self.terminated
-        full = bool(live.all())
-        rows = slice(None) if full else np.flatnonzero(live)
-        reward = np.zeros(self.num_envs)
-        if not full:
-            self.done_now[~live] = False
-            self.failed_now[~live] = False
-            if rows.size == 0:
-                return reward
         positions = np.asarray(positions)
-        before = self._deff.copy() if full else self._deff[rows]  # a view would be overwritten
-        self._advance(rows, positions if full else positions[rows])
-        self.t[rows] += 1
-        d = self.distance[rows]
-        after = np.where(np.isinf(d), np.where(np.isinf(self.reset_distance[rows]), 0.0,
-                                               self.reset_distance[rows]), d)
+        live = ~self.terminated
+        atoms = self._atoms_of(positions)
+        active = live & ~(self._quiet & (atoms == self._atoms))
+        self._atoms = atoms
+        self.t[live] += 1
+        self.done_now.fill(False)
+        self.failed_now.fill(False)
+        reward = np.zeros(self.num_envs)
+        if self.reward_mode == "potential":  # quiet rows: Phi unchanged, still discounted
+            quiet = live & ~active
+            reward[quiet] = (self.gamma - 1.0) * self._phi[quiet]
+        rows = np.flatnonzero(active)
+        if rows.size == 0:
+            return reward
+        state, status = self.state[rows], self.status[rows]
+        frozen, dist = self.frozen[rows], self.distance[rows]
+        state0, status0 = state.copy(), status.copy()
+        done_now, failed_now = self._advance(state, status, frozen, dist, positions[rows])
+        self.state[rows], self.status[rows], self.frozen[rows], self.distance[rows] = \
+            state, status, frozen, dist
+        self.done_now[rows], self.failed_now[rows] = done_now, failed_now
+        self._quiet[rows] = ~((state != state0).any(axis=1) | (status != status0).any(axis=1))
+        rd = self.reset_distance[rows]
+        before = self._deff[rows]
+        after = np.where(np.isinf(dist), np.where(np.isinf(rd), 0.0, rd), dist)
         self._deff[rows] = after
+        self.progress[rows] = np.clip(1.0 - after * self._inv_norm[rows], 0.0, 1.0) \
+            * self._valid[rows]
         terminal = self._finish(rows)
         if self.reward_mode == "progress":
             r = ((before - after) * self._inv_norm[rows]).sum(axis=1) + terminal
         elif self.reward_mode == "sparse":
             r = terminal
         else:
-            phi_after = np.where(self.terminated[rows], 0.0, -after.sum(axis=1))
-            r = terminal + self.gamma * phi_after + before.sum(axis=1)
+            phi_after = -after.sum(axis=1)
+            r = terminal + self.gamma * np.where(self.terminated[rows], 0.0, phi_after) \
+                - self._phi[rows]
+            self._phi[rows] = phi_after
         reward[rows] = r
         return reward
-
-    @property
-    def progress(self) -> np.ndarray:
-        rd = self.reset_distance
-        ok = (rd > 0) & np.isfinite(rd)
-        with np.errstate(invalid="ignore"):
-            frac = np.where(ok, 1.0 - self.distance / np.where(ok, rd, 1.0), 0.0)
-        frac = np.clip(np.nan_to_num(frac, nan=0.0, neginf=0.0), 0.0, 1.0)
-        return np.where(self.status == DONE, 1.0, np.where(self.status == FAILED, 0.0, frac))
