@@ -1,5 +1,6 @@
 """Bad input never escapes as an internal traceback: the spec loader raises only SpecError."""
 
+import contextlib
 import warnings
 
 import yaml
@@ -31,12 +32,9 @@ specs = st.fixed_dictionaries(
 
 
 def quiet_load(x):
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), contextlib.suppress(HLTLError):
         warnings.simplefilter("ignore")
-        try:
-            load_spec(x)
-        except HLTLError:
-            pass
+        load_spec(x)
 
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
