@@ -11,7 +11,7 @@ an order (or wave) must be finished before its next sibling (``F(o_j & F o_j+1)`
 couples their robots.
 
 >>> spec = generate(30, 30, seed=0)      # 30 robots, 30 leaves (15 orders)
->>> len([n for n, f in spec["nodes"].items() if n.count("_") == 2])
+>>> sum(1 for n in spec["nodes"] if "_" in n)   # leaves o<j>_1, o<j>_2
 30
 """
 

@@ -34,7 +34,7 @@ class Model:
         self.parent = list(c.parent)
         self.tables = [t.tolist() for t in c.tables]
         self.accepting = [a.tolist() for a in c.accepting]
-        self.dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
+        self.dist = c.distance_lists()
         self.child_bits = c.child_bits
         self.bit_in_parent = c.bit_in_parent
         self.agents = spec.agent_ids
@@ -144,7 +144,7 @@ class Model:
                 continue
             for bit, ch in self.child_bits[k]:
                 by = self.dist[k]
-                if bit in by and by[bit][0] == INF:
+                if by[bit][0] == INF:
                     req[ch] = True
         return req
 

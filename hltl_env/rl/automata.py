@@ -39,7 +39,7 @@ class AutomataStepper:
         self.K = c.num_nodes
         self._tables = [t.tolist() for t in c.tables]
         self._accepting = [a.tolist() for a in c.accepting]
-        self._dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
+        self._dist = c.distance_lists()
         self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
                        c.parent[k], c.bit_in_parent[k]) for k in c.order]
         self._letters: dict[int, tuple[int, ...]] = {}

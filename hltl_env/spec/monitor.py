@@ -42,6 +42,35 @@ PENDING, DONE, FAILED = 0, 1, 2
 STATUS_NAMES = ("pending", "done", "failed")
 REWARDS = ("progress", "potential", "sparse")
 INF = math.inf
+MAX_BATCH_CHILDREN = 12
+
+
+class _Distances(dict):
+    """Distance tables of one DFA by frozen-children mask, computed when first needed.
+
+    A node with c children has 2^c masks, but an episode meets at most c + 1 of them.
+    """
+
+    def __init__(self, dfa: Any):
+        super().__init__({0: dfa.distance})
+        self.dfa = dfa
+
+    def __missing__(self, mask: int) -> np.ndarray:
+        letters = np.arange(self.dfa.table.shape[1])
+        table = self[mask] = self.dfa.distances((letters & mask) == 0)
+        return table
+
+
+class _DistanceLists(dict):
+    """``_Distances`` as Python lists, for the plain-Python monitor."""
+
+    def __init__(self, tables: _Distances):
+        super().__init__()
+        self.tables = tables
+
+    def __missing__(self, mask: int) -> list[float]:
+        value = self[mask] = self.tables[mask].tolist()
+        return value
 
 
 class CompiledSpec:
@@ -83,16 +112,12 @@ class CompiledSpec:
             self.child_bits.append(cb)
         # distance tables for every set of frozen children: letters with a frozen child's bit
         # set are impossible (rule 4)
-        self.distances: list[dict[int, np.ndarray]] = []
-        for k, d in enumerate(self.dfas):
-            bits = [b for b, _ in self.child_bits[k]]
-            letters = np.arange(1 << len(d.aps))
-            by_mask = {}
-            for chosen in product((0, 1), repeat=len(bits)):
-                mask = sum(b for b, c in zip(bits, chosen, strict=True) if c)
-                by_mask[mask] = d.distances((letters & mask) == 0) if mask else d.distance
-            self.distances.append(by_mask)
+        self.distances = [_Distances(d) for d in self.dfas]
         self._ground(world)
+
+    def distance_lists(self) -> list[dict[int, list[float]]]:
+        """Per node: frozen-children mask -> distance per state, as lists (computed on demand)."""
+        return [_DistanceLists(by) for by in self.distances]
 
     def _ground(self, world: Any) -> None:
         """For each agent and map node, the bitmask of atoms true when the agent stands there."""
@@ -175,7 +200,7 @@ class Monitor:
         self.gamma = float(gamma)
         self._tables = [t.tolist() for t in c.tables]
         self._accepting = [a.tolist() for a in c.accepting]
-        self._dist = [{m: d.tolist() for m, d in by.items()} for by in c.distances]
+        self._dist = c.distance_lists()
         self._letters: dict[int, tuple[int, ...]] = {}
         self._starts: dict[int, tuple] = {}  # letter 0 -> the state after reset
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
@@ -385,9 +410,16 @@ class BatchMonitor:
         # distances for every (node, frozen-children mask, state)
         tables, doff, off = [], np.zeros(K, dtype=np.int64), 0
         for k in range(K):
+            kids = c.child_bits[k]
+            if len(kids) > MAX_BATCH_CHILDREN:
+                raise SpecError(f"node {c.node_ids[k]} has {len(kids)} children; BatchMonitor "
+                                f"tabulates every set of frozen children and allows at most "
+                                f"{MAX_BATCH_CHILDREN} (group them under intermediate nodes)",
+                                file=c.spec.source, node=c.node_ids[k])
             table = np.full((L[k], S[k]), INF)
-            for m, d in c.distances[k].items():
-                table[m] = d
+            for chosen in product((0, 1), repeat=len(kids)):
+                m = sum(b for (b, _), x in zip(kids, chosen, strict=True) if x)
+                table[m] = c.distances[k][m]
             tables.append(table.ravel())
             doff[k], off = off, off + table.size
         self._D = np.concatenate(tables)
