@@ -20,8 +20,15 @@ from hltl_env.planning.plan import PLANNERS, Plan, plan
 
 
 def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = subparsers.add_parser("plan", help="plan a spec: timed multi-robot paths, verified by "
-                                           "the monitor")
+    p = subparsers.add_parser(
+        "plan", help="plan a spec: timed multi-robot paths, verified by the monitor",
+        description="Plan a hierarchical LTL spec: every robot's node at every step, the makespan, "
+                    "and the step at which each spec node is done. Every plan is replayed "
+                    "through the monitor before it is printed.",
+        epilog="examples:\n  hltl plan opp_task1\n"
+               "  hltl plan opp_task2 --map supermarket_regions --planner exact\n"
+               "  hltl plan specs/roles/opp_task3_roles.yaml --seed 4 --json plan.json",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", help="shipped spec name or path (YAML)")
     p.add_argument("--map", dest="map", default=None,
                    help="map name or path (default: the spec's map)")
