@@ -203,6 +203,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="env-steps per vector-env measurement (N copies x at most 2000 steps)")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 256, 4096])
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--no-recording", action="store_true",
+                    help="skip the recording-overhead table (scripts/bench_recording.py)")
     args = ap.parse_args(argv)
 
     console = Console()
@@ -252,6 +254,10 @@ def main(argv: list[str] | None = None) -> int:
         table.add_row(name, f"{se:,.0f}", f"{sb:,.0f}", f"{se / sb:.0%}", f"{ep_len:.0f}",
                       target, result)
     console.print(table)
+    if not args.no_recording:  # steps/s with and without the Rerun recorder and rgb frames
+        import bench_recording
+
+        bench_recording.main(["--spec", args.spec, "--map", args.map])
     return 0 if ok else 1
 
 
