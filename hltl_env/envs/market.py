@@ -54,7 +54,31 @@ def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
     return obs, act
 
 
-class HLTLMarketEnv(gym.Env):
+class EpisodeViews:
+    """Read-only views of the running episode, shared by the joint and the parallel env."""
+
+    _episode: Episode
+
+    def state(self) -> np.ndarray:
+        """The global state: the ``observation`` vector."""
+        return self._episode.global_obs()
+
+    @property
+    def positions(self) -> list[int]:
+        """Current map node of every robot, in ``agent_ids`` order."""
+        return list(self._episode.positions)
+
+    @property
+    def monitor(self):
+        """The spec monitor of the running episode (``hltl_env.spec.Monitor``)."""
+        return self._episode.monitor
+
+    def frame(self) -> Frame:
+        """A snapshot for renderers (see ``hltl_env.envs.render``)."""
+        return episode_frame(self._episode)
+
+
+class HLTLMarketEnv(EpisodeViews, gym.Env):
     """
     ## Description
 
@@ -198,24 +222,6 @@ class HLTLMarketEnv(gym.Env):
     def action_masks(self) -> np.ndarray:
         """The flat boolean mask over ``sum(nvec)`` actions (sb3-contrib ``MaskablePPO``)."""
         return self.core.mask[self._episode.positions].ravel().astype(bool)
-
-    def state(self) -> np.ndarray:
-        """The global state: the ``observation`` vector."""
-        return self._episode.global_obs()
-
-    @property
-    def positions(self) -> list[int]:
-        """Current map node of every robot, in ``agent_ids`` order."""
-        return list(self._episode.positions)
-
-    @property
-    def monitor(self):
-        """The spec monitor of the running episode (``hltl_env.spec.Monitor``)."""
-        return self._episode.monitor
-
-    def frame(self) -> Frame:
-        """A snapshot for renderers (see ``hltl_env.envs.render``)."""
-        return episode_frame(self._episode)
 
     def render(self):
         if self.render_mode is None:

@@ -16,10 +16,9 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from hltl_env.envs.core import DEFAULT_MAX_STEPS, Episode, MarketCore, StartStream
-from hltl_env.envs.market import _core, episode_frame
+from hltl_env.envs.market import EpisodeViews, _core
 from hltl_env.envs.render import (
     RENDER_MODES,
-    Frame,
     close_renderer,
     make_renderer,
     render_frame,
@@ -27,7 +26,7 @@ from hltl_env.envs.render import (
 from hltl_env.errors import HLTLError
 
 
-class MarketParallelEnv(ParallelEnv):
+class MarketParallelEnv(EpisodeViews, ParallelEnv):
     """
     ## Description
 
@@ -194,20 +193,6 @@ class MarketParallelEnv(ParallelEnv):
     def _infos(self, info: dict[str, Any]) -> dict[str, dict[str, Any]]:
         inv = self._episode.invalid
         return {a: {**info, "invalid_move": inv[i]} for i, a in enumerate(self.possible_agents)}
-
-    def state(self) -> np.ndarray:
-        return self._episode.global_obs()
-
-    @property
-    def positions(self) -> list[int]:
-        return list(self._episode.positions)
-
-    @property
-    def monitor(self):
-        return self._episode.monitor
-
-    def frame(self) -> Frame:
-        return episode_frame(self._episode)
 
     def render(self):
         if self.render_mode is None:
