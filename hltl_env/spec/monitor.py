@@ -36,6 +36,7 @@ import numpy as np
 
 from hltl_env.errors import HLTLError, SpecError
 from hltl_env.logic import translate
+from hltl_env.spec.kernel import step_rows
 from hltl_env.spec.model import Spec, load_spec
 
 PENDING, DONE, FAILED = 0, 1, 2
@@ -380,15 +381,15 @@ class Monitor:
 
 
 class BatchMonitor:
-    """``Monitor`` for N episodes at once, in numpy; same numbers, row for row.
+    """``Monitor`` for N episodes at once, over numpy arrays; same numbers, row for row.
 
     Arrays have shape (N, K) in ``node_ids`` order. ``reset(positions, rows)`` restarts the given
     rows (all by default); ``step(positions)`` advances every row that has not terminated and
     returns the rewards (N,). ``done_now``/``failed_now`` mark this step's events.
 
-    Two shortcuts keep it cheap, both exact: a row whose atoms are the same as at its last
-    step, and whose last step changed nothing, cannot change now (it is skipped); and a reset
-    copies the state the first reset from the same letter computed (a template per letter).
+    The inner loop is compiled (``hltl_env.spec.kernel``). Two shortcuts keep it cheap, both
+    exact: a row whose atoms are those of its last step, after a step that changed nothing, is
+    skipped; and a reset copies the state that the first reset from the same letter computed.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -399,14 +400,10 @@ class BatchMonitor:
             raise HLTLError("BatchMonitor needs a map")
         self.compiled, self.spec, self.node_ids = c, c.spec, c.node_ids
         self.num_envs, self.reward_mode, self.gamma = num_envs, _reward_mode(reward), float(gamma)
+        self._mode = REWARDS.index(self.reward_mode)
         K = c.num_nodes
-        i32 = np.int32
         S = np.array(c.num_states, dtype=np.int64)
         L = np.array([t.shape[1] for t in c.tables], dtype=np.int64)
-        toff = np.concatenate([[0], np.cumsum(S * L)[:-1]])
-        aoff = np.concatenate([[0], np.cumsum(S)[:-1]])
-        self._T = np.concatenate([t.ravel() for t in c.tables]).astype(i32)
-        self._A = np.concatenate(c.accepting)
         # distances for every (node, frozen-children mask, state)
         tables, doff, off = [], np.zeros(K, dtype=np.int64), 0
         for k in range(K):
@@ -422,31 +419,24 @@ class BatchMonitor:
                 table[m] = c.distances[k][m]
             tables.append(table.ravel())
             doff[k], off = off, off + table.size
-        self._D = np.concatenate(tables)
+        kids = [cb for cb in c.child_bits]
+        self._tables = dict(
+            agent_bits=c.agent_bits, node_letters=np.ascontiguousarray(c.node_letters),
+            order=np.array(c.order, dtype=np.int64),
+            child_ptr=np.cumsum([0] + [len(cb) for cb in kids]).astype(np.int64),
+            child_idx=np.array([ch for cb in kids for _, ch in cb], dtype=np.int64),
+            child_bit=np.array([b for cb in kids for b, _ in cb], dtype=np.int64),
+            parent=np.array(c.parent, dtype=np.int64),
+            bit_in_parent=np.array(c.bit_in_parent, dtype=np.int64),
+            table=np.concatenate([t.ravel() for t in c.tables]).astype(np.int64),
+            toff=np.concatenate([[0], np.cumsum(S * L)[:-1]]).astype(np.int64), width=L,
+            accepting=np.concatenate(c.accepting),
+            aoff=np.concatenate([[0], np.cumsum(S)[:-1]]).astype(np.int64),
+            distance=np.concatenate(tables), doff=doff, num_states=S, root=c.root)
         self._initial_distance = np.array([c.distances[k][0][0] for k in range(K)])
-        # one group per level, deepest first, columns sorted by parent so that the children of a
-        # parent are contiguous: their event and frozen bits reach the parent by np.add.reduceat
-        levels = sorted({c.spec.level[n] for n in c.node_ids}, reverse=True)
-        cols = [sorted((k for k in range(K) if c.spec.level[c.node_ids[k]] == lv),
-                       key=lambda k: (c.parent[k], k)) for lv in levels]
-        self._groups = []
-        for g, ks in enumerate(cols):
-            ks = np.array(ks)
-            parents = np.array([c.parent[k] for k in ks])
-            up = None
-            if g + 1 < len(cols):  # this level has parents, in the next group
-                starts = np.flatnonzero(np.r_[True, parents[1:] != parents[:-1]])
-                column = {k: j for j, k in enumerate(cols[g + 1])}
-                up = (starts, parents[starts], np.array([column[p] for p in parents[starts]]),
-                      np.array([c.bit_in_parent[k] for k in ks], dtype=np.int64),
-                      len(cols[g + 1]))
-            self._groups.append((ks, toff[ks].astype(i32), L[ks].astype(i32),
-                                 aoff[ks].astype(i32), doff[ks], S[ks], up))
-        self._agent_bits = c.agent_bits
-        self._node_letters = c.node_letters.astype(i32)
         self._templates: dict[int, tuple[np.ndarray, ...]] = {}
         shape = (num_envs, K)
-        self.state = np.zeros(shape, dtype=i32)
+        self.state = np.zeros(shape, dtype=np.int64)
         self.status = np.zeros(shape, dtype=np.int8)
         self.frozen = np.zeros(shape, dtype=np.int64)
         self.distance = np.zeros(shape)
@@ -461,50 +451,18 @@ class BatchMonitor:
         self.terminated = np.zeros(num_envs, dtype=bool)
         self.success = np.zeros(num_envs, dtype=bool)
         self.failed = np.zeros(num_envs, dtype=bool)
+        self._reward = np.zeros(num_envs)
         self._phi = np.zeros(num_envs)
         self._atoms = np.full(num_envs, -1, dtype=np.int64)
         self._quiet = np.zeros(num_envs, dtype=bool)
 
-    def _atoms_of(self, positions: np.ndarray) -> np.ndarray:
-        bits = self._agent_bits
-        g = bits[0][positions[:, 0]]
-        for i in range(1, bits.shape[0]):
-            g = g | bits[i][positions[:, i]]
-        return g
-
-    def _advance(self, state: np.ndarray, status: np.ndarray, frozen: np.ndarray,
-                 dist: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Read one letter in every given row, in place; returns (done_now, failed_now)."""
-        nl = self._node_letters
-        letters = nl[0][positions[:, 0]]
-        for i in range(1, nl.shape[0]):
-            letters |= nl[i][positions[:, i]]
-        done_now = np.zeros(state.shape, dtype=bool)
-        failed_now = np.zeros(state.shape, dtype=bool)
-        incoming = None  # composite bits for the next group, from this group's events
-        for ks, toff, L, aoff, doff, S, up in self._groups:
-            st, sts = state[:, ks], status[:, ks]
-            letter = letters[:, ks]
-            if incoming is not None:
-                letter |= incoming
-                incoming = None
-            pend = sts == PENDING
-            nxt = np.where(pend, self._T[toff + st * L + letter], st)
-            acc = pend & self._A[aoff + nxt]
-            d = self._D[doff + frozen[:, ks] * S + nxt]  # 0 when accepting; frozen stays put
-            fail = pend & np.isinf(d)
-            state[:, ks], dist[:, ks] = nxt, d
-            status[:, ks] = sts + acc + 2 * fail.astype(np.int8)
-            done_now[:, ks], failed_now[:, ks] = acc, fail
-            if up is not None:
-                starts, parents, parent_cols, bits, next_size = up
-                if acc.any():
-                    incoming = np.zeros((len(st), next_size), dtype=np.int32)
-                    incoming[:, parent_cols] = np.add.reduceat(acc * bits, starts, axis=1)
-                newly = acc | fail
-                if newly.any():
-                    frozen[:, parents] += np.add.reduceat(newly * bits, starts, axis=1)
-        return done_now, failed_now
+    def _run(self, rows: np.ndarray, positions: np.ndarray, first: bool, arrays: Any) -> None:
+        step_rows(rows, positions, first, self._mode, self.gamma,
+                  arrays._quiet, arrays._atoms, arrays.state, arrays.status, arrays.frozen,
+                  arrays.distance, arrays.reset_distance, arrays._deff, arrays._inv_norm,
+                  arrays._valid, arrays.progress, arrays._phi, arrays.done_now,
+                  arrays.failed_now, arrays._reward, arrays.terminated, arrays.success,
+                  arrays.failed, **self._tables)
 
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).
@@ -516,92 +474,60 @@ class BatchMonitor:
             rows = np.flatnonzero(rows)
         if rows.size == 0:
             return
-        positions = np.asarray(positions)[rows]
-        atoms = self._atoms_of(positions)
+        positions = np.asarray(positions, dtype=np.int64)[rows]
+        bits = self._tables["agent_bits"]
+        atoms = np.bitwise_or.reduce(bits[np.arange(bits.shape[0]), positions], axis=1)
         keys, first, inverse = np.unique(atoms, return_index=True, return_inverse=True)
         for key, i in zip(keys.tolist(), first.tolist(), strict=True):
             if key not in self._templates:
                 self._templates[key] = self._template(positions[i:i + 1])
         stacked = [np.concatenate(parts) for parts in
                    zip(*(self._templates[key] for key in keys.tolist()), strict=True)]
-        (self.state[rows], self.status[rows], self.frozen[rows], self.distance[rows],
-         self.done_now[rows], self.failed_now[rows], self.progress[rows], self._deff[rows],
-         self._inv_norm[rows], self._valid[rows], self._quiet[rows]) = \
-            (a[inverse] for a in stacked)
+        for name, values in zip(_TEMPLATE, stacked, strict=True):
+            getattr(self, name)[rows] = values[inverse]
         self.reset_distance[rows] = self.distance[rows]
-        self._phi[rows] = -self._deff[rows].sum(axis=1)
         self.t[rows] = 0
-        self._atoms[rows] = atoms
-        self._finish(rows)
 
     def _template(self, positions: np.ndarray) -> tuple[np.ndarray, ...]:
-        """The per-node arrays right after a reset at ``positions`` (one row)."""
-        K = self.compiled.num_nodes
-        state = np.zeros((1, K), dtype=np.int32)
-        status = np.zeros((1, K), dtype=np.int8)
-        frozen = np.zeros((1, K), dtype=np.int64)
-        dist = self._initial_distance[None].copy()
-        done_now, failed_now = self._advance(state, status, frozen, dist, positions)
-        deff = np.where(np.isinf(dist), 0.0, dist)
-        finite = np.isfinite(dist)
-        inv_norm = 1.0 / np.where((dist > 0) & finite, dist, 1.0)
-        valid = finite.astype(np.float64)  # a node failed at reset has progress 0 for ever
-        progress = np.clip(1.0 - deff * inv_norm, 0.0, 1.0) * valid
+        """The per-row arrays right after a reset at ``positions`` (one row)."""
+        one = BatchMonitor.__new__(BatchMonitor)
+        for name in _TEMPLATE + ("reset_distance", "_reward"):
+            value = getattr(self, name)
+            setattr(one, name, np.zeros((1,) + value.shape[1:], dtype=value.dtype))
+        one.distance[0] = self._initial_distance
+        one._atoms[0] = -1
+        self._run(np.zeros(1, dtype=np.int64), positions, True, one)
+        d = one.distance
+        finite = np.isfinite(d)
+        one._deff = np.where(finite, d, 0.0)
+        one._inv_norm = 1.0 / np.where((d > 0) & finite, d, 1.0)
+        one._valid = finite.astype(np.float64)  # a node failed at reset has progress 0 for ever
+        one.progress = np.clip(1.0 - one._deff * one._inv_norm, 0.0, 1.0) * one._valid
+        one._phi = -one._deff.sum(axis=1)
         # does reading the same letter again change anything? (if not, the row starts quiet)
-        again = [a.copy() for a in (state, status, frozen, dist)]
-        self._advance(*again, positions)
-        quiet = np.array([all((x == y).all() for x, y in zip(again, (state, status, frozen, dist),
-                                                               strict=True))])
-        return (state, status, frozen, dist, done_now, failed_now, progress, deff, inv_norm,
-                valid, quiet)
-
-    def _finish(self, rows: np.ndarray | slice) -> np.ndarray:
-        root = self.status[rows, self.compiled.root]
-        self.terminated[rows] = root != PENDING
-        self.success[rows] = root == DONE
-        self.failed[rows] = root == FAILED
-        return np.where(root == DONE, 1.0, np.where(root == FAILED, -1.0, 0.0))
+        again = {n: getattr(one, n).copy() for n in _TEMPLATE + ("reset_distance", "_reward")}
+        probe = BatchMonitor.__new__(BatchMonitor)
+        probe.__dict__.update(again)
+        probe.reset_distance = one.distance.copy()
+        probe._quiet[0] = False
+        self._run(np.zeros(1, dtype=np.int64), positions, True, probe)
+        one._quiet[0] = bool((probe.state == one.state).all() and
+                             (probe.status == one.status).all())
+        return tuple(getattr(one, name) for name in _TEMPLATE)
 
     def step(self, positions: np.ndarray) -> np.ndarray:
         """Advance every running row; terminated rows stay frozen and get 0."""
-        positions = np.asarray(positions)
+        positions = np.asarray(positions, dtype=np.int64)
         live = ~self.terminated
-        atoms = self._atoms_of(positions)
-        active = live & ~(self._quiet & (atoms == self._atoms))
-        self._atoms = atoms
         self.t[live] += 1
         self.done_now.fill(False)
         self.failed_now.fill(False)
-        reward = np.zeros(self.num_envs)
-        if self.reward_mode == "potential":  # quiet rows: Phi unchanged, still discounted
-            quiet = live & ~active
-            reward[quiet] = (self.gamma - 1.0) * self._phi[quiet]
-        rows = np.flatnonzero(active)
-        if rows.size == 0:
-            return reward
-        state, status = self.state[rows], self.status[rows]
-        frozen, dist = self.frozen[rows], self.distance[rows]
-        state0, status0 = state.copy(), status.copy()
-        done_now, failed_now = self._advance(state, status, frozen, dist, positions[rows])
-        self.state[rows], self.status[rows], self.frozen[rows], self.distance[rows] = \
-            state, status, frozen, dist
-        self.done_now[rows], self.failed_now[rows] = done_now, failed_now
-        self._quiet[rows] = ~((state != state0).any(axis=1) | (status != status0).any(axis=1))
-        rd = self.reset_distance[rows]
-        before = self._deff[rows]
-        after = np.where(np.isinf(dist), np.where(np.isinf(rd), 0.0, rd), dist)
-        self._deff[rows] = after
-        self.progress[rows] = np.clip(1.0 - after * self._inv_norm[rows], 0.0, 1.0) \
-            * self._valid[rows]
-        terminal = self._finish(rows)
-        if self.reward_mode == "progress":
-            r = ((before - after) * self._inv_norm[rows]).sum(axis=1) + terminal
-        elif self.reward_mode == "sparse":
-            r = terminal
-        else:
-            phi_after = -after.sum(axis=1)
-            r = terminal + self.gamma * np.where(self.terminated[rows], 0.0, phi_after) \
-                - self._phi[rows]
-            self._phi[rows] = phi_after
-        reward[rows] = r
-        return reward
+        self._reward.fill(0.0)
+        self._run(np.flatnonzero(live), positions, False, self)
+        return self._reward.copy()
+
+
+# the per-row arrays a reset template holds
+_TEMPLATE = ("state", "status", "frozen", "distance", "done_now", "failed_now", "progress",
+             "_deff", "_inv_norm", "_valid", "_quiet", "_phi", "_atoms", "terminated",
+             "success", "failed")
