@@ -22,7 +22,8 @@ distance in both shaped modes.
 Everything formula-related is compiled once (``CompiledSpec``): per node a DFA transition table
 over the node's own propositions, and per set of frozen children a distance table. A step is then
 one dictionary lookup for the atomic letters of all nodes and one table lookup per pending node.
-``Monitor`` steps one episode in plain Python; ``BatchMonitor`` steps N episodes with numpy.
+``Monitor`` steps one episode in plain Python; ``BatchMonitor`` steps N episodes through a
+compiled kernel (``hltl_env.spec.kernel``).
 """
 
 from __future__ import annotations
