@@ -4,6 +4,9 @@ regions map and grid, at a fixed budget of env steps and one seed; run once, com
     python scripts/rl_results.py                 # all cells, 2 at a time -> docs/rl_results.{md,csv}
     python scripts/rl_results.py --only crm      # a subset (cells are cached in runs/rl_results/)
 
+RLlib cells run ``train_rllib.py`` under ``.venv-rllib/bin/python`` (its own venv); they are
+skipped with a note when that venv is missing.
+
 Each cell is one run of ``train_crm.py`` / ``train_ppo.py`` / ``train_ppo_shared.py`` in its own
 process (single-threaded torch) writing a JSON; the fast planner's makespan on the same
 evaluation starts is computed here once per start.
@@ -15,6 +18,7 @@ import argparse
 import csv
 import json
 import math
+import os
 import subprocess
 import sys
 import time
@@ -32,6 +36,8 @@ REWARDS = ("sparse", "progress", "potential")
 PPO_STEPS = 200_000
 SEED = 0
 EVAL_EPISODES = 20
+RLLIB_PYTHON = HERE.parent / ".venv-rllib" / "bin" / "python"
+RLLIB_ITERS, RLLIB_BATCH = 50, 2000  # 100,000 env steps
 
 
 def cells() -> list[dict]:
@@ -55,6 +61,14 @@ def cells() -> list[dict]:
                         continue  # one robot: parameter sharing is plain PPO
                     out.append(dict(learner=learner, script=script, spec=spec, map=mp,
                                     reward=reward, steps=PPO_STEPS, extra=[]))
+    for spec in SPECS:  # RLlib PPO (shared masked policy), regions map only; appended last
+        for reward in REWARDS:
+            out.append(dict(learner="rllib_ppo", script="train_rllib.py", spec=spec,
+                            map="supermarket_regions", reward=reward,
+                            steps=RLLIB_ITERS * RLLIB_BATCH, python=str(RLLIB_PYTHON),
+                            env={"OMP_NUM_THREADS": "1"},
+                            extra=["--iters", str(RLLIB_ITERS), "--train-batch",
+                                   str(RLLIB_BATCH), "--num-env-runners", "0"]))
     return out
 
 
@@ -63,12 +77,16 @@ def run(cell: dict, outdir: Path, force: bool) -> dict:
     js = outdir / f"{name}.json"
     if js.exists() and not force:
         return json.loads(js.read_text())
-    cmd = [sys.executable, str(HERE / cell["script"]), "--spec", cell["spec"], "--map",
+    if cell.get("python") and not Path(cell["python"]).exists():
+        print(f"SKIPPED {name}: no {cell['python']}", flush=True)
+        return {"failed": "no venv", **cell}
+    cmd = [cell.get("python", sys.executable), str(HERE / cell["script"]), "--spec", cell["spec"], "--map",
            cell["map"], "--reward", cell["reward"], "--steps", str(cell["steps"]),
            "--seed", str(SEED), "--eval-episodes", str(EVAL_EPISODES), "--no-planner",
            "--out", str(outdir / "ckpt" / name), "--json", str(js), *cell["extra"]]
     t0 = time.time()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    proc = subprocess.run(cmd, capture_output=True, text=True,
+                          env={**os.environ, **cell.get("env", {})})
     if proc.returncode:
         print(f"FAILED {name}:\n{proc.stderr[-2000:]}", flush=True)
         return {"failed": proc.stderr[-500:], **cell}
@@ -131,7 +149,14 @@ def main() -> None:
             "epsilon 0.1, optimistic Q0 = 5, gamma 0.99, up to 64 counterfactual replays per "
             "step (16 for opp_task1); not run for three robots on the grid (540^3 positions). "
             "PPO: SB3 defaults but n_steps 256 x 8 envs, batch 256, 4 epochs, ent_coef 0.01, "
-            "lr 3e-4, gamma 0.99, MLP 64x64, one torch thread. Full numbers: "
+            "lr 3e-4, gamma 0.99, MLP 64x64, one torch thread. RLlib PPO (`rllib_ppo`, "
+            "`scripts/train_rllib.py` in `.venv-rllib`, regions map only): one shared "
+            f"action-masked policy for all robots, {RLLIB_ITERS} iterations x train batch "
+            f"{RLLIB_BATCH:,} env steps, minibatch 256, 4 epochs, lr 3e-4, gamma 0.99, MLP "
+            "64x64, sampling in the driver (0 env runners), one torch thread; it is evaluated "
+            "in the same joint env on the same seeded starts, and its planner makespan is "
+            "computed here in the main venv from those starts, like every other row. Full "
+            "numbers: "
             "`docs/rl_results.csv`.\n\n")
     docs.with_suffix(".md").write_text("# RL baselines: results\n\n" + head
                                        + "\n".join(lines) + "\n")

@@ -23,8 +23,8 @@ from hltl_env.envs.core import (
     MarketCore,
     StartStream,
     draw_key,
-    node_features,
 )
+from hltl_env.envs.kernel import fill_observations
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
@@ -311,7 +311,6 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._episodes = np.zeros(N, dtype=np.int64)
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
-        self._feat = slice(c.pos_size, c.pos_size + c.feat_size)
         self._dims = (N, A, K, n)
 
     # -- reset / step --------------------------------------------------------------------------
@@ -402,10 +401,9 @@ class HLTLMarketVectorEnv(VectorEnv):
         N, A, K, n = self._dims
         c, mon = self.core, self.monitor
         obs = np.empty((N, c.obs_size), dtype=np.float32)
-        obs[:, :c.pos_size] = self._xy[self.positions].reshape(N, 2 * A)
-        self._progress = mon.progress
-        obs[:, self._feat] = node_features(mon.status, self._progress)
-        np.minimum(self.t * (1.0 / c.max_steps), 1.0, out=obs[:, -1], casting="unsafe")
+        self._progress = mon.progress.copy()
+        fill_observations(obs, self.positions, self._xy, mon.status, self._progress, self.t,
+                          1.0 / c.max_steps)
         mask = self.core.mask[self.positions].reshape(N, A * n)
         return {"observation": obs, "action_mask": mask}
 

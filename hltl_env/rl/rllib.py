@@ -47,7 +47,11 @@ def build_config(kwargs: dict[str, Any], num_env_runners: int = 0, seed: int = 0
         PPOConfig()
         .environment(ENV_NAME, env_config=dict(kwargs))
         .framework("torch")
-        .env_runners(num_env_runners=num_env_runners, num_envs_per_env_runner=1)
+        # episodes_to_numpy=False: RLlib 2.61's MultiAgentEnvRunner re-converts every finished
+        # episode of the batch on every env step (quadratic: ~19 steps/s here, where episodes
+        # that end in a violation last a few steps); lists avoid it (200-360 steps/s)
+        .env_runners(num_env_runners=num_env_runners, num_envs_per_env_runner=1,
+                     episodes_to_numpy=False)
         .multi_agent(policies={POLICY}, policy_mapping_fn=lambda agent_id, *a, **k: POLICY)
         .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={
             POLICY: RLModuleSpec(module_class=ActionMaskingTorchRLModule,

@@ -242,7 +242,7 @@ class Monitor:
             g |= bits[i][p]
         return g
 
-    _SNAPSHOT = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
+    _SNAPSHOT = ("state", "status", "frozen", "distance", "reset_distance", "norm", "_progress",
                  "done_step", "failed_step", "events", "terminated", "success", "failed",
                  "_quiet", "_phi")
 
@@ -265,7 +265,7 @@ class Monitor:
         self.distance = [float(self._dist[k][0][0]) for k in range(K)]
         self.reset_distance = self.distance
         self.norm = [1.0] * K
-        self.progress = [0.0] * K
+        self._progress = [0.0] * K
         self.done_step: dict[str, int] = {}
         self.failed_step: dict[str, int] = {}
         self.terminated = self.success = self.failed = False
@@ -273,7 +273,7 @@ class Monitor:
         self._advance(atoms_mask)
         self.reset_distance = list(self.distance)
         self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
-        self.progress = [1.0 if s == DONE else 0.0 for s in self.status]
+        self._progress = [1.0 if s == DONE else 0.0 for s in self.status]
         self._phi = self._potential()
 
     def _advance(self, atoms_mask: int) -> float:
@@ -327,7 +327,7 @@ class Monitor:
                 touched |= 1 << parent
             distance[k] = d
             rd = self.reset_distance[k]
-            self.progress[k] = (1.0 if status[k] == DONE else 0.0 if status[k] or rd == INF
+            self._progress[k] = (1.0 if status[k] == DONE else 0.0 if status[k] or rd == INF
                                 or rd == 0 else max(0.0, min(1.0, 1.0 - d / rd)))
             if self.t and d != before:
                 progress += ((rd if before == INF else before) - (rd if d == INF else d)) \
@@ -359,6 +359,11 @@ class Monitor:
 
     # -- reading -------------------------------------------------------------------------------
 
+    @property
+    def progress(self) -> list[float]:
+        """Per node: fraction of the way from its reset distance to acceptance (1 when done)."""
+        return list(self._progress)
+
     def info(self) -> dict[str, Any]:
         """Per-node breakdown (arrays in ``node_ids`` order), events, success and violation."""
         return {
@@ -366,7 +371,7 @@ class Monitor:
             "node_state": np.array(self.state, dtype=np.int64),
             "node_distance": np.array(self.distance, dtype=np.float64),
             "node_status": np.array(self.status, dtype=np.int8),
-            "node_progress": np.array(self.progress, dtype=np.float64),
+            "node_progress": np.array(self._progress, dtype=np.float64),
             "events": list(self.events),
             "success": self.success,
             "violation": self.failed,
@@ -384,9 +389,10 @@ class Monitor:
 class BatchMonitor:
     """``Monitor`` for N episodes at once, over numpy arrays; same numbers, row for row.
 
-    Arrays have shape (N, K) in ``node_ids`` order. ``reset(positions, rows)`` restarts the given
-    rows (all by default); ``step(positions)`` advances every row that has not terminated and
-    returns the rewards (N,). ``done_now``/``failed_now`` mark this step's events.
+    Arrays have shape (N, K) in ``node_ids`` order and are updated in place (copy what you keep).
+    ``reset(positions, rows)`` restarts the given rows (all by default); ``step(positions)``
+    advances every row that has not terminated and returns the rewards (N,).
+    ``done_now``/``failed_now`` mark this step's events.
 
     The inner loop is compiled (``hltl_env.spec.kernel``). Two shortcuts keep it cheap, both
     exact: a row whose atoms are those of its last step, after a step that changed nothing, is

@@ -105,7 +105,7 @@ def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[
     rewards, prog, state, dist, status, events, invalid = [0.0], [], [], [], [], [], []
 
     def snap(t: int) -> None:
-        prog.append(m.progress)
+        prog.append(list(m.progress))
         state.append(list(m.state))
         dist.append(list(m.distance))
         status.append([STATUS_NAMES[s] for s in m.status])
