@@ -373,6 +373,7 @@ class Episode:
         self.reward = 0.0
         self.invalid: list[bool] = [False] * A
         self._no_event = _frozen(np.zeros(K, dtype=np.int8))
+        self._arrays: dict[tuple, tuple[np.ndarray, ...]] = {}  # (letter 0, states, statuses)
         self._xy = core.xy.tolist()
         self._inv_t = 1.0 / core.max_steps
         self._seen: list[int] | None = None
@@ -409,11 +410,20 @@ class Episode:
             self.node_event = self._no_event
             return
         self._seen = list(m.state)
-        status, progress = m.status, m.progress
-        self.node_state = np.array(m.state, dtype=np.int64)
-        self.node_distance = np.array(m.distance, dtype=np.float64)
-        self.node_status = np.array(status, dtype=np.int8)
-        self.node_progress = np.array(progress, dtype=np.float64)
+        key = (m.reset_letter, tuple(m.state), tuple(m.status))
+        arrays = self._arrays.get(key)
+        if arrays is None:  # distances and progress follow from states, statuses, letter 0
+            if len(self._arrays) > 50_000:
+                self._arrays.clear()
+            status, progress = m.status, m.progress
+            feats = [f for s, p in zip(status, progress, strict=True)
+                     for f in (s == 1, s == 2, p)]
+            arrays = self._arrays[key] = tuple(_frozen(a) for a in (
+                np.array(m.state, dtype=np.int64), np.array(m.distance, dtype=np.float64),
+                np.array(status, dtype=np.int8), np.array(progress, dtype=np.float64),
+                np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)))
+        (self.node_state, self.node_distance, self.node_status, self.node_progress,
+         self._template) = arrays
         if m.events:
             ev = [0] * self.core.num_tree_nodes
             index = self.core.compiled.index
@@ -422,9 +432,6 @@ class Episode:
             self.node_event = np.array(ev, dtype=np.int8)
         else:
             self.node_event = self._no_event
-        feats = [f for s, p in zip(status, progress, strict=True)
-                 for f in (s == 1, s == 2, p)]
-        self._template = np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
 
     def global_obs(self) -> np.ndarray:
         """The global state vector (see ``MarketCore``): positions, node features, time."""

@@ -164,10 +164,6 @@ class CompiledSpec:
         return sum(1 << i for i, a in enumerate(self.atoms) if a in true_atoms)
 
 
-def _copy(value: Any) -> Any:
-    return value.copy() if isinstance(value, list | dict) else value
-
-
 def _reward_mode(reward: str) -> str:
     if reward not in REWARDS:
         raise HLTLError(f"unknown reward mode {reward!r} (allowed: {', '.join(REWARDS)})")
@@ -247,14 +243,20 @@ class Monitor:
                  "_quiet", "_phi")
 
     def _start(self, atoms_mask: int) -> None:
-        self.t, self.episode_reward = 0, 0.0
         snap = self._starts.get(atoms_mask)
         if snap is None:  # first reset from this letter: compute it, keep a copy
             self._compute_start(atoms_mask)
-            snap = self._starts[atoms_mask] = tuple(
-                _copy(getattr(self, a)) for a in self._SNAPSHOT)
-        for name, value in zip(self._SNAPSHOT, snap, strict=True):
-            setattr(self, name, _copy(value))
+            values = {a: getattr(self, a) for a in self._SNAPSHOT}
+            snap = self._starts[atoms_mask] = (
+                [(a, v.copy()) for a, v in values.items() if isinstance(v, list | dict)],
+                {a: v for a, v in values.items() if not isinstance(v, list | dict)})
+        mutable, scalars = snap
+        d = self.__dict__
+        for name, value in mutable:
+            d[name] = value.copy()
+        d.update(scalars)
+        self.t, self.episode_reward = 0, 0.0
+        self.reset_letter = atoms_mask  # the atoms of letter 0: with the states, fixes everything
 
     def _compute_start(self, atoms_mask: int) -> None:
         K = self.compiled.num_nodes
