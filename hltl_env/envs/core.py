@@ -339,15 +339,6 @@ def draw_key(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63))
 
 
-def node_features(status: np.ndarray, progress: np.ndarray) -> np.ndarray:
-    """``(..., K)`` status and progress -> ``(..., 3K)`` float32 ``(done, failed, progress)``."""
-    out = np.empty(status.shape + (3,), dtype=np.float32)
-    out[..., 0] = status == 1
-    out[..., 1] = status == 2
-    out[..., 2] = progress
-    return out.reshape(status.shape[:-1] + (3 * status.shape[-1],))
-
-
 def _frozen(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
