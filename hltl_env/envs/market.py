@@ -185,10 +185,6 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
         self.hltl_spec, self.world = c.spec, c.world
         self.agent_ids = c.agent_ids
         self.observation_space, self.action_space = _spaces(c)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
-                and renderer is None:
-            raise HLTLError(f"unknown render_mode {render_mode!r} "
-                            f"(available: {', '.join(self.metadata['render_modes'])})")
         self.render_mode = render_mode
         self._renderer = make_renderer(self, render_mode, renderer)
         self._episode = Episode(c)
@@ -291,10 +287,6 @@ class HLTLMarketVectorEnv(VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces(c)
         self.observation_space = batch_space(self.single_observation_space, N)
         self.action_space = batch_space(self.single_action_space, N)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
-                and renderer is None:
-            raise HLTLError(f"unknown render_mode {render_mode!r} "
-                            f"(available: {', '.join(self.metadata['render_modes'])})")
         self.render_mode = render_mode
         self._renderer = make_renderer(self, render_mode, renderer)
         self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,

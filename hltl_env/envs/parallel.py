@@ -105,10 +105,6 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
             for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(c.num_actions) for a in self.possible_agents}
         self.state_space = spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"] \
-                and renderer is None:
-            raise HLTLError(f"unknown render_mode {render_mode!r} "
-                            f"(available: {', '.join(self.metadata['render_modes'])})")
         self.render_mode = render_mode
         self._renderer = make_renderer(self, render_mode, renderer)
         self._episode = Episode(c)
