@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -83,3 +84,27 @@ def finish(args: argparse.Namespace, learner: str, result: EvalResult,
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(metrics, indent=1, default=float) + "\n")
     return metrics
+
+
+def sb3_main(argv: list[str] | None, description: str, learner: str, train: Callable,
+             load: Callable, policy: Callable) -> dict:
+    """Train (unless ``--eval CHECKPOINT``), load and evaluate one SB3 learner; see ``finish``."""
+    from hltl_env.rl import sb3
+
+    p = env_parser(description)
+    p.add_argument("--n-envs", type=int, default=8)
+    p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument("--verbose", type=int, default=0)
+    args = p.parse_args(argv)
+    kw = sb3.env_kwargs(args.spec, args.map, args.reward, args.action_mode, args.max_steps)
+    train_info = None
+    path = args.eval
+    if path is None:
+        out = args.out or default_out(learner, args)
+        r = train(kw, args.steps, out, seed=args.seed, n_envs=args.n_envs, threads=args.threads,
+                  verbose=args.verbose)
+        path = r.path
+        train_info = {"steps": r.steps, "seconds": r.seconds,
+                      "steps_per_second": r.steps_per_second, "checkpoint": str(r.path)}
+    result = sb3.evaluate_model(policy(load(path)), kw, args.eval_episodes, args.eval_seed)
+    return finish(args, learner, result, train_info)
