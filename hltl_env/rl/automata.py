@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from hltl_env.spec import CompiledSpec
+from hltl_env.spec import CompiledSpec, advance_nodes
 
 PENDING, DONE, FAILED = 0, 1, 2
 INF = math.inf
@@ -37,11 +37,8 @@ class AutomataStepper:
         c = compiled
         self.compiled, self.reward, self.gamma = c, reward, float(gamma)
         self.K = c.num_nodes
-        self._tables = [t.tolist() for t in c.tables]
-        self._accepting = [a.tolist() for a in c.accepting]
         self._dist = c.distance_lists()
-        self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
-                       c.parent[k], c.bit_in_parent[k]) for k in c.order]
+        self._plan = c.step_plan()
         self._letters: dict[int, tuple[int, ...]] = {}
         self._cache: dict[tuple[Config, int], tuple[Config, float, bool]] = {}
         self.reset_distance: list[float] = [1.0] * self.K
@@ -115,37 +112,8 @@ class AutomataStepper:
         state, status = list(config[:K]), list(config[K:])
         frozen = self.frozen(config)
         distance = self.distances(config)
-        rd, norm = self.reset_distance, self.norm
-        fired = touched = 0
-        progress = 0.0
-        for k, table, accepting, kids, dists, parent, bit in self._plan:
-            if status[k]:
-                continue
-            letter = letters[k]
-            if fired and kids:
-                for b, child in kids:
-                    if fired >> child & 1:
-                        letter |= b
-            q0 = state[k]
-            q = table[q0][letter]
-            if q == q0 and not touched >> k & 1:
-                continue
-            state[k] = q
-            before = distance[k]
-            if accepting[q]:
-                status[k], d = DONE, 0.0
-                fired |= 1 << k
-            else:
-                d = dists[frozen[k]][q]
-                if d == INF:
-                    status[k] = FAILED
-            if status[k] and parent >= 0:
-                frozen[parent] |= bit
-                touched |= 1 << parent
-            distance[k] = d
-            if d != before and rd[k] != INF:
-                progress += ((rd[k] if before == INF else before)
-                             - (rd[k] if d == INF else d)) / norm[k]
+        progress, _ = advance_nodes(self._plan, letters, state, status, frozen, distance,
+                                    self.reset_distance, self.norm)
         new = tuple(state) + tuple(status)
         root = status[self.compiled.root]
         terminal = 1.0 if root == DONE else -1.0 if root == FAILED else 0.0

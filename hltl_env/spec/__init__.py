@@ -11,10 +11,11 @@ from hltl_env.spec.monitor import (
     BatchMonitor,
     CompiledSpec,
     Monitor,
+    advance_nodes,
 )
 
 __all__ = [
     "DONE", "FAILED", "PENDING", "REWARDS", "STATUS_NAMES", "Agent", "BatchMonitor",
-    "CompiledSpec", "Monitor", "Proposition", "Role", "Spec", "SpecError", "SpecWarning",
+    "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecWarning",
     "load_spec", "save_spec", "validate",
 ]

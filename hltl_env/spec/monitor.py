@@ -117,6 +117,14 @@ class CompiledSpec:
         self.distances = [_Distances(d) for d in self.dfas]
         self._ground(world)
 
+    def step_plan(self) -> list[tuple]:
+        """Per node, bottom-up: (index, table, accepting, child bits, distance lists, parent,
+        bit in parent), as plain Python lists -- what ``advance_nodes`` walks."""
+        tables = [t.tolist() for t in self.tables]
+        dist = self.distance_lists()
+        return [(k, tables[k], self.accepting[k].tolist(), self.child_bits[k], dist[k],
+                 self.parent[k], self.bit_in_parent[k]) for k in self.order]
+
     def distance_lists(self) -> list[dict[int, list[float]]]:
         """Per node: frozen-children mask -> distance per state, as lists (computed on demand)."""
         return [_DistanceLists(by) for by in self.distances]
@@ -164,6 +172,50 @@ class CompiledSpec:
         return sum(1 << i for i, a in enumerate(self.atoms) if a in true_atoms)
 
 
+def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
+                  status: list[int], frozen: list[int], distance: list[float],
+                  reset_distance: Sequence[float], norm: Sequence[float]) -> tuple[float, list[int]]:
+    """Read one letter through the nodes bottom-up (rules 1-4 of DESIGN.md 5), in place.
+
+    ``letters`` holds the atomic part of each node's letter; child events are added as the walk
+    goes up. Returns the progress reward of the letter and the nodes that changed, in walk order
+    (a changed node that is no longer pending became done or failed at this letter).
+    """
+    fired = touched = 0  # bitmasks over nodes: done this letter; frozen-children mask grew
+    changed = []
+    progress = 0.0
+    for k, table, accepting, kids, dists, parent, bit in plan:
+        if status[k]:
+            continue
+        letter = letters[k]
+        if fired and kids:
+            for b, child in kids:
+                if fired >> child & 1:
+                    letter |= b
+        q0 = state[k]
+        q = table[q0][letter]
+        if q == q0 and not touched >> k & 1:
+            continue  # same state, same reachable letters: nothing changes
+        changed.append(k)
+        state[k] = q
+        before = distance[k]
+        if accepting[q]:
+            status[k], d = DONE, 0.0
+            fired |= 1 << k
+        else:
+            d = dists[frozen[k]][q]
+            if d == INF:
+                status[k] = FAILED
+        if status[k] and parent >= 0:
+            frozen[parent] |= bit
+            touched |= 1 << parent
+        distance[k] = d
+        rd = reset_distance[k]
+        if d != before and rd != INF:
+            progress += ((rd if before == INF else before) - (rd if d == INF else d)) / norm[k]
+    return progress, changed
+
+
 def _reward_mode(reward: str) -> str:
     if reward not in REWARDS:
         raise HLTLError(f"unknown reward mode {reward!r} (allowed: {', '.join(REWARDS)})")
@@ -196,14 +248,10 @@ class Monitor:
         self.node_ids = c.node_ids
         self.reward_mode = _reward_mode(reward)
         self.gamma = float(gamma)
-        self._tables = [t.tolist() for t in c.tables]
-        self._accepting = [a.tolist() for a in c.accepting]
-        self._dist = c.distance_lists()
         self._letters: dict[int, tuple[int, ...]] = {}
         self._starts: dict[int, tuple] = {}  # letter 0 -> the state after reset
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
-        self._plan = [(k, self._tables[k], self._accepting[k], c.child_bits[k], self._dist[k],
-                       c.parent[k], c.bit_in_parent[k]) for k in c.order]
+        self._plan = c.step_plan()
         self.t = -1
 
     # -- driving -------------------------------------------------------------------------------
@@ -264,7 +312,7 @@ class Monitor:
         self.state = [0] * K
         self.status = [PENDING] * K
         self.frozen = [0] * K  # per node: mask of local bits of frozen children
-        self.distance = [float(self._dist[k][0][0]) for k in range(K)]
+        self.distance = [float(self.compiled.distances[k][0][0]) for k in range(K)]
         self.reset_distance = self.distance
         self.norm = [1.0] * K
         self._progress = [0.0] * K
@@ -293,47 +341,18 @@ class Monitor:
         letters = self._letters.get(atoms_mask)
         if letters is None:
             letters = self._letters[atoms_mask] = c.letters_of(atoms_mask)
-        state, status, frozen, distance = self.state, self.status, self.frozen, self.distance
-        fired = touched = 0  # bitmasks over nodes: done this letter; frozen-children mask grew
-        changed = False
+        status = self.status
+        progress, changed = advance_nodes(self._plan, letters, self.state, status, self.frozen,
+                                          self.distance, self.reset_distance, self.norm)
         events = []
-        progress = 0.0
-        for k, table, accepting, kids, dists, parent, bit in self._plan:
-            if status[k]:
-                continue
-            letter = letters[k]
-            if fired and kids:
-                for b, child in kids:
-                    if fired >> child & 1:
-                        letter |= b
-            q0 = state[k]
-            q = table[q0][letter]
-            if q == q0 and not touched >> k & 1:
-                continue  # same state, same reachable letters: nothing changes
-            changed = True
-            state[k] = q
-            before = distance[k]
-            if accepting[q]:
-                status[k], d = DONE, 0.0
-                fired |= 1 << k
-                events.append((self.node_ids[k], "done"))
-                self.done_step[self.node_ids[k]] = self.t
-            else:
-                d = dists[frozen[k]][q]
-                if d == INF:
-                    status[k] = FAILED
-                    events.append((self.node_ids[k], "failed"))
-                    self.failed_step[self.node_ids[k]] = self.t
-            if status[k] and parent >= 0:
-                frozen[parent] |= bit
-                touched |= 1 << parent
-            distance[k] = d
-            rd = self.reset_distance[k]
+        for k in changed:
+            rd, d = self.reset_distance[k], self.distance[k]
             self._progress[k] = (1.0 if status[k] == DONE else 0.0 if status[k] or rd == INF
-                                or rd == 0 else max(0.0, min(1.0, 1.0 - d / rd)))
-            if self.t and d != before:
-                progress += ((rd if before == INF else before) - (rd if d == INF else d)) \
-                    / self.norm[k] if rd != INF else 0.0
+                                 or rd == 0 else max(0.0, min(1.0, 1.0 - d / rd)))
+            if status[k]:
+                node = self.node_ids[k]
+                events.append((node, STATUS_NAMES[status[k]]))
+                (self.done_step if status[k] == DONE else self.failed_step)[node] = self.t
         self.events = events
         self._quiet = atoms_mask if not changed else -1
         root = status[c.root]
