@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from itertools import product
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -518,13 +519,13 @@ class BatchMonitor:
 
     def _template(self, positions: np.ndarray) -> tuple[np.ndarray, ...]:
         """The per-row arrays right after a reset at ``positions`` (one row)."""
-        one = BatchMonitor.__new__(BatchMonitor)
-        for name in _TEMPLATE + ("reset_distance", "_reward"):
-            value = getattr(self, name)
-            setattr(one, name, np.zeros((1,) + value.shape[1:], dtype=value.dtype))
+        names = _TEMPLATE + ("reset_distance", "_reward")
+        one = SimpleNamespace(**{n: np.zeros((1,) + getattr(self, n).shape[1:],
+                                             dtype=getattr(self, n).dtype) for n in names})
         one.distance[0] = self._initial_distance
         one._atoms[0] = -1
-        self._run(np.zeros(1, dtype=np.int64), positions, True, one)
+        row = np.zeros(1, dtype=np.int64)
+        self._run(row, positions, True, one)
         d = one.distance
         finite = np.isfinite(d)
         one._deff = np.where(finite, d, 0.0)
@@ -533,12 +534,8 @@ class BatchMonitor:
         one.progress = np.clip(1.0 - one._deff * one._inv_norm, 0.0, 1.0) * one._valid
         one._phi = -one._deff.sum(axis=1)
         # does reading the same letter again change anything? (if not, the row starts quiet)
-        again = {n: getattr(one, n).copy() for n in _TEMPLATE + ("reset_distance", "_reward")}
-        probe = BatchMonitor.__new__(BatchMonitor)
-        probe.__dict__.update(again)
-        probe.reset_distance = one.distance.copy()
-        probe._quiet[0] = False
-        self._run(np.zeros(1, dtype=np.int64), positions, True, probe)
+        probe = SimpleNamespace(**{n: getattr(one, n).copy() for n in names})
+        self._run(row, positions, True, probe)
         one._quiet[0] = bool((probe.state == one.state).all() and
                              (probe.status == one.status).all())
         return tuple(getattr(one, name) for name in _TEMPLATE)
