@@ -380,7 +380,34 @@ def _invalid_agents(agents: Sequence[str], flags: Any) -> list[str]:
             if bad]
 
 
-class RerunRecorder(gym.Wrapper):
+class _EpisodeFiles:
+    """One ``EpisodeRecorder`` per episode, file names from ``episode_path``: what both
+    recording wrappers share."""
+
+    def _init_files(self, env: Any, path: str | Path, trail: int) -> None:
+        base = env.unwrapped
+        self.world, self.hltl_spec = base.world, base.hltl_spec
+        self.path, self.trail = path, int(trail)
+        self.episode = -1
+        self.paths: list[Path] = []
+        self.recorder: EpisodeRecorder | None = None
+
+    def start(self, positions: Any, info: Any) -> None:
+        """Close the running episode's file and open the next one at ``positions``."""
+        self.finish()
+        self.episode += 1
+        p = episode_path(self.path, self.episode, self.hltl_spec.name)
+        self.paths.append(p)
+        self.recorder = EpisodeRecorder(self.world, self.hltl_spec, p, episode=self.episode,
+                                        trail=self.trail)
+        self.recorder.reset(positions, info)
+
+    def finish(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+
+
+class RerunRecorder(_EpisodeFiles, gym.Wrapper):
     """Gymnasium wrapper: records every episode of a ``HLTLMarket-v0`` env to its own file.
 
     ``path`` may hold ``{episode}`` and ``{spec}``; without ``{episode}``, episode 0 writes
@@ -393,23 +420,11 @@ class RerunRecorder(gym.Wrapper):
 
     def __init__(self, env: gym.Env, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
         super().__init__(env)
-        base = env.unwrapped
-        self.world, self.hltl_spec = base.world, base.hltl_spec
-        self.path, self.trail = path, int(trail)
-        self.episode = -1
-        self.paths: list[Path] = []
-        self.recorder: EpisodeRecorder | None = None
+        self._init_files(env, path, trail)
 
     def reset(self, **kwargs: Any):
         obs, info = self.env.reset(**kwargs)
-        if self.recorder is not None:
-            self.recorder.close()
-        self.episode += 1
-        p = episode_path(self.path, self.episode, self.hltl_spec.name)
-        self.paths.append(p)
-        self.recorder = EpisodeRecorder(self.world, self.hltl_spec, p, episode=self.episode,
-                                        trail=self.trail)
-        self.recorder.reset(self.env.unwrapped.positions, info)
+        self.start(self.env.unwrapped.positions, info)
         return obs, info
 
     def step(self, action: Any):
@@ -430,7 +445,7 @@ class RerunRecorder(gym.Wrapper):
         super().close()
 
 
-class ParallelRerunRecorder(BaseParallelWrapper):
+class ParallelRerunRecorder(_EpisodeFiles, BaseParallelWrapper):
     """PettingZoo wrapper (parallel API): the same recordings as ``RerunRecorder``.
 
     The team reward is logged once per step (every agent receives the same value);
@@ -439,24 +454,11 @@ class ParallelRerunRecorder(BaseParallelWrapper):
 
     def __init__(self, env: Any, path: str | Path = DEFAULT_PATH, *, trail: int = 8):
         super().__init__(env)
-        base = env.unwrapped
-        self.world, self.hltl_spec = base.world, base.hltl_spec
-        self.path, self.trail = path, int(trail)
-        self.episode = -1
-        self.paths: list[Path] = []
-        self.recorder: EpisodeRecorder | None = None
+        self._init_files(env, path, trail)
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         obs, infos = self.env.reset(seed=seed, options=options)
-        if self.recorder is not None:
-            self.recorder.close()
-        self.episode += 1
-        p = episode_path(self.path, self.episode, self.hltl_spec.name)
-        self.paths.append(p)
-        self.recorder = EpisodeRecorder(self.world, self.hltl_spec, p, episode=self.episode,
-                                        trail=self.trail)
-        info = next(iter(infos.values()), None)
-        self.recorder.reset(self.env.unwrapped.positions, info)
+        self.start(self.env.unwrapped.positions, next(iter(infos.values()), None))
         return obs, infos
 
     def step(self, actions: dict):
