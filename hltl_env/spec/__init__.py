@@ -1,6 +1,7 @@
 """Hierarchical LTL specs: the model, validation, and the monitor that tracks every node."""
 
 from hltl_env.errors import SpecError, SpecWarning
+from hltl_env.spec.batch import BatchMonitor
 from hltl_env.spec.model import Agent, Proposition, Role, Spec, load_spec, save_spec, validate
 from hltl_env.spec.monitor import (
     DONE,
@@ -8,7 +9,6 @@ from hltl_env.spec.monitor import (
     PENDING,
     REWARDS,
     STATUS_NAMES,
-    BatchMonitor,
     CompiledSpec,
     Monitor,
     advance_nodes,
