@@ -1,27 +1,132 @@
-"""Compiled observation building for the vectorised env (one pass over the rows, numba).
+"""The vectorised env's step in three compiled passes over the sub-envs (numba).
 
-Row i of the output is the layout of ``MarketCore``: every agent's (x, y), then
+``move_rows`` checks the actions and moves every sub-env, or draws its next start (a next-step
+auto-reset, as ``MarketCore.sample_one`` draws it); ``hltl_env.spec.kernel.advance_rows`` reads
+the letters; ``finish_rows`` writes rewards, episode ends, observations and masks. No numpy
+temporaries: at N = 4096 a step costs about what the bare movement costs.
+
+Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
 ``(done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
+
+from hltl_env.spec.kernel import RESET, STEP
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _mix(x):
+    """SplitMix64's finaliser (``hltl_env.envs.core._mix_int``); uint64 arithmetic wraps."""
+    x = (x ^ (x >> np.uint64(30))) * _M1
+    x = (x ^ (x >> np.uint64(27))) * _M2
+    return x ^ (x >> np.uint64(31))
 
 
 @njit(cache=True, nogil=True)
-def fill_observations(out, positions, xy, status, progress, t, inv_max_steps):  # pragma: no cover
-    num_agents = positions.shape[1]
-    num_nodes = status.shape[1]
-    base = 2 * num_agents
-    for i in range(out.shape[0]):
-        for a in range(num_agents):
+def sample_start(key, episode, out, starts):  # pragma: no cover - compiled
+    """``MarketCore.sample_one(key, episode)`` into ``out`` (agents,).
+
+    ``starts`` flattens ``MarketCore.start_groups()``: agents per group (``agents[ptr[g]:
+    ptr[g+1]]``), candidate cells per group (``cells[cptr[g]:cptr[g+1]]``, empty for a fixed
+    node), the fixed node per group (-1 for a region), and a scratch array of agents' length.
+    """
+    agents, ptr, cells, cptr, fixed, chosen = starts
+    A = out.shape[0]
+    base = key ^ _mix(np.uint64(episode) * np.uint64(A) + _GOLDEN)
+    for grp in range(fixed.shape[0]):
+        if fixed[grp] >= 0:
+            out[agents[ptr[grp]]] = fixed[grp]
+            continue
+        c0, m = cptr[grp], cptr[grp + 1] - cptr[grp]
+        count = 0  # picks of this round so far, kept sorted in chosen[:count]
+        for j in range(ptr[grp + 1] - ptr[grp]):
+            agent = agents[ptr[grp] + j]
+            if j % m == 0:
+                count = 0
+            bits = _mix(base + np.uint64(agent + 1) * _GOLDEN)
+            pick = np.int64(bits % np.uint64(m - count))
+            for c in range(count):  # the pick-th cell not chosen yet
+                if pick >= chosen[c]:
+                    pick += 1
+            c = count
+            while c > 0 and chosen[c - 1] > pick:
+                chosen[c] = chosen[c - 1]
+                c -= 1
+            chosen[c] = pick
+            count += 1
+            out[agent] = cells[c0 + pick]
+
+
+@njit(cache=True, nogil=True)
+def move_rows(actions, done, positions, keys, episodes, move, mask, starts, what,
+              invalid):  # pragma: no cover - compiled
+    """The first half of a step: returns -1, or the flat index of the first action outside
+    ``Discrete(n)`` (then nothing has changed).
+
+    A sub-env that ended at the last step (``done``) resets (next-step auto-reset): its next
+    start is drawn and ``what`` says ``RESET``; the others move and ``what`` says ``STEP``
+    (``hltl_env.spec.kernel.advance_rows`` reads the letters next).
+    """
+    N, A = actions.shape
+    n = mask.shape[1]
+    for i in range(N):
+        for a in range(A):
+            if actions[i, a] < 0 or actions[i, a] >= n:
+                return i * A + a
+    for i in range(N):
+        if done[i]:
+            episodes[i] += 1
+            sample_start(keys[i], episodes[i], positions[i], starts)
+            what[i] = RESET
+            for a in range(A):
+                invalid[i, a] = False
+        else:
+            what[i] = STEP
+            for a in range(A):
+                p, act = positions[i, a], actions[i, a]
+                invalid[i, a] = mask[p, act] == 0
+                positions[i, a] = move[p, act]
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def finish_rows(what, max_steps, positions, xy, mask, rows, obs, action_mask, reward,
+                terminated, truncated, done):  # pragma: no cover - compiled
+    """The second half of a step: rewards, episode ends, observation rows and action masks.
+
+    Without ``what`` (None) it only observes (after ``reset``). A reset sub-env gets reward 0
+    and no episode end.
+    """
+    (_, status, _, _, _, progress, _, _, _, mon_reward, _, _, mon_terminated, _, _, t) = rows
+    N, A = positions.shape
+    K, n = status.shape[1], mask.shape[1]
+    inv_max_steps = 1.0 / max_steps
+    for i in range(N):
+        if what is not None:
+            if what[i] == RESET:
+                reward[i] = 0.0
+                terminated[i] = truncated[i] = done[i] = False
+            else:
+                reward[i] = mon_reward[i]
+                terminated[i] = mon_terminated[i]
+                truncated[i] = t[i] >= max_steps and not terminated[i]
+                done[i] = terminated[i] or truncated[i]
+        for a in range(A):
             p = positions[i, a]
-            out[i, 2 * a] = xy[p, 0]
-            out[i, 2 * a + 1] = xy[p, 1]
-        for k in range(num_nodes):
+            obs[i, 2 * a] = xy[p, 0]
+            obs[i, 2 * a + 1] = xy[p, 1]
+            for j in range(n):
+                action_mask[i, a * n + j] = mask[p, j]
+        base = 2 * A
+        for k in range(K):
             s = status[i, k]
-            out[i, base + 3 * k] = 1.0 if s == 1 else 0.0
-            out[i, base + 3 * k + 1] = 1.0 if s == 2 else 0.0
-            out[i, base + 3 * k + 2] = progress[i, k]
-        out[i, base + 3 * num_nodes] = min(t[i] * inv_max_steps, 1.0)
+            obs[i, base + 3 * k] = 1.0 if s == 1 else 0.0
+            obs[i, base + 3 * k + 1] = 1.0 if s == 2 else 0.0
+            obs[i, base + 3 * k + 2] = progress[i, k]
+        obs[i, base + 3 * K] = min(t[i] * inv_max_steps, 1.0)

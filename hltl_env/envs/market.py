@@ -24,7 +24,7 @@ from hltl_env.envs.core import (
     StartStream,
     draw_key,
 )
-from hltl_env.envs.kernel import fill_observations
+from hltl_env.envs.kernel import finish_rows, move_rows
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
@@ -34,6 +34,7 @@ from hltl_env.envs.render import (
 )
 from hltl_env.errors import HLTLError
 from hltl_env.spec import BatchMonitor
+from hltl_env.spec.kernel import advance_rows
 
 
 def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
@@ -232,6 +233,18 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
             self._renderer = None
 
 
+def _flat_starts(core: MarketCore) -> tuple[np.ndarray, ...]:
+    """``core.start_groups()`` as the flat arrays ``envs.kernel.sample_start`` reads."""
+    groups = core.start_groups()
+    cells = [np.zeros(0, np.int64) if c is None else c for _, c, _ in groups]
+    return (np.array([a for idx, _, _ in groups for a in idx], dtype=np.int64),
+            np.cumsum([0] + [len(idx) for idx, _, _ in groups]).astype(np.int64),
+            np.concatenate(cells).astype(np.int64),
+            np.cumsum([0] + [len(c) for c in cells]).astype(np.int64),
+            np.array([f if c is None else -1 for _, c, f in groups], dtype=np.int64),
+            np.zeros(core.num_agents, dtype=np.int64))
+
+
 def episode_frame(ep: Episode) -> Frame:
     m, c = ep.monitor, ep.core
     return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
@@ -292,15 +305,14 @@ class HLTLMarketVectorEnv(VectorEnv):
         self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,
                                     compiled=c.compiled)
         A, K, n = c.num_agents, c.num_tree_nodes, c.num_actions
-        self._move = c.move.ravel()
-        self._mask = c.mask.ravel()
-        self._xy = c.xy
         self.positions = np.zeros((N, A), dtype=np.int64)
-        self.t = np.zeros(N, dtype=np.int64)
-        self._prev_done = np.zeros(N, dtype=bool)
+        self.t = self.monitor.t  # steps of each sub-env's episode (the monitor counts them)
+        self._done = np.zeros(N, dtype=bool)  # ended at the last step: the next step resets it
         self._invalid = np.zeros((N, A), dtype=bool)
         self._keys: np.ndarray | None = None  # per sub-env start key and episode counter
         self._episodes = np.zeros(N, dtype=np.int64)
+        self._starts = _flat_starts(c)
+        self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
@@ -335,17 +347,23 @@ class HLTLMarketVectorEnv(VectorEnv):
             if s is not None and rows[i]:
                 self._keys[i] = draw_key(seeding.np_random(s)[0])
                 self._episodes[i] = 0
-        self._reset_rows(np.flatnonzero(rows), start)
-        self._prev_done[rows] = False
+        which = np.flatnonzero(rows)
+        if which.size:
+            self.positions[which] = self.core.sample_starts(self._keys[which],
+                                                            self._episodes[which], start)
+        self.monitor.reset(self.positions, which)
+        self._done[rows] = False
         self._invalid[rows] = False
-        return self._obs(), self._info()
+        obs, mask = self._empty_obs()
+        c = self.core
+        finish_rows(None, c.max_steps, self.positions, c.xy, c.mask, self.monitor.rows, obs,
+                    mask, None, None, None, None)
+        return {"observation": obs, "action_mask": mask}, self._info()
 
-    def _reset_rows(self, rows: np.ndarray, start: Any = None) -> None:
-        if rows.size:
-            self.positions[rows] = self.core.sample_starts(self._keys[rows],
-                                                           self._episodes[rows], start)
-        self.t[rows] = 0
-        self.monitor.reset(self.positions, rows)
+    def _empty_obs(self) -> tuple[np.ndarray, np.ndarray]:
+        N, c = self.num_envs, self.core
+        return (np.empty((N, c.obs_size), dtype=np.float32),
+                np.empty((N, c.mask_size), dtype=np.int8))
 
     def step(self, actions: Any):
         if self._keys is None:
@@ -356,59 +374,32 @@ class HLTLMarketVectorEnv(VectorEnv):
             raise InvalidActionError(
                 f"actions must be an int array of shape ({N}, {A}) (one action per env and "
                 f"agent {list(self.agent_ids)}), got {a.dtype} {a.shape}")
-        if a.min() < 0 or a.max() >= n:
-            i, j = np.argwhere((a < 0) | (a >= n))[0]
+        c, mon, what = self.core, self.monitor, self._what
+        invalid = np.empty((N, A), dtype=bool)
+        bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, c.move, c.mask,
+                        self._starts, what, invalid)
+        if bad >= 0:
+            i, j = divmod(bad, A)
             raise InvalidActionError(
                 f"env {i}, agent {self.agent_ids[j]}: action {a[i, j]} is not in Discrete({n}) "
-                f"({self.core.describe_actions()})")
-        done = self._prev_done
-        flat = self.positions * n + a
-        new = self._move[flat]
-        invalid = self._mask[flat] == 0
-        any_done = done.any()
-        if any_done:
-            new[done] = self.positions[done]
-            invalid[done] = False
-        self.positions = new
-        self.t += 1
-        mon = self.monitor
-        rewards = mon.step(new)
-        terminated = mon.terminated.copy()
-        truncated = self.t >= self.core.max_steps
-        truncated &= ~terminated
-        if any_done:
-            rows = np.flatnonzero(done)
-            self._episodes[rows] += 1
-            self._reset_rows(rows)
-            rewards[rows] = 0.0
-            terminated[rows] = False
-            truncated[rows] = False
-        self._prev_done = terminated | truncated
+                f"({c.describe_actions()})")
         self._invalid = invalid
-        return self._obs(), rewards, terminated, truncated, self._info()
-
-    # -- observations and info -----------------------------------------------------------------
-
-    def _obs(self) -> dict[str, np.ndarray]:
-        N, A, K, n = self._dims
-        c, mon = self.core, self.monitor
-        obs = np.empty((N, c.obs_size), dtype=np.float32)
-        self._progress = mon.progress.copy()
-        fill_observations(obs, self.positions, self._xy, mon.status, self._progress, self.t,
-                          1.0 / c.max_steps)
-        mask = self.core.mask[self.positions].reshape(N, A * n)
-        return {"observation": obs, "action_mask": mask}
+        advance_rows(what, self.positions, mon.mode, mon.gamma, mon.rows, mon.tables)
+        obs, mask = self._empty_obs()
+        rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
+        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, mon.rows, obs, mask,
+                    rewards, terminated, truncated, self._done)
+        return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
+                self._info())
 
     def _info(self) -> dict[str, Any]:
         mon, cp = self.monitor, self.copy
-        event = mon.done_now.astype(np.int8)
-        event[mon.failed_now] = 2
         info = {
-            "node_state": mon.state.astype(np.int64, copy=cp),
-            "node_distance": mon.distance.astype(np.float64, copy=cp),
-            "node_status": mon.status.astype(np.int8, copy=cp),
-            "node_progress": self._progress,
-            "node_event": event,
+            "node_state": mon.state.copy() if cp else mon.state,
+            "node_distance": mon.distance.copy() if cp else mon.distance,
+            "node_status": mon.status.copy() if cp else mon.status,
+            "node_progress": mon.progress.copy() if cp else mon.progress,
+            "node_event": mon.event.copy(),
             "success": mon.success.copy(),
             "violation": mon.failed.copy(),
             "invalid_move": self._invalid,
@@ -428,8 +419,8 @@ class HLTLMarketVectorEnv(VectorEnv):
     def frame(self, i: int = 0) -> Frame:
         """A snapshot of sub-env ``i`` for renderers."""
         mon, c = self.monitor, self.core
-        events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.done_now[i])) + \
-            tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.failed_now[i]))
+        events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.event[i] == 1)) + \
+            tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.event[i] == 2))
         return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
                      positions=tuple(self.positions[i].tolist()), node_ids=c.node_ids,
                      node_state=mon.state[i].copy(), node_status=mon.status[i].copy(),

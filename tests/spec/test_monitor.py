@@ -212,11 +212,11 @@ def test_batch_monitor_matches_single_monitors(name, reward):
     for t in range(1, horizon):
         rb = batch.step(trace[t])
         rs = [m.step(trace[t, i].tolist()) for i, m in enumerate(singles)]
-        np.testing.assert_allclose(rb, rs, atol=1e-12)
+        assert rb.tolist() == rs  # the same float operations in the same order: bit for bit
         assert batch.status.tolist() == [m.status for m in singles]
         assert batch.state.tolist() == [m.state for m in singles]
         np.testing.assert_array_equal(batch.distance, [m.distance for m in singles])
-        np.testing.assert_allclose(batch.progress, [m.progress for m in singles])
+        assert batch.progress.tolist() == [m.progress for m in singles]
         assert batch.terminated.tolist() == [m.terminated for m in singles]
 
 
