@@ -96,14 +96,15 @@ def move_rows(actions, done, positions, keys, episodes, move, mask, starts, what
 
 
 @njit(cache=True, nogil=True)
-def finish_rows(what, max_steps, positions, xy, mask, rows, obs, action_mask, reward,
+def finish_rows(what, max_steps, positions, xy, mask, monitor, obs, action_mask, reward,
                 terminated, truncated, done):  # pragma: no cover - compiled
     """The second half of a step: rewards, episode ends, observation rows and action masks.
 
+    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward, terminated and t.
     Without ``what`` (None) it only observes (after ``reset``). A reset sub-env gets reward 0
     and no episode end.
     """
-    (_, status, _, _, _, progress, _, _, _, mon_reward, _, _, mon_terminated, _, _, t) = rows
+    status, progress, mon_reward, mon_terminated, t = monitor
     N, A = positions.shape
     K, n = status.shape[1], mask.shape[1]
     inv_max_steps = 1.0 / max_steps

@@ -34,7 +34,6 @@ from hltl_env.envs.render import (
 )
 from hltl_env.errors import HLTLError
 from hltl_env.spec import BatchMonitor
-from hltl_env.spec.kernel import advance_rows
 
 
 def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
@@ -313,6 +312,8 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._episodes = np.zeros(N, dtype=np.int64)
         self._starts = _flat_starts(c)
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
+        m = self.monitor
+        self._monitor_out = (m.status, m.progress, m.reward, m.terminated, m.t)
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
@@ -356,7 +357,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._invalid[rows] = False
         obs, mask = self._empty_obs()
         c = self.core
-        finish_rows(None, c.max_steps, self.positions, c.xy, c.mask, self.monitor.rows, obs,
+        finish_rows(None, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs,
                     mask, None, None, None, None)
         return {"observation": obs, "action_mask": mask}, self._info()
 
@@ -384,10 +385,10 @@ class HLTLMarketVectorEnv(VectorEnv):
                 f"env {i}, agent {self.agent_ids[j]}: action {a[i, j]} is not in Discrete({n}) "
                 f"({c.describe_actions()})")
         self._invalid = invalid
-        advance_rows(what, self.positions, mon.mode, mon.gamma, mon.rows, mon.tables)
+        mon.advance(what, self.positions)
         obs, mask = self._empty_obs()
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
-        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, mon.rows, obs, mask,
+        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs, mask,
                     rewards, terminated, truncated, self._done)
         return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
                 self._info())

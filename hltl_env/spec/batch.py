@@ -13,6 +13,7 @@ from hltl_env.spec.model import Spec, load_spec
 from hltl_env.spec.monitor import INF, REWARDS, CompiledSpec, check_reward_mode
 
 MAX_BATCH_CHILDREN = 12
+START_CACHE_SIZE = 64  # letters 0 whose reset rows are kept
 
 
 class BatchMonitor:
@@ -55,11 +56,19 @@ class BatchMonitor:
                 table[m] = c.distances[k][m]
             dist_tables.append(table.ravel())
             doff[k], off = off, off + table.size
+        if len(c.atoms) > 63:
+            raise SpecError(f"the spec has {len(c.atoms)} atomic propositions; BatchMonitor packs "
+                            "a letter into 63 bits (use Monitor, or fewer agent-region atoms)",
+                            file=c.spec.source)
+        W = (K + 63) // 64  # words of a bitmask over the nodes
+        readers = np.zeros((max(len(c.atoms), 1), W), dtype=np.int64)  # atom -> nodes reading it
+        for j, k in enumerate(c.order):
+            for _, g in c.atom_bits[k]:
+                readers[g, j // 64] |= np.int64(1) << np.int64(j % 64)
         kids = c.child_bits
         tables = dict(
             agent_bits=c.agent_bits,
-            node_atoms=np.array([sum(1 << g for _, g in ab) for ab in c.atom_bits],
-                                dtype=np.int64),
+            readers=readers, walk_position=np.argsort(c.order).astype(np.int64),
             node_letters=np.ascontiguousarray(c.node_letters, dtype=np.int32),
             order=np.array(c.order, dtype=np.int64),
             child_ptr=np.cumsum([0] + [len(cb) for cb in kids]).astype(np.int64),
@@ -82,7 +91,10 @@ class BatchMonitor:
         self.reset_distance = np.zeros(shape)
         self.progress = np.zeros(shape)
         self.event = np.zeros(shape, dtype=np.int8)  # this letter: 1 a node got done, 2 failed
-        self.moved = np.zeros(shape, dtype=bool)  # the automaton changed state at this letter
+        # bitmasks over walk positions (c.order): the node is pending; its automaton moved at
+        # the last letter
+        self.pending = np.zeros((num_envs, W), dtype=np.int64)
+        self.moved = np.zeros((num_envs, W), dtype=np.int64)
         self.phi = np.zeros(num_envs)  # the potential, -sum of effective distances
         self.reward = np.zeros(num_envs)
         self.atoms = np.full(num_envs, -1, dtype=np.int64)
@@ -92,6 +104,11 @@ class BatchMonitor:
         self.failed = np.zeros(num_envs, dtype=bool)
         self.t = np.zeros(num_envs, dtype=np.int64)
         self.rows = tuple(getattr(self, name) for name in ROW_ARRAYS)
+        C = START_CACHE_SIZE
+        self.start_cache = (np.zeros(C, np.int64), np.zeros(1, np.int64)) + tuple(
+            np.zeros((C,) + a.shape[1:], a.dtype) for a in (
+                self.state, self.status, self.frozen, self.distance, self.progress, self.event,
+                self.pending, self.moved, self.phi, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
 
     @property
@@ -110,11 +127,14 @@ class BatchMonitor:
         what = np.full(self.num_envs, RESET if rows is None else SKIP, dtype=np.int8)
         if rows is not None:
             what[rows] = RESET
-        advance_rows(what, np.asarray(positions, dtype=np.int64), self.mode, self.gamma,
-                     self.rows, self.tables)
+        self.advance(what, positions)
 
     def step(self, positions: np.ndarray) -> np.ndarray:
         """Advance every running row; terminated rows stay frozen and get 0."""
-        advance_rows(self._step_all, np.asarray(positions, dtype=np.int64), self.mode,
-                     self.gamma, self.rows, self.tables)
+        self.advance(self._step_all, positions)
         return self.reward.copy()
+
+    def advance(self, what: np.ndarray, positions: np.ndarray) -> None:
+        """Per row, as ``what`` (int8) says: ``kernel.SKIP``, ``STEP`` or ``RESET``."""
+        advance_rows(what, np.asarray(positions, dtype=np.int64), self.mode, self.gamma,
+                     self.rows, self.tables, self.start_cache)

@@ -20,45 +20,83 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 PROGRESS, POTENTIAL, SPARSE = 0, 1, 2
 SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 
 # per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, then (N,) per row
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
-              "moved", "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
+              "pending", "moved", "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
+# the cache of rows after a reset, by letter 0 (its atoms): keys, how many are used, then per
+# cached letter the ``ROW_ARRAYS`` a reset sets
+START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progress", "event",
+               "pending", "moved", "phi", "quiet")
 # compiled-spec arrays, in the order of the ``tables`` tuple
-TABLES = ("agent_bits", "node_atoms", "node_letters", "order", "child_ptr", "child_idx", "child_bit", "parent",
+TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr", "child_idx", "child_bit", "parent",
           "bit_in_parent", "table", "toff", "width", "accepting", "aoff", "distance", "doff",
           "num_states", "initial_distance", "root")
 
 
 @njit(cache=True, nogil=True)
-def advance_rows(what, positions, mode, gamma, rows, tables):  # pragma: no cover - compiled
+def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma: no cover
     """Per row ``i``: ``what[i]`` is ``SKIP``, ``STEP`` (read the letter of ``positions[i]``; a
     terminated row only clears its events and gets 0) or ``RESET`` (fresh automata, then letter 0
-    at ``positions[i]``). Sets ``reward``, ``event`` and the rest of the row in place."""
-    (state, status, frozen, distance, reset_distance, progress, event, moved,
+    at ``positions[i]``). Sets ``reward``, ``event`` and the rest of the row in place.
+
+    ``starts`` (see ``START_CACHE``) keeps the rows that resets from the first few letters 0
+    produced; a reset from one of those letters copies its row.
+    """
+    (state, status, frozen, distance, reset_distance, progress, event, pending, moved,
      phi, reward, atoms, quiet, terminated, success, failed, t) = rows
-    (agent_bits, node_atoms, node_letters, order, child_ptr, child_idx, child_bit, parent, bit_in_parent,
-     table, toff, width, accepting, aoff, dist_table, doff, num_states, initial_distance,
-     root) = tables
+    (agent_bits, readers, walk_position, node_letters, order, child_ptr, child_idx, child_bit,
+     parent, bit_in_parent, table, toff, width, accepting, aoff, dist_table, doff, num_states,
+     initial_distance, root) = tables
+    (keys, count, c_state, c_status, c_frozen, c_distance, c_progress, c_event, c_pending,
+     c_moved, c_phi, c_quiet) = starts
     N, A = positions.shape
-    K = order.shape[0]
+    K, W = order.shape[0], pending.shape[1]
+    todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
     for i in range(N):
         op = what[i]
         if op == SKIP:
             continue
+        first = op == RESET
+        if first:
+            g = 0
+            for a in range(A):
+                g |= agent_bits[a, positions[i, a]]
+            hit = -1
+            for c in range(count[0]):
+                if keys[c] == g:
+                    hit = c
+                    break
+            if hit >= 0:
+                for k in range(K):
+                    state[i, k] = c_state[hit, k]
+                    status[i, k] = c_status[hit, k]
+                    frozen[i, k] = c_frozen[hit, k]
+                    distance[i, k] = reset_distance[i, k] = c_distance[hit, k]
+                    progress[i, k] = c_progress[hit, k]
+                    event[i, k] = c_event[hit, k]
+                for w in range(W):
+                    pending[i, w], moved[i, w] = c_pending[hit, w], c_moved[hit, w]
+                end = status[i, root]
+                terminated[i], success[i], failed[i] = end != 0, end == 1, end == 2
+                phi[i], quiet[i], atoms[i] = c_phi[hit], c_quiet[hit], g
+                reward[i], t[i] = 0.0, 0
+                continue
         for k in range(K):
             event[i, k] = 0
-        first = op == RESET
         if first:
             for k in range(K):
                 state[i, k] = 0
                 status[i, k] = 0
-                moved[i, k] = False
                 frozen[i, k] = 0
                 distance[i, k] = initial_distance[k]
+            for w in range(W):
+                bits = min(64, K - 64 * w)
+                pending[i, w] = -1 if bits == 64 else (1 << bits) - 1
             quiet[i] = terminated[i] = success[i] = failed[i] = False
             t[i] = 0
         elif terminated[i]:
@@ -72,54 +110,72 @@ def advance_rows(what, positions, mode, gamma, rows, tables):  # pragma: no cove
         if quiet[i] and g == atoms[i]:
             reward[i] = (gamma - 1.0) * phi[i] if mode == POTENTIAL else 0.0
             continue
-        flipped = g ^ atoms[i]  # atoms whose truth changed since the last letter
+        # the nodes to read: every pending one at letter 0; later those that moved at the last
+        # letter or read an atom that flipped since (the others would stay where they are), and
+        # the parents of nodes that freeze now (added as the walk goes up)
+        flipped = g ^ atoms[i]
         atoms[i] = g
+        for w in range(W):
+            todo[w] = pending[i, w] if first else moved[i, w]
+        while flipped:
+            b = trailing_zeros(flipped)
+            flipped &= flipped - 1
+            for w in range(W):
+                todo[w] |= readers[b, w]
         changed = False
         gain = 0.0  # progress reward of this letter
-        for j in range(K):
-            k = order[j]
-            if status[i, k] != 0:
-                continue
-            letter = 0
-            touched = False  # a child froze at this letter: the reachable letters shrank
-            for e in range(child_ptr[k], child_ptr[k + 1]):
-                ev = event[i, child_idx[e]]  # children come first: their events of this letter
-                if ev != 0:
-                    touched = True
-                    if ev == 1:
-                        letter |= child_bit[e]
-            if not (first or touched or moved[i, k] or flipped & node_atoms[k]):
-                continue  # the letter it read last, on the state it stayed in: it stays again
-            for a in range(A):
-                letter |= node_letters[a, positions[i, a], k]
-            q0 = state[i, k]
-            q = table[toff[k] + q0 * width[k] + letter]
-            moved[i, k] = q != q0
-            if q == q0 and not touched:
-                continue
-            changed = True
-            state[i, k] = q
-            before = distance[i, k]
-            if accepting[aoff[k] + q]:
-                d = 0.0
-                status[i, k] = event[i, k] = 1
-            else:
-                d = dist_table[doff[k] + frozen[i, k] * num_states[k] + q]
-                if np.isinf(d):
-                    status[i, k] = event[i, k] = 2
-            if status[i, k] != 0 and parent[k] >= 0:
-                frozen[i, parent[k]] |= bit_in_parent[k]
-            distance[i, k] = d
-            if first:
-                continue
-            rd = reset_distance[i, k]
-            if d != before and np.isfinite(rd):
-                norm = rd if rd > 0.0 else 1.0
-                gain += ((rd if np.isinf(before) else before) - (rd if np.isinf(d) else d)) / norm
-            s = status[i, k]
-            progress[i, k] = 1.0 if s == 1 else (
-                0.0 if s == 2 or not np.isfinite(rd) or rd == 0.0
-                else min(max(1.0 - d / rd, 0.0), 1.0))
+        for w in range(W):
+            todo[w] &= pending[i, w]
+            moved[i, w] = 0
+            while todo[w]:
+                b = trailing_zeros(todo[w])
+                todo[w] &= todo[w] - 1
+                k = order[64 * w + b]
+                letter = 0
+                touched = False  # a child froze at this letter: the reachable letters shrank
+                for e in range(child_ptr[k], child_ptr[k + 1]):
+                    ev = event[i, child_idx[e]]  # children come first: their events now
+                    if ev != 0:
+                        touched = True
+                        if ev == 1:
+                            letter |= child_bit[e]
+                for a in range(A):
+                    letter |= node_letters[a, positions[i, a], k]
+                q0 = state[i, k]
+                q = table[toff[k] + q0 * width[k] + letter]
+                if q == q0 and not touched:
+                    continue
+                # moved, or read a child's event (a bit that is gone at the next letter)
+                moved[i, w] |= np.int64(1) << b
+                changed = True
+                state[i, k] = q
+                before = distance[i, k]
+                if accepting[aoff[k] + q]:
+                    d = 0.0
+                    status[i, k] = event[i, k] = 1
+                else:
+                    d = dist_table[doff[k] + frozen[i, k] * num_states[k] + q]
+                    if np.isinf(d):
+                        status[i, k] = event[i, k] = 2
+                if status[i, k] != 0:
+                    pending[i, w] &= ~(np.int64(1) << b)
+                    up = parent[k]
+                    if up >= 0 and status[i, up] == 0:  # it reads this event, now
+                        frozen[i, up] |= bit_in_parent[k]
+                        pw = walk_position[up]
+                        todo[pw >> 6] |= np.int64(1) << (pw & 63)
+                distance[i, k] = d
+                if first:
+                    continue
+                rd = reset_distance[i, k]
+                if d != before and np.isfinite(rd):
+                    norm = rd if rd > 0.0 else 1.0
+                    gain += ((rd if np.isinf(before) else before)
+                             - (rd if np.isinf(d) else d)) / norm
+                s = status[i, k]
+                progress[i, k] = 1.0 if s == 1 else (
+                    0.0 if s == 2 or not np.isfinite(rd) or rd == 0.0
+                    else min(max(1.0 - d / rd, 0.0), 1.0))
         quiet[i] = not changed
         end = status[i, root]
         if end != 0:
@@ -141,6 +197,16 @@ def advance_rows(what, positions, mode, gamma, rows, tables):  # pragma: no cove
         terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
         if first:
             reward[i] = 0.0
+            c = count[0]
+            if c < keys.shape[0]:  # remember this letter 0's row
+                keys[c], count[0] = atoms[i], c + 1
+                for k in range(K):
+                    c_state[c, k], c_status[c, k] = state[i, k], status[i, k]
+                    c_frozen[c, k], c_distance[c, k] = frozen[i, k], distance[i, k]
+                    c_progress[c, k], c_event[c, k] = progress[i, k], event[i, k]
+                for w in range(W):
+                    c_pending[c, w], c_moved[c, w] = pending[i, w], moved[i, w]
+                c_phi[c], c_quiet[c] = phi[i], quiet[i]
         elif mode == PROGRESS:
             reward[i] = gain + terminal
         elif mode == SPARSE:

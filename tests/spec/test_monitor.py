@@ -220,6 +220,62 @@ def test_batch_monitor_matches_single_monitors(name, reward):
         assert batch.terminated.tolist() == [m.terminated for m in singles]
 
 
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+def test_batch_monitor_rereads_a_node_after_it_read_a_child_event():
+    # t1 reads (grocery, t1_1 done) at step 1 and stays; at step 2 the same atoms without the
+    # event accept it: a node that read an event must not be skipped at the next letter
+    world = load_map("supermarket_regions")
+    spec = load_spec({"name": "t", "map": "supermarket_regions", "agents": {"r1": {"start": "dock"}},
+                      "root": "t1", "nodes": {"t1": "F(grocery_r1 & !t1_1)",
+                                              "t1_1": "F grocery_r1"}})
+    dock, grocery = world.regions["dock"][0], world.regions["grocery"][0]
+    m, b = Monitor(spec, world), BatchMonitor(spec, world, 1)
+    m.reset([dock])
+    b.reset(np.array([[dock]]))
+    for _ in range(2):
+        m.step([grocery])
+        b.step(np.array([[grocery]]))
+        assert b.status[0].tolist() == m.status
+    assert m.success and b.success[0]
+
+
+@pytest.mark.parametrize("name", ["opp_task1", "opp_task2", "opp_task3"])
+@pytest.mark.parametrize("reward", ["progress", "potential"])
+def test_batch_monitor_matches_single_monitors_on_walks_across_resets(name, reward):
+    """Robots walking the map (not jumping), rows restarting as they end: the skips of the
+    compiled loop (quiet rows, unchanged nodes, cached resets) must change no number."""
+    world = load_map("supermarket_regions")
+    spec = load_spec(name)
+    rng = np.random.default_rng(3)
+    n, A = 48, len(spec.agent_ids)
+    nbr = [list(world.graph.neighbors(v)) + [v] for v in range(world.num_nodes)]
+    pos = np.array([[world.regions["dock"][j % 3] for j in range(A)]] * n)
+    batch = BatchMonitor(spec, world, n, reward=reward)
+    singles = [Monitor(spec, world, reward=reward) for _ in range(n)]
+    batch.reset(pos)
+    for i, m in enumerate(singles):
+        m.reset(pos[i].tolist())
+    resets = 0
+    for _ in range(300):
+        pos = np.array([[rng.choice(nbr[p]) for p in row] for row in pos])
+        ended = batch.terminated.copy()
+        rb = batch.step(pos)
+        rs = [m.step(pos[i].tolist()) for i, m in enumerate(singles)]
+        assert rb.tolist() == rs
+        assert batch.state.tolist() == [m.state for m in singles]
+        assert batch.distance.tolist() == [m.distance for m in singles]
+        assert batch.progress.tolist() == [m.progress for m in singles]
+        code = {"done": 1, "failed": 2}
+        assert batch.event.tolist() == [[code.get(dict(m.events).get(k), 0) for k in m.node_ids]
+                                        for m in singles]
+        resets += ended.sum()
+        if ended.any():
+            batch.reset(pos, ended)
+            for i in np.flatnonzero(ended):
+                singles[i].reset(pos[i].tolist())
+    assert resets > n  # episodes ended (success or failure) and restarted mid-run
+
+
 def test_batch_monitor_resets_only_the_given_rows():
     world = load_map("supermarket_regions")
     spec = load_spec("opp_task2")
