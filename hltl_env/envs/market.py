@@ -6,6 +6,9 @@ One module holds both, as Gymnasium's cartpole does; the package registers both 
 
 from __future__ import annotations
 
+import ctypes
+import functools
+import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -232,6 +235,25 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
             self._renderer = None
 
 
+@functools.cache
+def _keep_freed_memory() -> None:
+    """Ask glibc to keep freed memory in the heap (Linux; once per process).
+
+    A step of 4096 sub-envs returns ~4 MB of fresh arrays. By default glibc serves blocks that
+    large with ``mmap`` and hands freed memory back to the OS at once, so every step would
+    page-fault its outputs in again (twice the step time). Elsewhere this does nothing.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_MMAP_THRESHOLD, 32 << 20)  # glibc's maximum
+    mallopt(M_TRIM_THRESHOLD, 256 << 20)
+
+
 def _flat_starts(core: MarketCore) -> tuple[np.ndarray, ...]:
     """``core.start_groups()`` as the flat arrays ``envs.kernel.sample_start`` reads."""
     groups = core.start_groups()
@@ -303,6 +325,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._renderer = make_renderer(self, render_mode, renderer)
         self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,
                                     compiled=c.compiled)
+        _keep_freed_memory()
         A, K, n = c.num_agents, c.num_tree_nodes, c.num_actions
         self.positions = np.zeros((N, A), dtype=np.int64)
         self.t = self.monitor.t  # steps of each sub-env's episode (the monitor counts them)
@@ -355,8 +378,8 @@ class HLTLMarketVectorEnv(VectorEnv):
         self.monitor.reset(self.positions, which)
         self._done[rows] = False
         self._invalid[rows] = False
-        obs, mask = self._empty_obs()
         c = self.core
+        obs, mask = self._empty_obs()
         finish_rows(None, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs,
                     mask, None, None, None, None)
         return {"observation": obs, "action_mask": mask}, self._info()
@@ -388,8 +411,8 @@ class HLTLMarketVectorEnv(VectorEnv):
         mon.advance(what, self.positions)
         obs, mask = self._empty_obs()
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
-        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs, mask,
-                    rewards, terminated, truncated, self._done)
+        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs,
+                    mask, rewards, terminated, truncated, self._done)
         return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
                 self._info())
 

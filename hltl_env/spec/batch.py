@@ -84,12 +84,13 @@ class BatchMonitor:
             initial_distance=np.array([c.distances[k][0][0] for k in range(K)]), root=c.root)
         self.tables = tuple(tables[name] for name in TABLES)
         shape = (num_envs, K)
-        self.state = np.zeros(shape, dtype=np.int64)
+        self.state = np.zeros(shape, dtype=np.int32)
         self.status = np.zeros(shape, dtype=np.int8)
         self.frozen = np.zeros(shape, dtype=np.int32)
-        self.distance = np.zeros(shape)
-        self.reset_distance = np.zeros(shape)
-        self.progress = np.zeros(shape)
+        # distances are whole numbers or inf, exact in float32; the arithmetic is float64
+        self.distance = np.zeros(shape, dtype=np.float32)
+        self.reset_distance = np.zeros(shape, dtype=np.float32)
+        self.progress = np.zeros(shape, dtype=np.float32)
         self.event = np.zeros(shape, dtype=np.int8)  # this letter: 1 a node got done, 2 failed
         # bitmasks over walk positions (c.order): the node is pending; its automaton moved at
         # the last letter

@@ -86,8 +86,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 phi[i], quiet[i], atoms[i] = c_phi[hit], c_quiet[hit], g
                 reward[i], t[i] = 0.0, 0
                 continue
-        for k in range(K):
-            event[i, k] = 0
+        if first or terminated[i] or not quiet[i]:  # (a quiet row had no events to clear)
+            for k in range(K):
+                event[i, k] = 0
         if first:
             for k in range(K):
                 state[i, k] = 0
@@ -125,11 +126,11 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
         changed = False
         gain = 0.0  # progress reward of this letter
         for w in range(W):
-            todo[w] &= pending[i, w]
+            word = todo[w] & pending[i, w]  # (kept in a register: this loop is the hot one)
             moved[i, w] = 0
-            while todo[w]:
-                b = trailing_zeros(todo[w])
-                todo[w] &= todo[w] - 1
+            while word:
+                b = trailing_zeros(word)
+                word &= word - 1
                 k = order[64 * w + b]
                 letter = 0
                 touched = False  # a child froze at this letter: the reachable letters shrank
@@ -149,7 +150,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 moved[i, w] |= np.int64(1) << b
                 changed = True
                 state[i, k] = q
-                before = distance[i, k]
+                before = np.float64(distance[i, k])
                 if accepting[aoff[k] + q]:
                     d = 0.0
                     status[i, k] = event[i, k] = 1
@@ -163,11 +164,14 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     if up >= 0 and status[i, up] == 0:  # it reads this event, now
                         frozen[i, up] |= bit_in_parent[k]
                         pw = walk_position[up]
-                        todo[pw >> 6] |= np.int64(1) << (pw & 63)
+                        if pw >> 6 == w:
+                            word |= np.int64(1) << (pw & 63)
+                        else:
+                            todo[pw >> 6] |= np.int64(1) << (pw & 63)
                 distance[i, k] = d
                 if first:
                     continue
-                rd = reset_distance[i, k]
+                rd = np.float64(reset_distance[i, k])
                 if d != before and np.isfinite(rd):
                     norm = rd if rd > 0.0 else 1.0
                     gain += ((rd if np.isinf(before) else before)
@@ -190,9 +194,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 if first:
                     reset_distance[i, k] = distance[i, k]
                     progress[i, k] = 1.0 if status[i, k] == 1 else 0.0
-                rd = reset_distance[i, k]
+                rd, dk = np.float64(reset_distance[i, k]), np.float64(distance[i, k])
                 if np.isfinite(rd):
-                    total += rd if np.isinf(distance[i, k]) else distance[i, k]
+                    total += rd if np.isinf(dk) else dk
             phi[i] = -total
         terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
         if first:

@@ -259,7 +259,8 @@ def test_sparse_and_potential_rewards_on_the_scripted_success(reward):
         return
     # r = gamma * Phi(s') - Phi(s) (+1 at success, Phi = 0 there), Phi = -sum of distances
     _, info0 = env.reset(seed=3)
-    phis = [-info0["node_distance"].sum()] + [-s[3]["node_distance"].sum() for s in steps]
+    phis = [-info0["node_distance"].sum(dtype=float)] + \
+        [-s[3]["node_distance"].sum(dtype=float) for s in steps]
     phis[-1] = 0.0
     expected = [0.9 * b - a for a, b in zip(phis, phis[1:], strict=False)]
     expected[-1] += 1.0

@@ -216,7 +216,7 @@ def test_batch_monitor_matches_single_monitors(name, reward):
         assert batch.status.tolist() == [m.status for m in singles]
         assert batch.state.tolist() == [m.state for m in singles]
         np.testing.assert_array_equal(batch.distance, [m.distance for m in singles])
-        assert batch.progress.tolist() == [m.progress for m in singles]
+        assert batch.progress.tolist() == np.float32([m.progress for m in singles]).tolist()
         assert batch.terminated.tolist() == [m.terminated for m in singles]
 
 
@@ -264,7 +264,7 @@ def test_batch_monitor_matches_single_monitors_on_walks_across_resets(name, rewa
         assert rb.tolist() == rs
         assert batch.state.tolist() == [m.state for m in singles]
         assert batch.distance.tolist() == [m.distance for m in singles]
-        assert batch.progress.tolist() == [m.progress for m in singles]
+        assert batch.progress.tolist() == np.float32([m.progress for m in singles]).tolist()
         code = {"done": 1, "failed": 2}
         assert batch.event.tolist() == [[code.get(dict(m.events).get(k), 0) for k in m.node_ids]
                                         for m in singles]
