@@ -19,14 +19,15 @@ START_CACHE_SIZE = 64  # letters 0 whose reset rows are kept
 class BatchMonitor:
     """``Monitor`` for N episodes at once, over numpy arrays; same numbers, row for row.
 
-    Arrays have shape (N, K) in ``node_ids`` order and are updated in place (copy what you keep).
-    ``reset(positions, rows)`` restarts the given rows (all by default); ``step(positions)``
-    advances every row that has not terminated and returns the rewards (N,).
-    ``done_now``/``failed_now`` mark this step's events.
+    Arrays have shape (N, K) in ``node_ids`` order and are updated in place (copy what you keep);
+    states are int32 and distances and progress float32 (whole numbers or inf, and fractions:
+    the arithmetic is done in float64 as ``Monitor`` does it). ``reset(positions, rows)``
+    restarts the given rows (all by default); ``step(positions)`` advances every row that has
+    not terminated and returns the rewards (N,); ``advance(what, positions)`` does either, per
+    row. ``event`` marks this letter's events (1 done, 2 failed).
 
-    ``event`` marks this letter's events (1 done, 2 failed; ``done_now``/``failed_now`` as
-    masks). ``rows`` and ``tables`` are the arrays in the order the compiled kernel
-    (``hltl_env.spec.kernel``) takes them.
+    The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables`` and ``start_cache``
+    are the arrays in the order it takes them.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -36,8 +37,9 @@ class BatchMonitor:
         if c.agent_bits is None:
             raise HLTLError("BatchMonitor needs a map")
         self.compiled, self.spec, self.node_ids = c, c.spec, c.node_ids
-        self.num_envs, self.reward_mode, self.gamma = num_envs, check_reward_mode(reward), float(gamma)
-        self.mode = REWARDS.index(self.reward_mode)
+        self.num_envs, self.gamma = num_envs, float(gamma)
+        self.reward_mode = check_reward_mode(reward)
+        self._reward_code = REWARDS.index(self.reward_mode)  # the kernel's PROGRESS, ...
         K = c.num_nodes
         S = np.array(c.num_states, dtype=np.int64)
         L = np.array([t.shape[1] for t in c.tables], dtype=np.int64)
@@ -112,14 +114,6 @@ class BatchMonitor:
                 self.pending, self.moved, self.phi, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
 
-    @property
-    def done_now(self) -> np.ndarray:
-        return self.event == 1
-
-    @property
-    def failed_now(self) -> np.ndarray:
-        return self.event == 2
-
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).
 
@@ -137,5 +131,5 @@ class BatchMonitor:
 
     def advance(self, what: np.ndarray, positions: np.ndarray) -> None:
         """Per row, as ``what`` (int8) says: ``kernel.SKIP``, ``STEP`` or ``RESET``."""
-        advance_rows(what, np.asarray(positions, dtype=np.int64), self.mode, self.gamma,
-                     self.rows, self.tables, self.start_cache)
+        advance_rows(what, np.asarray(positions, dtype=np.int64), self._reward_code,
+                     self.gamma, self.rows, self.tables, self.start_cache)

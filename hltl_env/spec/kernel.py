@@ -2,18 +2,20 @@
 
 ``advance_rows`` is ``advance_nodes`` plus ``Monitor._advance`` (DESIGN.md section 5, rules 1-4)
 on the rows of numpy arrays, compiled with numba, with the same float operations in the same
-order, so that rewards and progress equal the plain-Python monitor's bit for bit. Per row: the
-atoms of the agents' nodes, then the nodes bottom-up, each one table lookup, skipping a node whose
-state does not move and whose frozen children did not change. A row whose atoms are those of its
-last letter, after a letter that changed nothing, is skipped whole, and so is a node that stayed
-in its state at the last letter and whose own atoms did not change since (exact: the same letter
-on the same state changes nothing again).
+order, so that rewards and progress equal the plain-Python monitor's bit for bit.
+
+It reads only the nodes that can move, all skips exact (the same letter on the same state
+changes nothing again):
+
+- a row whose atoms are those of its last letter, after a letter that changed nothing;
+- a node that neither moved nor read a child's event at the last letter, none of whose own atoms
+  flipped since, and none of whose children froze now. Per row, bitmasks over the walk order
+  (``pending``, ``moved``) and per atom the nodes that read it (``readers``) find the others
+  without visiting every node;
+- a reset from a letter 0 met before copies the row that reset produced (``START_CACHE``).
 
 The whole row is one loop body on purpose: numba calls (even ``inline="always"``) that take the
 arrays cost several times the work of a quiet row.
-
-Arguments come as two tuples: ``rows`` (per-episode arrays, named in ``ROW_ARRAYS``) and
-``tables`` (the compiled spec, named in ``TABLES``).
 """
 
 from __future__ import annotations
@@ -25,17 +27,18 @@ from numba.cpython.unsafe.numbers import trailing_zeros
 PROGRESS, POTENTIAL, SPARSE = 0, 1, 2
 SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 
-# per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, then (N,) per row
+# per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, (N, W) bitmasks over
+# the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
-              "pending", "moved", "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
-# the cache of rows after a reset, by letter 0 (its atoms): keys, how many are used, then per
-# cached letter the ``ROW_ARRAYS`` a reset sets
+              "pending", "moved",
+              "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
+# the rows after a reset, by letter 0: its atoms, how many are used, then the arrays a reset sets
 START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progress", "event",
                "pending", "moved", "phi", "quiet")
 # compiled-spec arrays, in the order of the ``tables`` tuple
-TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr", "child_idx", "child_bit", "parent",
-          "bit_in_parent", "table", "toff", "width", "accepting", "aoff", "distance", "doff",
-          "num_states", "initial_distance", "root")
+TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr",
+          "child_idx", "child_bit", "parent", "bit_in_parent", "table", "toff", "width",
+          "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root")
 
 
 @njit(cache=True, nogil=True)

@@ -16,6 +16,7 @@ from hltl_env.envs import (
     HLTLMarketEnv,
     HLTLMarketVectorEnv,
     InvalidActionError,
+    MarketCore,
     register_envs,
 )
 from hltl_env.errors import HLTLError
@@ -314,6 +315,24 @@ def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, 
             compare(i, o, r, term, trunc, info, vo, vr, vterm, vtrunc, vi)
             prev[i] = term or trunc
     assert resets >= N  # auto-resets were exercised
+
+
+@pytest.mark.parametrize("map, start", [
+    ("supermarket", None),
+    ("supermarket_regions", {"r1": "grocery", "r2": "grocery", "r3": "grocery"}),  # 2 cells
+    ("supermarket", {"r1": "dock", "r2": "0,0", "r3": "dock"}),  # a fixed node and a region
+])
+def test_compiled_start_draw_equals_the_single_envs_draw(map, start):
+    from hltl_env.envs.kernel import sample_start
+    from hltl_env.envs.market import _flat_starts
+
+    c = MarketCore("opp_task1", map=map, start=start)
+    flat, out = _flat_starts(c), np.zeros(c.num_agents, dtype=np.int64)
+    rng = np.random.default_rng(0)
+    for key in rng.integers(0, 2**63, size=50, dtype=np.uint64):
+        for episode in (0, 1, 7):
+            sample_start(key, episode, out, flat)
+            assert out.tolist() == c.sample_one(int(key), episode)
 
 
 def test_vector_env_reset_mask_resets_only_the_masked_envs_and_seeds_lists_work():
