@@ -139,11 +139,12 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
        automaton can no longer accept, e.g. a sub-task finished in the wrong order).
     2. Truncation: ``max_steps`` steps (default 500) without termination.
 
-    ``info`` (every step and at reset): ``node_ids``; per node ``node_state`` (DFA state),
-    ``node_distance`` (effective distance to acceptance, ``inf`` once failed), ``node_status``
-    (0 pending, 1 done, 2 failed), ``node_progress``, ``node_event`` (0, 1 done now, 2 failed
-    now); ``events`` (``[(node, "done" | "failed"), ...]`` this step); ``success``;
-    ``violation``; ``invalid_move`` (per robot); ``step``.
+    ``info`` (every step and at reset): ``node_ids``; per node ``node_state`` (DFA state,
+    int32), ``node_distance`` (effective distance to acceptance, ``inf`` once failed; float32,
+    exact: whole numbers), ``node_status`` (int8: 0 pending, 1 done, 2 failed),
+    ``node_progress`` (float32), ``node_event`` (int8: 0, 1 done now, 2 failed now);
+    ``events`` (``[(node, "done" | "failed"), ...]`` this step); ``success``; ``violation``;
+    ``invalid_move`` (per robot); ``step``.
 
     ## Arguments
 
@@ -169,8 +170,9 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     ## Vectorized environment
 
     ``gym.make_vec("HLTLMarket-v0", num_envs=N, vectorization_mode="vector_entry_point")`` gives
-    ``HLTLMarketVectorEnv``: N copies stepped together in numpy (``BatchMonitor``), with
-    next-step auto-reset, producing exactly what N of these envs produce.
+    ``HLTLMarketVectorEnv``: N copies stepped together by compiled loops (``BatchMonitor``,
+    ``hltl_env.envs.kernel``), with next-step auto-reset, producing exactly what N of these envs
+    produce.
 
     ## Version History
 
@@ -277,7 +279,11 @@ def episode_frame(ep: Episode) -> Frame:
 
 
 class HLTLMarketVectorEnv(VectorEnv):
-    """``num_envs`` copies of ``HLTLMarketEnv`` stepped at once with numpy.
+    """``num_envs`` copies of ``HLTLMarketEnv`` stepped at once.
+
+    A step is three compiled passes over the sub-envs, with no numpy temporaries: move (or draw
+    the next start), read the letters (``BatchMonitor``), write rewards, ends and observations
+    (``hltl_env.envs.kernel``). At N = 4096 that is about as fast as the bare movement.
 
     Same kwargs, spaces (batched), rewards and info as ``HLTLMarketEnv``; sub-env ``i`` equals a
     ``HLTLMarketEnv`` reset with seed ``seed + i`` (or ``seed[i]`` for a list) and stepped with
