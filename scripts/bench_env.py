@@ -54,13 +54,14 @@ class BareJoint(gym.Env):
         return self._obs(), self._info()
 
     def step(self, action):
-        c = self.core
-        acts = c.check_joint_action(action)
-        move, mask = c.move_list, c.mask_list
-        self.invalid = [not mask[p][a] for p, a in zip(self.pos, acts, strict=True)]
-        self.pos = [move[p][a] for p, a in zip(self.pos, acts, strict=True)]
+        self._move(self.core.check_joint_action(action))
+        return self._obs(), 0.0, False, self.t >= self.core.max_steps, self._info()
+
+    def _move(self, acts):  # as the envs' Episode.step
+        move, mask = self.core.move_list, self.core.mask_list
+        self.invalid = [not mask[p][a] for p, a in zip(self.pos, acts)]  # noqa: B905
+        self.pos = [move[p][a] for p, a in zip(self.pos, acts)]  # noqa: B905
         self.t += 1
-        return self._obs(), 0.0, False, self.t >= c.max_steps, self._info()
 
     def _global(self):
         g = self._template.copy()
@@ -85,10 +86,9 @@ class BareParallel(BareJoint):
 
     def step(self, actions):
         c = self.core
-        acts = [c.check_action(a, actions[a]) for a in self.possible_agents]
-        _, r, term, trunc, _ = super().step(acts)
-        ags = self.possible_agents
-        return (self._obs(), dict.fromkeys(ags, r), dict.fromkeys(ags, term),
+        self._move([c.check_action(a, actions[a]) for a in self.possible_agents])
+        ags, trunc = self.possible_agents, self.t >= c.max_steps
+        return (self._obs(), dict.fromkeys(ags, 0.0), dict.fromkeys(ags, False),
                 dict.fromkeys(ags, trunc), self._info())
 
     def _obs(self):

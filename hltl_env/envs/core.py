@@ -131,6 +131,8 @@ class MarketCore:
                 f"give one int per agent {list(self.agent_ids)} ({self.describe_actions()})")
         out = acts.tolist()
         n = self.num_actions
+        if min(out) >= 0 and max(out) < n:
+            return out
         for i, a in enumerate(out):
             if not 0 <= a < n:
                 raise InvalidActionError(
@@ -339,6 +341,11 @@ def draw_key(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63))
 
 
+# the per-node info arrays are compact (distances are whole numbers or inf, exact in float32;
+# progress is a fraction, as in the observation): a vector env step copies them for every env
+INFO_DTYPES = {"node_state": np.int32, "node_distance": np.float32, "node_progress": np.float32}
+
+
 def _frozen(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
@@ -347,9 +354,9 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 class Episode:
     """One running episode: positions, step count and the spec monitor, plus cached arrays.
 
-    The per-node arrays (features, info) are rebuilt only when the monitor's automaton states
-    changed or an event fired -- most steps of a walk across the store change neither; callers
-    get copies.
+    The per-node arrays (state, distance, status, progress, observation template) depend only
+    on the monitor's configuration, so they are built once per configuration and kept on it
+    (``Monitor.hstate.cache``); a step just picks them up. Callers get copies.
     """
 
     def __init__(self, core: MarketCore):
@@ -358,75 +365,66 @@ class Episode:
         self.core = core
         self.monitor = Monitor(core.spec, core.world, reward=core.reward, gamma=core.gamma,
                                compiled=core.compiled)
-        A, K = core.num_agents, core.num_tree_nodes
+        A = core.num_agents
         self.positions: list[int] = [0] * A
         self.t = 0
         self.reward = 0.0
+        self.terminated = self.truncated = False
         self.invalid: list[bool] = [False] * A
-        self._no_event = _frozen(np.zeros(K, dtype=np.int8))
-        self._arrays: dict[tuple, tuple[np.ndarray, ...]] = {}  # (letter 0, states, statuses)
         self._xy = core.xy.tolist()
+        self._move, self._mask = core.move_list, core.mask_list
         self._inv_t = 1.0 / core.max_steps
-        self._seen: list[int] | None = None
+        self._max_steps = core.max_steps
+        self._node_ids = core.node_ids
 
     def reset(self, positions: list[int]) -> None:
         self.positions = list(positions)
         self.t, self.reward = 0, 0.0
         self.invalid = [False] * self.core.num_agents
         self.monitor.reset(self.positions)
-        self._refresh(force=True)
+        self._refresh()
 
     def step(self, actions: list[int]) -> float:
         """Move every agent (masked-out actions stay in place), then step the monitor."""
-        move, mask = self.core.move_list, self.core.mask_list
-        pos = self.positions
-        self.invalid = [not mask[p][a] for p, a in zip(pos, actions, strict=True)]
-        self.positions = [move[p][a] for p, a in zip(pos, actions, strict=True)]
+        move, mask = self._move, self._mask
+        pos = self.positions  # one action per agent (checked by the env): zip needs no strict=
+        self.invalid = [not mask[p][a] for p, a in zip(pos, actions)]  # noqa: B905
+        self.positions = pos = [move[p][a] for p, a in zip(pos, actions)]  # noqa: B905
         self.t += 1
-        self.reward = r = self.monitor.step(self.positions)
+        self.reward = r = self.monitor.step(pos)
         self._refresh()
         return r
 
-    @property
-    def terminated(self) -> bool:
-        return self.monitor.terminated
-
-    @property
-    def truncated(self) -> bool:
-        return self.t >= self.core.max_steps and not self.monitor.terminated
-
-    def _refresh(self, force: bool = False) -> None:
+    def _refresh(self) -> None:
         m = self.monitor
-        if not force and not m.events and m.state == self._seen:
-            self.node_event = self._no_event
-            return
-        self._seen = list(m.state)
-        key = (m.reset_letter, tuple(m.state), tuple(m.status))
-        arrays = self._arrays.get(key)
-        if arrays is None:  # distances and progress follow from states, statuses, letter 0
-            if len(self._arrays) > 50_000:
-                self._arrays.clear()
-            status, progress = m.status, m.progress
-            feats = [f for s, p in zip(status, progress, strict=True)
-                     for f in (s == 1, s == 2, p)]
-            arrays = self._arrays[key] = tuple(_frozen(a) for a in (
-                np.array(m.state, dtype=np.int64), np.array(m.distance, dtype=np.float64),
-                np.array(status, dtype=np.int8), np.array(progress, dtype=np.float64),
-                np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)))
-        (self.node_state, self.node_distance, self.node_status, self.node_progress,
-         self._template) = arrays
-        if m.events:
-            ev = [0] * self.core.num_tree_nodes
-            index = self.core.compiled.index
-            for node, what in m.events:
-                ev[index[node]] = 1 if what == "done" else 2
-            self.node_event = np.array(ev, dtype=np.int8)
-        else:
-            self.node_event = self._no_event
+        hs = m.hstate
+        arrays = hs.cache
+        if arrays is None:
+            arrays = hs.cache = self._arrays_of(hs)
+        self._arrays = arrays
+        self.terminated = term = hs.terminated
+        self.truncated = self.t >= self._max_steps and not term
+
+    def _arrays_of(self, hs: Any) -> tuple[np.ndarray, ...]:
+        """(state, distance, status, progress, observation template) of a configuration."""
+        feats = [f for s, p in zip(hs.status, hs.progress, strict=True)
+                 for f in (s == 1, s == 2, p)]
+        return tuple(_frozen(a) for a in (
+            np.array(hs.state, dtype=INFO_DTYPES["node_state"]),
+            np.array(hs.distance, dtype=INFO_DTYPES["node_distance"]),
+            np.array(hs.status, dtype=np.int8),
+            np.array(hs.progress, dtype=INFO_DTYPES["node_progress"]),
+            np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)))
+
+    # read-only per-node arrays of the current configuration (renderers read them)
+    node_state = property(lambda self: self._arrays[0])
+    node_distance = property(lambda self: self._arrays[1])
+    node_status = property(lambda self: self._arrays[2])
+    node_progress = property(lambda self: self._arrays[3])
 
     def global_obs(self) -> np.ndarray:
         """The global state vector (see ``MarketCore``): positions, node features, time."""
-        g = self._template.copy()
+        g = self._arrays[4].copy()
         xy = self._xy
         g[:self.core.pos_size] = [c for p in self.positions for c in xy[p]]
         g[-1] = min(self.t * self._inv_t, 1.0)
@@ -435,15 +433,16 @@ class Episode:
     def info(self) -> dict[str, Any]:
         """Fresh arrays every call (users keep infos; Gymnasium's checker insists)."""
         m = self.monitor
+        hs = m.hstate
+        state, distance, status, progress, _ = self._arrays
         return {
-            "node_ids": self.core.node_ids,
-            "node_state": self.node_state.copy(),
-            "node_distance": self.node_distance.copy(),
-            "node_status": self.node_status.copy(),
-            "node_progress": self.node_progress.copy(),
-            "node_event": self.node_event.copy(),
-            "events": list(m.events),
-            "success": m.success,
-            "violation": m.failed,
+            "node_ids": self._node_ids,
+            "node_state": state.copy(),
+            "node_distance": distance.copy(),
+            "node_status": status.copy(),
+            "node_progress": progress.copy(),
+            "events": list(m.event_tuple) if m.event_tuple else [],
+            "success": hs.success,
+            "violation": hs.failed,
             "step": self.t,
         }

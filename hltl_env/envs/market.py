@@ -142,9 +142,8 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     ``info`` (every step and at reset): ``node_ids``; per node ``node_state`` (DFA state,
     int32), ``node_distance`` (effective distance to acceptance, ``inf`` once failed; float32,
     exact: whole numbers), ``node_status`` (int8: 0 pending, 1 done, 2 failed),
-    ``node_progress`` (float32), ``node_event`` (int8: 0, 1 done now, 2 failed now);
-    ``events`` (``[(node, "done" | "failed"), ...]`` this step); ``success``; ``violation``;
-    ``invalid_move`` (per robot); ``step``.
+    ``node_progress`` (float32); ``events`` (``[(node, "done" | "failed"), ...]`` this step);
+    ``success``; ``violation``; ``invalid_move`` (per robot); ``step``.
 
     ## Arguments
 
@@ -293,8 +292,9 @@ class HLTLMarketVectorEnv(VectorEnv):
     {"reset_mask": mask})`` resets only the masked sub-envs.
 
     ``info`` holds ``(num_envs, ...)`` arrays of the single env's keys (``node_ids`` is the
-    attribute ``self.node_ids``; ``events`` is given by ``node_event``), each with its ``_key``
-    mask as Gymnasium's vector infos have. ``copy=False`` skips copying the per-node arrays
+    attribute ``self.node_ids``), each with its ``_key`` mask as Gymnasium's vector infos have;
+    the events are ``node_event`` (int8 per node: 0, 1 done now, 2 failed now), as a list
+    cannot batch. ``copy=False`` skips copying the per-node arrays
     (then they are valid until the next step).
 
     >>> import gymnasium as gym

@@ -20,10 +20,10 @@ termination); ``"sparse"`` pays +1 / -1 at the end only. A failed node counts wi
 distance in both shaped modes.
 
 Everything formula-related is compiled once (``CompiledSpec``): per node a DFA transition table
-over the node's own propositions, and per set of frozen children a distance table. A step is then
-one dictionary lookup for the atomic letters of all nodes and one table lookup per pending node.
-``Monitor`` steps one episode in plain Python; ``hltl_env.spec.batch.BatchMonitor`` steps N
-episodes through a compiled kernel.
+over the node's own propositions, and per set of frozen children a distance table;
+``advance_nodes`` walks one letter through them. ``Monitor`` steps one episode in plain Python and
+memoises that walk per (hierarchy configuration, letter), so a repeated step is one dictionary
+lookup; ``hltl_env.spec.batch.BatchMonitor`` steps N episodes through a compiled kernel.
 """
 
 from __future__ import annotations
@@ -132,7 +132,9 @@ class CompiledSpec:
         if world is None:
             return
         agents = spec.agent_ids
-        bits = np.zeros((len(agents), world.num_nodes), dtype=np.int64)
+        # a letter of more than 63 atoms does not fit int64: then Python ints (object arrays)
+        dtype = np.int64 if len(self.atoms) <= 63 else object
+        bits = np.zeros((len(agents), world.num_nodes), dtype=dtype)
         for i, atom in enumerate(self.atoms):
             if atom in spec.propositions:
                 p = spec.propositions[atom]
@@ -146,13 +148,13 @@ class CompiledSpec:
                 who = (agent,)
             members = world.region_mask[world.region_index[region]]
             for a in who:
-                bits[agents.index(a)] |= members.astype(np.int64) << i
+                bits[agents.index(a)] |= members.astype(dtype) << i
         self.agent_bits = bits
         # per agent: (map node, tree node) -> that agent's share of the node's atomic letter
         node_letters = np.zeros((len(agents), world.num_nodes, self.num_nodes), dtype=np.int64)
         for k, ab in enumerate(self.atom_bits):
             for local, g in ab:
-                node_letters[:, :, k] |= np.where((bits >> g) & 1, local, 0)
+                node_letters[:, :, k] |= np.where(((bits >> g) & 1).astype(bool), local, 0)
         self.node_letters = node_letters
 
     def letters_of(self, atoms_mask: int) -> tuple[int, ...]:
@@ -219,8 +221,47 @@ def check_reward_mode(reward: str) -> str:
     return reward
 
 
+class HierarchyState:
+    """One configuration of the whole hierarchy (every node's state, status, distance, ...).
+
+    A monitor interns them, so equal configurations are one object: ``next`` memoises the
+    transitions out of it (atoms mask -> (next, reward, events, quiet reward); see
+    ``Monitor._transition``), and callers may keep a per-configuration cache in ``cache``
+    (the envs keep their numpy arrays there). All other fields are tuples or scalars and must
+    not change.
+    """
+
+    __slots__ = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
+                 "phi", "terminated", "success", "failed", "next", "cache")
+
+    def __init__(self, state: tuple[int, ...], status: tuple[int, ...],
+                 frozen: tuple[int, ...], distance: tuple[float, ...],
+                 reset_distance: tuple[float, ...], norm: tuple[float, ...], root: int):
+        self.state, self.status, self.frozen, self.distance = state, status, frozen, distance
+        self.reset_distance, self.norm = reset_distance, norm
+        self.progress = tuple(1.0 if s == DONE else 0.0 if s or rd == INF or rd == 0
+                              else max(0.0, min(1.0, 1.0 - d / rd))
+                              for s, d, rd in zip(status, distance, reset_distance, strict=True))
+        # Phi of the potential reward: a failed node counts with its reset distance
+        self.phi = -sum(r if d == INF else d for d, r in zip(distance, reset_distance,
+                                                            strict=True) if r != INF)
+        self.terminated = status[root] != PENDING
+        self.success, self.failed = status[root] == DONE, status[root] == FAILED
+        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events, quiet reward)
+        self.cache: Any = None
+
+
 class Monitor:
     """Tracks one episode: DFA state, effective distance, status and progress of every node.
+
+    The hierarchy's product automaton is built lazily: each (configuration, letter) pair is
+    walked through ``advance_nodes`` once, after which a step is one dictionary lookup. The
+    tables are dropped (the current configuration survives) once they hold ``cache_limit``
+    entries, which bounds memory on huge specs; ``cache_limit=0`` recomputes every step.
+
+    ``hstate`` (the current ``HierarchyState``) and ``event_tuple`` (the last letter's events)
+    are plain attributes for the envs' hot path; read them, never assign them. The list-valued
+    readers (``state``, ``status``, ``distance``, ``progress``, ``events``, ...) return copies.
 
     >>> m = Monitor("dishwasher")
     >>> m.reset_label(set())
@@ -232,7 +273,8 @@ class Monitor:
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any = None, reward: str = "progress",
-                 gamma: float = 0.99, compiled: CompiledSpec | None = None):
+                 gamma: float = 0.99, compiled: CompiledSpec | None = None,
+                 cache_limit: int = 20_000):
         if compiled is None:
             spec = load_spec(spec, world)
             if world is None and spec.map:
@@ -245,10 +287,13 @@ class Monitor:
         self.node_ids = c.node_ids
         self.reward_mode = check_reward_mode(reward)
         self.gamma = float(gamma)
+        self.cache_limit = int(cache_limit)
         self._letters: dict[int, tuple[int, ...]] = {}
-        self._starts: dict[int, tuple] = {}  # letter 0 -> the state after reset
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
         self._plan = c.step_plan()
+        self._clear()
+        self.hstate: HierarchyState | None = None
+        self.event_tuple: tuple[tuple[str, str], ...] = ()
         self.t = -1
 
     # -- driving -------------------------------------------------------------------------------
@@ -262,9 +307,10 @@ class Monitor:
         bits = self._agent_bits
         if bits is None:
             return self._advance(self._mask_of_positions(positions))
-        g = 0
-        for row, p in zip(bits, positions, strict=False):
-            g |= row[p]
+        g = i = 0
+        for p in positions:  # a counter beats zip and enumerate here (zip(strict=) is slowest)
+            g |= bits[i][p]
+            i += 1  # noqa: SIM113
         return self._advance(g)
 
     def reset_label(self, true_atoms: Iterable[str]) -> None:
@@ -283,122 +329,203 @@ class Monitor:
             g |= bits[i][p]
         return g
 
-    _SNAPSHOT = ("state", "status", "frozen", "distance", "reset_distance", "norm", "_progress",
-                 "done_step", "failed_step", "events", "terminated", "success", "failed",
-                 "_quiet", "_phi")
-
     def _start(self, atoms_mask: int) -> None:
-        snap = self._starts.get(atoms_mask)
-        if snap is None:  # first reset from this letter: compute it, keep a copy
-            self._compute_start(atoms_mask)
-            values = {a: getattr(self, a) for a in self._SNAPSHOT}
-            snap = self._starts[atoms_mask] = (
-                [(a, v.copy()) for a, v in values.items() if isinstance(v, list | dict)],
-                {a: v for a, v in values.items() if not isinstance(v, list | dict)})
-        mutable, scalars = snap
-        d = self.__dict__
-        for name, value in mutable:
-            d[name] = value.copy()
-        d.update(scalars)
+        start = self._starts.get(atoms_mask)
+        if start is None:
+            start = self._compute_start(atoms_mask)
+        self.hstate, done, failed, self.event_tuple, self._quiet = start
+        self.done_step, self.failed_step = dict(done), dict(failed)
         self.t, self.episode_reward = 0, 0.0
         self.reset_letter = atoms_mask  # the atoms of letter 0: with the states, fixes everything
 
-    def _compute_start(self, atoms_mask: int) -> None:
-        K = self.compiled.num_nodes
-        self.t = -1
-        self.state = [0] * K
-        self.status = [PENDING] * K
-        self.frozen = [0] * K  # per node: mask of local bits of frozen children
-        self.distance = [float(self.compiled.distances[k][0][0]) for k in range(K)]
-        self.reset_distance = self.distance
-        self.norm = [1.0] * K
-        self._progress = [0.0] * K
-        self.done_step: dict[str, int] = {}
-        self.failed_step: dict[str, int] = {}
-        self.terminated = self.success = self.failed = False
-        self._quiet = -1
-        self._advance(atoms_mask)
-        self.reset_distance = list(self.distance)
-        self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
-        self._progress = [1.0 if s == DONE else 0.0 for s in self.status]
-        self._phi = self._potential()
-
     def _advance(self, atoms_mask: int) -> float:
-        if self.terminated:
-            self.events = []
+        hs = self.hstate
+        if hs.terminated:
+            self.event_tuple = ()
             return 0.0
-        c = self.compiled
         self.t += 1
-        if atoms_mask == self._quiet:
-            # the last letter changed no node and this one is the same: it changes none either
-            self.events = []
-            r = (self.gamma - 1.0) * self._phi if self.reward_mode == "potential" else 0.0
-            self.episode_reward += r
-            return r
+        step = hs.next.get(atoms_mask)
+        if step is None:
+            step = self._transition(hs, atoms_mask)
+        self.hstate, r, events, quiet = step
+        if quiet is None:
+            self._quiet = -1
+        else:  # a letter that changes nothing (see ``_transition``)
+            if atoms_mask == self._quiet:
+                r = quiet
+            self._quiet = atoms_mask
+        self.event_tuple = events
+        if events:
+            self._record(events)
+        self.episode_reward += r
+        return r
+
+    def _record(self, events: tuple[tuple[str, str], ...]) -> None:
+        t = self.t
+        for node, what in events:
+            (self.done_step if what == "done" else self.failed_step)[node] = t
+
+    # -- the lazily built product automaton ----------------------------------------------------
+
+    def _clear(self) -> None:
+        """Drop every table; the configurations stay valid objects but are no longer shared."""
+        for hs in getattr(self, "_states", {}).values():
+            hs.next.clear()  # break the cycles between configurations, so memory is freed now
+        self._states: dict[tuple, HierarchyState] = {}  # (reset distances, states, statuses)
+        self._starts: dict[int, tuple] = {}  # letter 0 -> (configuration, done, failed, events)
+        self._size = 0
+
+    def _count(self, keep: HierarchyState) -> None:
+        """One more table entry; past the limit, start over keeping the current configuration."""
+        self._size += 1
+        if self._size > self.cache_limit:
+            self._clear()
+            self._intern(keep)
+
+    def _intern(self, hs: HierarchyState) -> HierarchyState:
+        key = (hs.reset_distance, hs.state, hs.status)
+        known = self._states.get(key)
+        if known is not None:
+            return known
+        self._states[key] = hs
+        self._size += 1
+        return hs
+
+    def _letters_of(self, atoms_mask: int) -> tuple[int, ...]:
         letters = self._letters.get(atoms_mask)
         if letters is None:
-            letters = self._letters[atoms_mask] = c.letters_of(atoms_mask)
-        status = self.status
-        progress, changed = advance_nodes(self._plan, letters, self.state, status, self.frozen,
-                                          self.distance, self.reset_distance, self.norm)
-        events = []
-        for k in changed:
-            rd, d = self.reset_distance[k], self.distance[k]
-            self._progress[k] = (1.0 if status[k] == DONE else 0.0 if status[k] or rd == INF
-                                 or rd == 0 else max(0.0, min(1.0, 1.0 - d / rd)))
-            if status[k]:
-                node = self.node_ids[k]
-                events.append((node, STATUS_NAMES[status[k]]))
-                (self.done_step if status[k] == DONE else self.failed_step)[node] = self.t
-        self.events = events
-        self._quiet = atoms_mask if not changed else -1
-        root = status[c.root]
-        terminal = 0.0
-        if root:
-            self.terminated = True
-            self.success, self.failed = root == DONE, root == FAILED
-            terminal = 1.0 if self.success else -1.0
-        if self.t == 0:
-            return 0.0
+            if len(self._letters) > self.cache_limit:
+                self._letters.clear()
+            letters = self._letters[atoms_mask] = self.compiled.letters_of(atoms_mask)
+        return letters
+
+    def _walk(self, hs: HierarchyState, atoms_mask: int, reset_distance: Sequence[float],
+              norm: Sequence[float]) -> tuple[list, float, tuple, bool]:
+        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events, changed)."""
+        lists = [list(hs.state), list(hs.status), list(hs.frozen), list(hs.distance)]
+        progress, changed = advance_nodes(self._plan, self._letters_of(atoms_mask), *lists,
+                                          reset_distance, norm)
+        status = lists[1]
+        events = tuple((self.node_ids[k], STATUS_NAMES[status[k]]) for k in changed
+                       if status[k])
+        return lists, progress, events, bool(changed)
+
+    def _make(self, lists: list, reset_distance: tuple, norm: tuple) -> HierarchyState:
+        state, status, frozen, distance = (tuple(x) for x in lists)
+        return self._intern(HierarchyState(state, status, frozen, distance, reset_distance,
+                                           norm, self.compiled.root))
+
+    def _compute_start(self, atoms_mask: int) -> tuple:
+        c = self.compiled
+        K = c.num_nodes
+        d0 = tuple(float(c.distances[k][0][0]) for k in range(K))
+        before = HierarchyState((0,) * K, (PENDING,) * K, (0,) * K, d0, d0, (1.0,) * K, c.root)
+        lists, _, events, changed = self._walk(before, atoms_mask, d0, before.norm)
+        rd = tuple(lists[3])
+        hs = self._make(lists, rd, tuple(d if 0 < d < INF else 1.0 for d in rd))
+        done = {n: 0 for n, what in events if what == "done"}
+        failed = {n: 0 for n, what in events if what == "failed"}
+        quiet = -1 if changed else atoms_mask
+        start = self._starts[atoms_mask] = (hs, done, failed, events, quiet)
+        self._count(hs)
+        return start
+
+    def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple:
+        lists, progress, events, changed = self._walk(hs, atoms_mask, hs.reset_distance,
+                                                      hs.norm)
+        nxt = self._make(lists, hs.reset_distance, hs.norm)
+        terminal = (1.0 if nxt.success else -1.0) if nxt.terminated else 0.0
         if self.reward_mode == "progress":
             r = progress + terminal
         elif self.reward_mode == "sparse":
             r = terminal
         else:
-            phi_before, self._phi = self._phi, self._potential()
-            r = terminal + self.gamma * (0.0 if self.terminated else self._phi) - phi_before
-        self.episode_reward += r
-        return r
-
-    def _potential(self) -> float:
-        """``-sum`` of effective distances; a failed node counts with its reset distance."""
-        return -sum(r if d == INF else d for d, r in zip(self.distance, self.reset_distance,
-                                                         strict=True) if r != INF)
+            r = terminal + self.gamma * (0.0 if nxt.terminated else nxt.phi) - hs.phi
+        # ``quiet``: the reward when this letter changes nothing and repeats the last letter.
+        # BatchMonitor's kernel skips such a letter and pays ``(gamma - 1) * phi``, which rounds
+        # differently from the line above; the tests compare the two bit for bit.
+        if changed:
+            quiet = None
+        elif self.reward_mode == "potential":
+            quiet = (self.gamma - 1.0) * hs.phi
+        else:
+            quiet = r
+        step = hs.next[atoms_mask] = (nxt, r, events, quiet)
+        self._count(nxt)
+        return step
 
     # -- reading -------------------------------------------------------------------------------
 
     @property
+    def state(self) -> list[int]:
+        """Per node: DFA state."""
+        return list(self.hstate.state)
+
+    @property
+    def status(self) -> list[int]:
+        """Per node: ``PENDING``, ``DONE`` or ``FAILED``."""
+        return list(self.hstate.status)
+
+    @property
+    def frozen(self) -> list[int]:
+        """Per node: mask of the local bits of its frozen (done or failed) children."""
+        return list(self.hstate.frozen)
+
+    @property
+    def distance(self) -> list[float]:
+        """Per node: effective distance to acceptance (0 done, ``inf`` failed)."""
+        return list(self.hstate.distance)
+
+    @property
+    def reset_distance(self) -> list[float]:
+        return list(self.hstate.reset_distance)
+
+    @property
+    def norm(self) -> list[float]:
+        """Per node: what the progress reward divides by (the reset distance, or 1)."""
+        return list(self.hstate.norm)
+
+    @property
     def progress(self) -> list[float]:
         """Per node: fraction of the way from its reset distance to acceptance (1 when done)."""
-        return list(self._progress)
+        return list(self.hstate.progress)
+
+    @property
+    def events(self) -> list[tuple[str, str]]:
+        """``(node, "done" | "failed")`` of the last letter, in bottom-up order."""
+        return list(self.event_tuple)
+
+    @property
+    def terminated(self) -> bool:
+        return self.hstate.terminated
+
+    @property
+    def success(self) -> bool:
+        return self.hstate.success
+
+    @property
+    def failed(self) -> bool:
+        return self.hstate.failed
 
     def info(self) -> dict[str, Any]:
         """Per-node breakdown (arrays in ``node_ids`` order), events, success and violation."""
+        hs = self.hstate
         return {
             "node_ids": self.node_ids,
-            "node_state": np.array(self.state, dtype=np.int64),
-            "node_distance": np.array(self.distance, dtype=np.float64),
-            "node_status": np.array(self.status, dtype=np.int8),
-            "node_progress": np.array(self._progress, dtype=np.float64),
-            "events": list(self.events),
-            "success": self.success,
-            "violation": self.failed,
+            "node_state": np.array(hs.state, dtype=np.int64),
+            "node_distance": np.array(hs.distance, dtype=np.float64),
+            "node_status": np.array(hs.status, dtype=np.int8),
+            "node_progress": np.array(hs.progress, dtype=np.float64),
+            "events": list(self.event_tuple),
+            "success": hs.success,
+            "violation": hs.failed,
         }
 
     def summary(self) -> list[dict[str, Any]]:
         """One row per node, for tables: id, level, status, state, distance, progress."""
+        hs = self.hstate
         return [{"node": n, "level": self.spec.level[n], "status": STATUS_NAMES[s],
                  "state": q, "distance": d, "progress": p,
                  "done_step": self.done_step.get(n)}
-                for n, s, q, d, p in zip(self.node_ids, self.status, self.state, self.distance,
-                                         self.progress, strict=True)]
+                for n, s, q, d, p in zip(self.node_ids, hs.status, hs.state, hs.distance,
+                                         hs.progress, strict=True)]

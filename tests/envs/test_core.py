@@ -148,3 +148,45 @@ def test_actions_outside_the_space_raise_invalid_action_error():
         with pytest.raises(InvalidActionError):
             c.check_joint_action(bad)
     assert isinstance(InvalidActionError("x"), ValueError)
+
+
+@pytest.mark.parametrize("reward", ["progress", "potential"])
+def test_episode_arrays_follow_the_monitor_and_are_fresh_on_every_call(reward):
+    """Random play across resets, with a monitor small enough to clear its tables often: the
+    cached per-configuration arrays always show the monitor's current lists, and no two calls
+    share memory."""
+    from hltl_env.envs.core import NODE_FEATURES, Episode
+
+    c = core("opp_task1", reward=reward)
+    ep = Episode(c)
+    m = ep.monitor
+    m.cache_limit = 30
+    rng = np.random.default_rng(2)
+    prev = None
+    clears = 0
+    for k in range(1500):
+        if k == 0 or ep.terminated or ep.truncated:
+            ep.reset(c.sample_one(7, k))
+        else:
+            size = m._size
+            ep.step(rng.integers(0, c.num_actions, c.num_agents).tolist())
+            clears += m._size < size
+        info, obs = ep.info(), ep.global_obs()
+        assert info["node_state"].tolist() == m.state
+        assert info["node_distance"].tolist() == m.distance
+        assert info["node_status"].tolist() == m.status
+        assert info["node_progress"].tolist() == np.float32(m.progress).tolist()
+        assert info["events"] == m.events and info["success"] == m.success
+        assert ep.terminated == m.terminated
+        feats = [f for s, p in zip(m.status, m.progress, strict=True)
+                 for f in (s == 1, s == 2, p)]
+        expect = np.array([v for p in ep.positions for v in c.xy[p]]
+                          + feats + [min(ep.t / c.max_steps, 1.0)], dtype=np.float32)
+        assert obs.dtype == np.float32 and obs.tolist() == expect.tolist()
+        assert len(feats) == len(NODE_FEATURES) * c.num_tree_nodes
+        arrays = [a for a in (*info.values(), obs) if isinstance(a, np.ndarray)]
+        assert all(a.flags.writeable for a in arrays)
+        if prev is not None:
+            assert not any(np.shares_memory(a, b) for a in arrays for b in prev)
+        prev = arrays
+    assert clears > 0

@@ -24,8 +24,8 @@ from tests.envs.scripted import COMBOS, action_to, assert_same, core, run_phases
 
 register_envs()  # until hltl_env/__init__.py calls it
 
-INFO_KEYS = ("node_state", "node_distance", "node_status", "node_progress", "node_event",
-             "success", "violation", "invalid_move", "step")
+INFO_KEYS = ("node_state", "node_distance", "node_status", "node_progress", "success",
+             "violation", "invalid_move", "step")
 OPP1 = [  # opp_task1 by shortest paths: rendezvous at furniture, then each robot's errands
     {"r1": "furniture", "r2": "health"},
     {"r3": "furniture", "r2": "grocery"},

@@ -302,3 +302,154 @@ def test_monitor_agrees_with_ltlf_semantics_on_leaves(trace):
         m.step_label(x)
     first = next((i for i in range(len(trace)) if evaluate(parse(f), trace[: i + 1])), None)
     assert m.done_step.get("t1") == first
+
+
+# ------------------------------------------------------------------ the memoised product automaton
+
+
+class ListMonitor:
+    """The monitor before memoisation, as reference: ``advance_nodes`` on mutable lists at every
+    letter, the progress of the changed nodes recomputed, the quiet-letter shortcut."""
+
+    def __init__(self, compiled, reward, gamma):
+        self.c, self.mode, self.gamma = compiled, reward, gamma
+        self.plan = compiled.step_plan()
+
+    def reset(self, g):
+        from hltl_env.spec.monitor import INF, advance_nodes
+
+        c, K = self.c, self.c.num_nodes
+        self.state, self.status, self.frozen = [0] * K, [PENDING] * K, [0] * K
+        d0 = [float(c.distances[k][0][0]) for k in range(K)]
+        self.distance = list(d0)
+        _, changed = advance_nodes(self.plan, c.letters_of(g), self.state, self.status,
+                                   self.frozen, self.distance, d0, [1.0] * K)
+        self.reset_distance = list(self.distance)
+        self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
+        self.progress = [1.0 if s == DONE else 0.0 for s in self.status]
+        self.t, self.done_step, self.failed_step = -1, {}, {}
+        self._events(changed)
+        self.t, self.quiet, self.phi = 0, -1 if changed else g, self._potential()
+
+    def _potential(self):
+        return -sum(r if d == math.inf else d
+                    for d, r in zip(self.distance, self.reset_distance, strict=True)
+                    if r != math.inf)
+
+    def _events(self, changed):
+        self.events = []
+        for k in changed:
+            s, rd, d = self.status[k], self.reset_distance[k], self.distance[k]
+            self.progress[k] = (1.0 if s == DONE else 0.0 if s or rd in (0, math.inf)
+                                else max(0.0, min(1.0, 1.0 - d / rd)))
+            if s:
+                node = self.c.node_ids[k]
+                self.events.append((node, "done" if s == DONE else "failed"))
+                (self.done_step if s == DONE else self.failed_step)[node] = self.t + 1
+        root = self.status[self.c.root]
+        self.terminated, self.success, self.failed = root != PENDING, root == DONE, root == FAILED
+
+    def step(self, g):
+        from hltl_env.spec.monitor import advance_nodes
+
+        if self.terminated:
+            self.events = []
+            return 0.0
+        if g == self.quiet:
+            self.t += 1
+            self.events = []
+            return (self.gamma - 1.0) * self.phi if self.mode == "potential" else 0.0
+        progress, changed = advance_nodes(self.plan, self.c.letters_of(g), self.state,
+                                          self.status, self.frozen, self.distance,
+                                          self.reset_distance, self.norm)
+        self._events(changed)
+        self.t += 1
+        self.quiet = -1 if changed else g
+        terminal = (1.0 if self.success else -1.0) if self.terminated else 0.0
+        if self.mode == "progress":
+            return progress + terminal
+        if self.mode == "sparse":
+            return terminal
+        before, self.phi = self.phi, self._potential()
+        return terminal + self.gamma * (0.0 if self.terminated else self.phi) - before
+
+
+def _walk(rng, nbr, pos, stay=0.4):
+    return [p if rng.random() < stay else int(rng.choice(nbr[p])) for p in pos]
+
+
+@pytest.mark.parametrize("name", ["opp_task1", "opp_task2", "opp_task3"])
+@pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
+def test_memoised_monitor_equals_list_stepping_on_long_walks(name, reward):
+    """Every step of a long walk across resets: the memoised monitor, one that clears its tables
+    every step and the list-stepping reference agree exactly (rewards bit for bit)."""
+    from hltl_env.spec import CompiledSpec
+
+    world = load_map("supermarket_regions")
+    spec = load_spec(name, world)
+    compiled = CompiledSpec(spec, world)
+    cached = Monitor(spec, world, reward=reward, gamma=0.9, compiled=compiled)
+    fresh = Monitor(spec, world, reward=reward, gamma=0.9, compiled=compiled, cache_limit=0)
+    ref = ListMonitor(compiled, reward, 0.9)
+    bits = compiled.agent_bits.tolist()
+    rng = np.random.default_rng(11)
+    nbr = [list(world.graph.neighbors(v)) for v in range(world.num_nodes)]
+    A = len(spec.agent_ids)
+    fields = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
+              "events", "done_step", "failed_step", "terminated", "success", "failed", "t")
+    episodes = hits = 0
+    pos = None
+    for step in range(3000):
+        if pos is None or ref.terminated or rng.random() < 0.01:
+            # starts anywhere: letters 0 differ, and so do the reset distances
+            pos = [int(p) for p in rng.choice(world.num_nodes, A)]
+            g = 0
+            for i, p in enumerate(pos):
+                g |= bits[i][p]
+            for m in (cached, fresh):
+                m.reset(pos)
+            ref.reset(g)
+            episodes += 1
+            rewards = [0.0, 0.0, 0.0]
+        else:
+            pos = _walk(rng, nbr, pos)
+            g = 0
+            for i, p in enumerate(pos):
+                g |= bits[i][p]
+            hits += g in cached.hstate.next
+            rewards = [cached.step(pos), fresh.step(pos), ref.step(g)]
+        assert rewards[0] == rewards[1] == rewards[2], step
+        for f in fields:
+            assert getattr(cached, f) == getattr(fresh, f) == getattr(ref, f), (step, f)
+    assert episodes > 20 and hits > 1000  # many episodes, and most steps were table look-ups
+    assert len(fresh._states) == 1  # the uncached one kept only its current configuration
+    assert cached.episode_reward == fresh.episode_reward
+
+
+def test_configurations_are_interned_and_tables_stay_bounded():
+    world = load_map("supermarket_regions")
+    spec = load_spec("opp_task1", world)
+    m = Monitor(spec, world, cache_limit=40)
+    big = Monitor(spec, world)
+    rng = np.random.default_rng(5)
+    nbr = [list(world.graph.neighbors(v)) for v in range(world.num_nodes)]
+    start = [int(p) for p in world.start_nodes("dock", 3, rng)]
+    m.reset(start)
+    first = m.hstate
+    m.reset(start)
+    assert m.hstate is first  # same letter 0: the same object, so caches may key on identity
+    clears = 0
+    for _ in range(40):
+        pos = list(start)
+        for mon in (m, big):
+            mon.reset(pos)
+        for _ in range(60):
+            pos = _walk(rng, nbr, pos, stay=0.1)
+            size = m._size
+            assert m.step(pos) == big.step(pos)
+            clears += m._size < size
+            assert m._size <= m.cache_limit
+            assert m.state == big.state and m.status == big.status and m.events == big.events
+            if m.terminated:
+                break
+    assert clears > 0 and big._size > m.cache_limit  # the small one cleared, and kept going

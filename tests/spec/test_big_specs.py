@@ -1,8 +1,9 @@
-"""BatchMonitor on a spec too big for one bitmask word: the same numbers as Monitor."""
+"""Specs past what one machine word holds: more than 64 nodes, more than 63 atoms."""
 
 import numpy as np
 import pytest
 
+from hltl_env.errors import SpecError
 from hltl_env.planning.generate import generate
 from hltl_env.spec import BatchMonitor, Monitor, load_spec
 from hltl_env.world import load_map
@@ -37,3 +38,30 @@ def test_batch_monitor_matches_monitors_on_a_spec_of_more_than_64_nodes(reward):
         assert batch.distance.tolist() == [m.distance for m in singles]
         events += int((batch.event != 0).sum())
     assert events > 50  # leaves and their parents finished along the way
+
+
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+def test_monitor_on_positions_equals_monitor_on_labels_past_63_atoms():
+    # 70 robots: 74 agent-region atoms, more than an int64 letter holds
+    world = load_map("supermarket_regions")
+    spec = load_spec(generate(70, 70, seed=0), world)
+    assert len(spec.atomic_propositions) > 63
+    regions = {r: set(world.regions[r]) for r in world.region_names}
+
+    def label(pos):
+        return {f"{r}_{a}" for a, p in zip(spec.agent_ids, pos, strict=True)
+                for r, cells in regions.items() if p in cells} & set(spec.atomic_propositions)
+
+    by_pos, by_label = Monitor(spec, world), Monitor(spec, world)
+    rng = np.random.default_rng(0)
+    cells = np.concatenate([world.regions[r] for r in world.region_names])
+    pos = rng.choice(cells, size=len(spec.agent_ids)).tolist()
+    by_pos.reset(pos)
+    by_label.reset_label(label(pos))
+    for _ in range(30):
+        pos = [p if rng.random() > 0.3 else int(rng.choice(cells)) for p in pos]
+        assert by_pos.step(pos) == by_label.step_label(label(pos))
+        assert by_pos.state == by_label.state and by_pos.status == by_label.status
+    assert sum(by_pos.status) > 10  # nodes got done along the way
+    with pytest.raises(SpecError, match="63 bits"):
+        BatchMonitor(spec, world, 2)
