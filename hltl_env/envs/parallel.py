@@ -159,13 +159,16 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         if not self.agents:
             raise HLTLError("the episode is over (every agent is done); call reset()")
         c = self.core
-        acts = [0] * c.num_agents
-        for agent, a in actions.items():
-            i = self._index.get(agent)
-            if i is None:
-                raise HLTLError(f"action for unknown agent {agent!r} "
-                                f"(agents: {', '.join(self.possible_agents)})")
-            acts[i] = c.check_action(agent, a)
+        if actions.keys() == self._index.keys():  # the usual case: one action per agent
+            acts = [c.check_action(agent, actions[agent]) for agent in self.possible_agents]
+        else:  # agents without an action stay
+            acts = [0] * c.num_agents
+            for agent, a in actions.items():
+                i = self._index.get(agent)
+                if i is None:
+                    raise HLTLError(f"action for unknown agent {agent!r} "
+                                    f"(agents: {', '.join(self.possible_agents)})")
+                acts[i] = c.check_action(agent, a)
         ep = self._episode
         r = ep.step(acts)
         term, trunc = ep.terminated, ep.truncated

@@ -112,7 +112,8 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
         for a in range(A):
             g |= agent_bits[a, positions[i, a]]
         if quiet[i] and g == atoms[i]:
-            reward[i] = (gamma - 1.0) * phi[i] if mode == POTENTIAL else 0.0
+            # (the formula below with nothing changed: 0.0 + gamma * phi - phi, bit for bit)
+            reward[i] = gamma * phi[i] - phi[i] if mode == POTENTIAL else 0.0
             continue
         # the nodes to read: every pending one at letter 0; later those that moved at the last
         # letter or read an atom that flipped since (the others would stay where they are), and

@@ -225,7 +225,7 @@ class HierarchyState:
     """One configuration of the whole hierarchy (every node's state, status, distance, ...).
 
     A monitor interns them, so equal configurations are one object: ``next`` memoises the
-    transitions out of it (atoms mask -> (next, reward, events, quiet reward); see
+    transitions out of it (atoms mask -> (next, reward, events); see
     ``Monitor._transition``), and callers may keep a per-configuration cache in ``cache``
     (the envs keep their numpy arrays there). All other fields are tuples or scalars and must
     not change.
@@ -247,7 +247,7 @@ class HierarchyState:
                                                             strict=True) if r != INF)
         self.terminated = status[root] != PENDING
         self.success, self.failed = status[root] == DONE, status[root] == FAILED
-        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events, quiet reward)
+        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events)
         self.cache: Any = None
 
 
@@ -333,7 +333,7 @@ class Monitor:
         start = self._starts.get(atoms_mask)
         if start is None:
             start = self._compute_start(atoms_mask)
-        self.hstate, done, failed, self.event_tuple, self._quiet = start
+        self.hstate, done, failed, self.event_tuple = start
         self.done_step, self.failed_step = dict(done), dict(failed)
         self.t, self.episode_reward = 0, 0.0
         self.reset_letter = atoms_mask  # the atoms of letter 0: with the states, fixes everything
@@ -347,13 +347,7 @@ class Monitor:
         step = hs.next.get(atoms_mask)
         if step is None:
             step = self._transition(hs, atoms_mask)
-        self.hstate, r, events, quiet = step
-        if quiet is None:
-            self._quiet = -1
-        else:  # a letter that changes nothing (see ``_transition``)
-            if atoms_mask == self._quiet:
-                r = quiet
-            self._quiet = atoms_mask
+        self.hstate, r, events = step
         self.event_tuple = events
         if events:
             self._record(events)
@@ -400,15 +394,15 @@ class Monitor:
         return letters
 
     def _walk(self, hs: HierarchyState, atoms_mask: int, reset_distance: Sequence[float],
-              norm: Sequence[float]) -> tuple[list, float, tuple, bool]:
-        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events, changed)."""
+              norm: Sequence[float]) -> tuple[list, float, tuple]:
+        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events)."""
         lists = [list(hs.state), list(hs.status), list(hs.frozen), list(hs.distance)]
         progress, changed = advance_nodes(self._plan, self._letters_of(atoms_mask), *lists,
                                           reset_distance, norm)
         status = lists[1]
         events = tuple((self.node_ids[k], STATUS_NAMES[status[k]]) for k in changed
                        if status[k])
-        return lists, progress, events, bool(changed)
+        return lists, progress, events
 
     def _make(self, lists: list, reset_distance: tuple, norm: tuple) -> HierarchyState:
         state, status, frozen, distance = (tuple(x) for x in lists)
@@ -420,19 +414,17 @@ class Monitor:
         K = c.num_nodes
         d0 = tuple(float(c.distances[k][0][0]) for k in range(K))
         before = HierarchyState((0,) * K, (PENDING,) * K, (0,) * K, d0, d0, (1.0,) * K, c.root)
-        lists, _, events, changed = self._walk(before, atoms_mask, d0, before.norm)
+        lists, _, events = self._walk(before, atoms_mask, d0, before.norm)
         rd = tuple(lists[3])
         hs = self._make(lists, rd, tuple(d if 0 < d < INF else 1.0 for d in rd))
         done = {n: 0 for n, what in events if what == "done"}
         failed = {n: 0 for n, what in events if what == "failed"}
-        quiet = -1 if changed else atoms_mask
-        start = self._starts[atoms_mask] = (hs, done, failed, events, quiet)
+        start = self._starts[atoms_mask] = (hs, done, failed, events)
         self._count(hs)
         return start
 
     def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple:
-        lists, progress, events, changed = self._walk(hs, atoms_mask, hs.reset_distance,
-                                                      hs.norm)
+        lists, progress, events = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
         nxt = self._make(lists, hs.reset_distance, hs.norm)
         terminal = (1.0 if nxt.success else -1.0) if nxt.terminated else 0.0
         if self.reward_mode == "progress":
@@ -441,16 +433,7 @@ class Monitor:
             r = terminal
         else:
             r = terminal + self.gamma * (0.0 if nxt.terminated else nxt.phi) - hs.phi
-        # ``quiet``: the reward when this letter changes nothing and repeats the last letter.
-        # BatchMonitor's kernel skips such a letter and pays ``(gamma - 1) * phi``, which rounds
-        # differently from the line above; the tests compare the two bit for bit.
-        if changed:
-            quiet = None
-        elif self.reward_mode == "potential":
-            quiet = (self.gamma - 1.0) * hs.phi
-        else:
-            quiet = r
-        step = hs.next[atoms_mask] = (nxt, r, events, quiet)
+        step = hs.next[atoms_mask] = (nxt, r, events)
         self._count(nxt)
         return step
 

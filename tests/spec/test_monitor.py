@@ -358,7 +358,7 @@ class ListMonitor:
         if g == self.quiet:
             self.t += 1
             self.events = []
-            return (self.gamma - 1.0) * self.phi if self.mode == "potential" else 0.0
+            return self.gamma * self.phi - self.phi if self.mode == "potential" else 0.0
         progress, changed = advance_nodes(self.plan, self.c.letters_of(g), self.state,
                                           self.status, self.frozen, self.distance,
                                           self.reset_distance, self.norm)
