@@ -190,8 +190,11 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
                 for i, (a, p) in enumerate(zip(self.possible_agents, ep.positions, strict=True))}
 
     def _infos(self, info: dict[str, Any]) -> dict[str, dict[str, Any]]:
-        inv = self._episode.invalid
-        return {a: {**info, "invalid_move": inv[i]} for i, a in enumerate(self.possible_agents)}
+        infos = {}
+        for agent, invalid in zip(self.possible_agents, self._episode.invalid):  # noqa: B905
+            infos[agent] = own = info.copy()  # (dict.copy beats {**info, ...} twofold)
+            own["invalid_move"] = invalid
+        return infos
 
     def render(self):
         if self.render_mode is None:
