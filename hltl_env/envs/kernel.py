@@ -64,14 +64,14 @@ def sample_start(key, episode, out, starts):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def move_rows(actions, done, positions, keys, episodes, move, mask, starts, what,
+def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, what,
               invalid):  # pragma: no cover - compiled
     """The first half of a step: returns -1, or the flat index of the first action outside
     ``Discrete(n)`` (then nothing has changed).
 
     A sub-env that ended at the last step (``done``) resets (next-step auto-reset): its next
-    start is drawn and ``what`` says ``RESET``; the others move and ``what`` says ``STEP``
-    (``hltl_env.spec.kernel.advance_rows`` reads the letters next).
+    start is drawn, ``t`` restarts and ``what`` says ``RESET``; the others move, count the step
+    and ``what`` says ``STEP`` (``hltl_env.spec.kernel.advance_rows`` reads the letters next).
     """
     N, A = actions.shape
     n = mask.shape[1]
@@ -83,11 +83,11 @@ def move_rows(actions, done, positions, keys, episodes, move, mask, starts, what
         if done[i]:
             episodes[i] += 1
             sample_start(keys[i], episodes[i], positions[i], starts)
-            what[i] = RESET
+            what[i], t[i] = RESET, 0
             for a in range(A):
                 invalid[i, a] = False
         else:
-            what[i] = STEP
+            what[i], t[i] = STEP, t[i] + 1
             for a in range(A):
                 p, act = positions[i, a], actions[i, a]
                 invalid[i, a] = mask[p, act] == 0
@@ -96,15 +96,16 @@ def move_rows(actions, done, positions, keys, episodes, move, mask, starts, what
 
 
 @njit(cache=True, nogil=True)
-def finish_rows(what, max_steps, positions, xy, mask, monitor, obs, action_mask, reward,
+def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_mask, reward,
                 terminated, truncated, done):  # pragma: no cover - compiled
     """The second half of a step: rewards, episode ends, observation rows and action masks.
 
-    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward, terminated and t.
+    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward and terminated; ``t`` the
+    env's step counts (the monitor stops counting at termination; the env does not).
     Without ``what`` (None) it only observes (after ``reset``). A reset sub-env gets reward 0
     and no episode end.
     """
-    status, progress, mon_reward, mon_terminated, t = monitor
+    status, progress, mon_reward, mon_terminated = monitor
     N, A = positions.shape
     K, n = status.shape[1], mask.shape[1]
     inv_max_steps = 1.0 / max_steps

@@ -334,7 +334,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         _keep_freed_memory()
         A, K, n = c.num_agents, c.num_tree_nodes, c.num_actions
         self.positions = np.zeros((N, A), dtype=np.int64)
-        self.t = self.monitor.t  # steps of each sub-env's episode (the monitor counts them)
+        self.t = np.zeros(N, dtype=np.int64)  # steps of each sub-env's episode
         self._done = np.zeros(N, dtype=bool)  # ended at the last step: the next step resets it
         self._invalid = np.zeros((N, A), dtype=bool)
         self._keys: np.ndarray | None = None  # per sub-env start key and episode counter
@@ -342,7 +342,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._starts = _flat_starts(c)
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         m = self.monitor
-        self._monitor_out = (m.status, m.progress, m.reward, m.terminated, m.t)
+        self._monitor_out = (m.status, m.progress, m.reward, m.terminated)
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
@@ -382,12 +382,13 @@ class HLTLMarketVectorEnv(VectorEnv):
             self.positions[which] = self.core.sample_starts(self._keys[which],
                                                             self._episodes[which], start)
         self.monitor.reset(self.positions, which)
+        self.t[which] = 0
         self._done[rows] = False
         self._invalid[rows] = False
         c = self.core
         obs, mask = self._empty_obs()
-        finish_rows(None, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs,
-                    mask, None, None, None, None)
+        finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
+                    obs, mask, None, None, None, None)
         return {"observation": obs, "action_mask": mask}, self._info()
 
     def _empty_obs(self) -> tuple[np.ndarray, np.ndarray]:
@@ -406,8 +407,8 @@ class HLTLMarketVectorEnv(VectorEnv):
                 f"agent {list(self.agent_ids)}), got {a.dtype} {a.shape}")
         c, mon, what = self.core, self.monitor, self._what
         invalid = np.empty((N, A), dtype=bool)
-        bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, c.move, c.mask,
-                        self._starts, what, invalid)
+        bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
+                        c.move, c.mask, self._starts, what, invalid)
         if bad >= 0:
             i, j = divmod(bad, A)
             raise InvalidActionError(
@@ -417,8 +418,8 @@ class HLTLMarketVectorEnv(VectorEnv):
         mon.advance(what, self.positions)
         obs, mask = self._empty_obs()
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
-        finish_rows(what, c.max_steps, self.positions, c.xy, c.mask, self._monitor_out, obs,
-                    mask, rewards, terminated, truncated, self._done)
+        finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
+                    obs, mask, rewards, terminated, truncated, self._done)
         return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
                 self._info())
 

@@ -335,6 +335,27 @@ def test_compiled_start_draw_equals_the_single_envs_draw(map, start):
             assert out.tolist() == c.sample_one(int(key), episode)
 
 
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+def test_vector_env_counts_steps_as_the_single_env_when_letter_zero_ends_the_episode():
+    # the root holds in the dock, where the robot starts: the episode ends at the first step
+    spec = {"name": "t", "map": "supermarket_regions", "agents": {"r1": {"start": "dock"}},
+            "root": "t1", "nodes": {"t1": "F dock_r1"}}
+    c = MarketCore(spec)
+    vec, one = HLTLMarketVectorEnv(num_envs=1, core=c), HLTLMarketEnv(core=c)
+    vec.reset(seed=0)
+    _, info = one.reset(seed=0)
+    assert info["success"]
+    stay = np.zeros((1, 1), dtype=int)
+    for phase in ("end", "auto-reset", "end"):
+        vo, vr, vterm, _, vi = vec.step(stay)
+        if phase == "end":
+            o, r, term, _, info = one.step(stay[0])
+        else:
+            (o, info), r, term = one.reset(), 0.0, False
+        assert (vr[0], vterm[0], vi["step"][0]) == (r, term, info["step"]), phase
+        assert vo["observation"][0].tolist() == o["observation"].tolist(), phase
+
+
 def test_vector_env_reset_mask_resets_only_the_masked_envs_and_seeds_lists_work():
     c = core("opp_task1", "supermarket_regions")
     vec = HLTLMarketVectorEnv(num_envs=4, core=c)
