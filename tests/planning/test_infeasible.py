@@ -8,12 +8,6 @@ import pytest
 
 from hltl_env.errors import PlanError
 from hltl_env.planning import plan
-from hltl_env.world import load_map
-
-
-@pytest.fixture(scope="module")
-def regions():
-    return load_map("supermarket_regions")
 
 
 def spec(nodes: dict[str, str], agents=("r1",), **extra) -> dict:

@@ -8,21 +8,10 @@ import pytest
 
 from hltl_env.planning import Plan, plan, verify
 from hltl_env.spec import load_spec
-from hltl_env.world import load_map
 
 ROOT = Path(__file__).resolve().parents[2]
 TASKS = ["opp_task1", "opp_task2", "opp_task3"]
 ROLES = [str(ROOT / "specs" / "roles" / f"{t}_roles.yaml") for t in TASKS]
-
-
-@pytest.fixture(scope="module")
-def grid():
-    return load_map("supermarket")
-
-
-@pytest.fixture(scope="module")
-def regions():
-    return load_map("supermarket_regions")
 
 
 def north_dock(name: str) -> dict[str, str]:

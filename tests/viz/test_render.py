@@ -17,11 +17,6 @@ envs.register_envs()
 
 
 @pytest.fixture(scope="module")
-def grid():
-    return load_map("supermarket")
-
-
-@pytest.fixture(scope="module")
 def renderer(grid):
     return MapRenderer(grid, load_spec("opp_task1", grid))
 

@@ -25,11 +25,6 @@ envs.register_envs()
 
 
 @pytest.fixture(scope="module")
-def grid():
-    return load_map("supermarket")
-
-
-@pytest.fixture(scope="module")
 def task2_plan(grid):
     return plan("opp_task2", grid, seed=0, budget=5)
 

@@ -17,16 +17,6 @@ SECTIONS = {  # reference/supermarket.md: aisle columns beside each shelf, y = 8
 SHELVES = [(6, 7), (11, 12), (16, 17), (21, 22), (26, 27), (31, 32)]
 
 
-@pytest.fixture(scope="module")
-def grid():
-    return load_map("supermarket")
-
-
-@pytest.fixture(scope="module")
-def regions():
-    return load_map("supermarket_regions")
-
-
 def cells(world, region):
     return {tuple(int(c) for c in world.node_names[v].split(",")) for v in world.regions[region]}
 
