@@ -183,6 +183,10 @@ class MarketCore:
 
     # -- starts --------------------------------------------------------------------------------
 
+    def start_option(self, options: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]] | None:
+        """``reset(options={"start": ...})`` parsed; None (the default starts) when not given."""
+        return self.parse_start(options["start"]) if options and "start" in options else None
+
     def parse_start(self, start: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]]:
         """Per agent: ``("node", index)`` or ``("region", name)``; the spec's start by default."""
         w, out = self.world, {}

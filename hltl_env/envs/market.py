@@ -197,8 +197,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        start = self.core.parse_start(options["start"]) if options and "start" in options \
-            else None
+        start = self.core.start_option(options)
         self._episode.reset(self._starts.next(self.np_random, seed is not None, start))
         self._started = True
         return self._obs(), self._info()
@@ -367,7 +366,7 @@ class HLTLMarketVectorEnv(VectorEnv):
             rows = np.asarray(options["reset_mask"], dtype=bool)
             if rows.shape != (N,):
                 raise HLTLError(f"reset_mask must have shape ({N},), got {rows.shape}")
-        start = self.core.parse_start(options["start"]) if "start" in options else None
+        start = self.core.start_option(options)
         # the start stream of each reset row: reseeded (as the single env), or its next episode
         self._episodes[rows] += 1
         if self._keys is None:

@@ -145,8 +145,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
         if seed is not None or self._np_random is None:
             self._np_random, _ = seeding.np_random(seed)
-        start = self.core.parse_start(options["start"]) if options and "start" in options \
-            else None
+        start = self.core.start_option(options)
         self._episode.reset(self._starts.next(self._np_random, seed is not None, start))
         self.agents = list(self.possible_agents)
         self._started = True
