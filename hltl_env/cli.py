@@ -343,6 +343,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     import hltl_env.envs as envs
+    from hltl_env.spec import DONE
 
     envs.register_envs()
     if args.episodes < 1:
@@ -381,7 +382,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 done = term or trunc
                 if steps % 50 == 0:
                     progress.update(bar, note=f"episode {ep}: step {steps}")
-            nodes_done = int((info["node_status"] == 1).sum())
+            nodes_done = info["node_status"].count(DONE)
             outcome = ("success" if info["success"] else
                        "violation" if info["violation"] else "truncated")
             file = str(episode_path(rrd, ep, spec.name)) if args.rrd else ""

@@ -345,22 +345,13 @@ def draw_key(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63))
 
 
-# the per-node info arrays are compact (distances are whole numbers or inf, exact in float32;
-# progress is a fraction, as in the observation): a vector env step copies them for every env
-INFO_DTYPES = {"node_state": np.int32, "node_distance": np.float32, "node_progress": np.float32}
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
-
-
 class Episode:
-    """One running episode: positions, step count and the spec monitor, plus cached arrays.
+    """One running episode: positions, step count and the spec monitor.
 
-    The per-node arrays (state, distance, status, progress, observation template) depend only
-    on the monitor's configuration, so they are built once per configuration and kept on it
-    (``Monitor.hstate.cache``); a step just picks them up. Callers get copies.
+    Everything per node depends only on the monitor's configuration (an interned
+    ``HierarchyState``): ``info`` hands out its tuples as they are (immutable, so no copies),
+    and the observation template is built once per configuration and kept on it
+    (``hstate.cache``).
     """
 
     def __init__(self, core: MarketCore):
@@ -400,52 +391,39 @@ class Episode:
         return r
 
     def _refresh(self) -> None:
-        m = self.monitor
-        hs = m.hstate
-        arrays = hs.cache
-        if arrays is None:
-            arrays = hs.cache = self._arrays_of(hs)
-        self._arrays = arrays
+        hs = self.monitor.hstate
+        template = hs.cache
+        if template is None:
+            template = hs.cache = self._template_of(hs)
+        self._template = template
         self.terminated = term = hs.terminated
         self.truncated = self.t >= self._max_steps and not term
 
-    def _arrays_of(self, hs: Any) -> tuple[np.ndarray, ...]:
-        """(state, distance, status, progress, observation template) of a configuration."""
+    def _template_of(self, hs: Any) -> np.ndarray:
+        """The observation of a configuration with positions and time still zero."""
         feats = [f for s, p in zip(hs.status, hs.progress, strict=True)
                  for f in (s == 1, s == 2, p)]
-        return tuple(_frozen(a) for a in (
-            np.array(hs.state, dtype=INFO_DTYPES["node_state"]),
-            np.array(hs.distance, dtype=INFO_DTYPES["node_distance"]),
-            np.array(hs.status, dtype=np.int8),
-            np.array(hs.progress, dtype=INFO_DTYPES["node_progress"]),
-            np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)))
-
-    # read-only per-node arrays of the current configuration (renderers read them)
-    node_state = property(lambda self: self._arrays[0])
-    node_distance = property(lambda self: self._arrays[1])
-    node_status = property(lambda self: self._arrays[2])
-    node_progress = property(lambda self: self._arrays[3])
+        return np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
 
     def global_obs(self) -> np.ndarray:
         """The global state vector (see ``MarketCore``): positions, node features, time."""
-        g = self._arrays[4].copy()
+        g = self._template.copy()
         xy = self._xy
         g[:self.core.pos_size] = [c for p in self.positions for c in xy[p]]
         g[-1] = min(self.t * self._inv_t, 1.0)
         return g
 
     def info(self) -> dict[str, Any]:
-        """Fresh arrays every call (users keep infos; Gymnasium's checker insists)."""
+        """The info dict (fresh; its per-node tuples are shared, being immutable)."""
         m = self.monitor
         hs = m.hstate
-        state, distance, status, progress, _ = self._arrays
         return {
             "node_ids": self._node_ids,
-            "node_state": state.copy(),
-            "node_distance": distance.copy(),
-            "node_status": status.copy(),
-            "node_progress": progress.copy(),
-            "events": list(m.event_tuple) if m.event_tuple else [],
+            "node_state": hs.state,
+            "node_distance": hs.distance,
+            "node_status": hs.status,
+            "node_progress": hs.progress,
+            "events": m.event_tuple,
             "success": hs.success,
             "violation": hs.failed,
             "step": self.t,

@@ -139,11 +139,12 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
        automaton can no longer accept, e.g. a sub-task finished in the wrong order).
     2. Truncation: ``max_steps`` steps (default 500) without termination.
 
-    ``info`` (every step and at reset): ``node_ids``; per node ``node_state`` (DFA state,
-    int32), ``node_distance`` (effective distance to acceptance, ``inf`` once failed; float32,
-    exact: whole numbers), ``node_status`` (int8: 0 pending, 1 done, 2 failed),
-    ``node_progress`` (float32); ``events`` (``[(node, "done" | "failed"), ...]`` this step);
-    ``success``; ``violation``; ``invalid_move`` (per robot); ``step``.
+    ``info`` (every step and at reset): ``node_ids``; per node, as tuples in that order,
+    ``node_state`` (DFA state), ``node_distance`` (effective distance to acceptance, whole
+    numbers, ``inf`` once failed), ``node_status`` (0 pending, 1 done, 2 failed) and
+    ``node_progress`` (0 to 1); ``events`` (``((node, "done" | "failed"), ...)`` this step);
+    ``success``; ``violation``; ``invalid_move`` (bool array, per robot); ``step``. The tuples
+    are immutable and shared by every step in the same configuration: kept infos never change.
 
     ## Arguments
 
@@ -268,12 +269,13 @@ def _flat_starts(core: MarketCore) -> tuple[np.ndarray, ...]:
 
 def episode_frame(ep: Episode) -> Frame:
     m, c = ep.monitor, ep.core
+    hs = m.hstate
     return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
                  positions=tuple(ep.positions), node_ids=c.node_ids,
-                 node_state=ep.node_state, node_status=ep.node_status,
-                 node_distance=ep.node_distance, node_progress=ep.node_progress,
-                 events=tuple(m.events), t=ep.t, max_steps=c.max_steps, reward=ep.reward,
-                 success=m.success, violation=m.failed)
+                 node_state=hs.state, node_status=hs.status,
+                 node_distance=hs.distance, node_progress=hs.progress,
+                 events=m.event_tuple, t=ep.t, max_steps=c.max_steps, reward=ep.reward,
+                 success=hs.success, violation=hs.failed)
 
 
 class HLTLMarketVectorEnv(VectorEnv):
@@ -453,9 +455,10 @@ class HLTLMarketVectorEnv(VectorEnv):
             tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.event[i] == 2))
         return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
                      positions=tuple(self.positions[i].tolist()), node_ids=c.node_ids,
-                     node_state=mon.state[i].copy(), node_status=mon.status[i].copy(),
-                     node_distance=mon.distance[i].copy(),
-                     node_progress=mon.progress[i].copy(), events=events,
+                     node_state=tuple(mon.state[i].tolist()),
+                     node_status=tuple(mon.status[i].tolist()),
+                     node_distance=tuple(mon.distance[i].tolist()),
+                     node_progress=tuple(mon.progress[i].tolist()), events=events,
                      t=int(self.t[i]), max_steps=c.max_steps, reward=float("nan"),
                      success=bool(mon.success[i]), violation=bool(mon.failed[i]))
 

@@ -29,17 +29,17 @@ STATUS = ("pending", "done", "failed")
 
 @dataclass(frozen=True)
 class Frame:
-    """What a renderer sees of one env at one step (arrays in ``node_ids`` order)."""
+    """What a renderer sees of one env at one step (per-node tuples in ``node_ids`` order)."""
 
     world: Any
     spec: Any
     agent_ids: tuple[str, ...]
     positions: tuple[int, ...]
     node_ids: tuple[str, ...]
-    node_state: np.ndarray
-    node_status: np.ndarray
-    node_distance: np.ndarray
-    node_progress: np.ndarray
+    node_state: tuple[int, ...]
+    node_status: tuple[int, ...]
+    node_distance: tuple[float, ...]
+    node_progress: tuple[float, ...]
     events: tuple[tuple[str, str], ...]
     t: int
     max_steps: int

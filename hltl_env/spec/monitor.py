@@ -491,15 +491,15 @@ class Monitor:
         return self.hstate.failed
 
     def info(self) -> dict[str, Any]:
-        """Per-node breakdown (arrays in ``node_ids`` order), events, success and violation."""
+        """Per-node breakdown (tuples in ``node_ids`` order), events, success and violation."""
         hs = self.hstate
         return {
             "node_ids": self.node_ids,
-            "node_state": np.array(hs.state, dtype=np.int64),
-            "node_distance": np.array(hs.distance, dtype=np.float64),
-            "node_status": np.array(hs.status, dtype=np.int8),
-            "node_progress": np.array(hs.progress, dtype=np.float64),
-            "events": list(self.event_tuple),
+            "node_state": hs.state,
+            "node_distance": hs.distance,
+            "node_status": hs.status,
+            "node_progress": hs.progress,
+            "events": self.event_tuple,
             "success": hs.success,
             "violation": hs.failed,
         }

@@ -506,7 +506,7 @@ class RerunRenderer:
     def _info(frame: Any) -> dict[str, Any]:
         return {"node_state": frame.node_state, "node_distance": frame.node_distance,
                 "node_status": frame.node_status, "node_progress": frame.node_progress,
-                "events": list(frame.events), "success": frame.success,
+                "events": frame.events, "success": frame.success,
                 "violation": frame.violation}
 
     def render(self, frame: Any) -> None:

@@ -60,13 +60,13 @@ class Rollout:
 
     def info(self, t: int) -> dict[str, Any]:
         """The monitor's ``info()`` at letter ``t`` (what an env's info would carry)."""
-        ev = [(n, k) for s, n, k in self.events if s == t]
+        ev = tuple((n, k) for s, n, k in self.events if s == t)
         last = t == self.steps
         return {"node_ids": self.spec.node_ids,
-                "node_state": self.state[t], "node_distance": self.distance[t],
-                "node_status": np.array([STATUS_NAMES.index(s) for s in self.status[t]],
-                                        dtype=np.int8),
-                "node_progress": self.progress[t], "events": ev,
+                "node_state": tuple(self.state[t].tolist()),
+                "node_distance": tuple(self.distance[t].tolist()),
+                "node_status": tuple(STATUS_NAMES.index(s) for s in self.status[t]),
+                "node_progress": tuple(self.progress[t].tolist()), "events": ev,
                 "success": self.success and last, "violation": self.violation and last}
 
 

@@ -151,10 +151,10 @@ def test_actions_outside_the_space_raise_invalid_action_error():
 
 
 @pytest.mark.parametrize("reward", ["progress", "potential"])
-def test_episode_arrays_follow_the_monitor_and_are_fresh_on_every_call(reward):
-    """Random play across resets, with a monitor small enough to clear its tables often: the
-    cached per-configuration arrays always show the monitor's current lists, and no two calls
-    share memory."""
+def test_episode_info_and_observation_follow_the_monitor(reward):
+    """Random play across resets, with a monitor small enough to clear its tables often: info
+    shows the monitor's current values as immutable tuples, and the observation (built from a
+    per-configuration template) is a fresh writable array that shares no memory between calls."""
     from hltl_env.envs.core import NODE_FEATURES, Episode
 
     c = core("opp_task1", reward=reward)
@@ -172,21 +172,18 @@ def test_episode_arrays_follow_the_monitor_and_are_fresh_on_every_call(reward):
             ep.step(rng.integers(0, c.num_actions, c.num_agents).tolist())
             clears += m._size < size
         info, obs = ep.info(), ep.global_obs()
-        assert info["node_state"].tolist() == m.state
-        assert info["node_distance"].tolist() == m.distance
-        assert info["node_status"].tolist() == m.status
-        assert info["node_progress"].tolist() == np.float32(m.progress).tolist()
-        assert info["events"] == m.events and info["success"] == m.success
-        assert ep.terminated == m.terminated
+        for key, value in (("node_state", m.state), ("node_distance", m.distance),
+                           ("node_status", m.status), ("node_progress", m.progress),
+                           ("events", m.events)):
+            assert isinstance(info[key], tuple) and list(info[key]) == value, key
+        assert info["success"] == m.success and info["violation"] == m.failed
+        assert info["step"] == ep.t and ep.terminated == m.terminated
         feats = [f for s, p in zip(m.status, m.progress, strict=True)
                  for f in (s == 1, s == 2, p)]
         expect = np.array([v for p in ep.positions for v in c.xy[p]]
                           + feats + [min(ep.t / c.max_steps, 1.0)], dtype=np.float32)
         assert obs.dtype == np.float32 and obs.tolist() == expect.tolist()
         assert len(feats) == len(NODE_FEATURES) * c.num_tree_nodes
-        arrays = [a for a in (*info.values(), obs) if isinstance(a, np.ndarray)]
-        assert all(a.flags.writeable for a in arrays)
-        if prev is not None:
-            assert not any(np.shares_memory(a, b) for a in arrays for b in prev)
-        prev = arrays
+        assert obs.flags.writeable and (prev is None or not np.shares_memory(obs, prev))
+        prev = obs
     assert clears > 0

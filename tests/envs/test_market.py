@@ -24,8 +24,8 @@ from tests.envs.scripted import COMBOS, action_to, assert_same, core, run_phases
 
 register_envs()  # until hltl_env/__init__.py calls it
 
-INFO_KEYS = ("node_state", "node_distance", "node_status", "node_progress", "success",
-             "violation", "invalid_move", "step")
+NODE_KEYS = ("node_state", "node_distance", "node_status", "node_progress")
+INFO_KEYS = (*NODE_KEYS, "success", "violation", "invalid_move", "step")
 OPP1 = [  # opp_task1 by shortest paths: rendezvous at furniture, then each robot's errands
     {"r1": "furniture", "r2": "health"},
     {"r3": "furniture", "r2": "grocery"},
@@ -91,8 +91,10 @@ def test_reset_info_and_step_info_carry_the_per_node_breakdown():
     assert info["node_ids"] == env.hltl_spec.node_ids
     for key in INFO_KEYS:
         assert key in info
-    assert info["node_state"].shape == (18,) and info["invalid_move"].shape == (3,)
-    assert not info["success"] and not info["violation"] and info["events"] == []
+    for key in NODE_KEYS:
+        assert isinstance(info[key], tuple) and len(info[key]) == 18, key
+    assert info["invalid_move"].shape == (3,)
+    assert not info["success"] and not info["violation"] and info["events"] == ()
     _, _, _, _, info = env.step(np.zeros(3, dtype=int))
     assert info["step"] == 1 and set(INFO_KEYS) <= set(info)
 
@@ -171,7 +173,7 @@ def test_scripted_opp_task1_succeeds_with_every_node_done_in_order(map):
     assert done["t1"] == len(steps) == max(done.values())
     # progress reward telescopes: 1 per node plus 1 for success
     assert sum(s[0] for s in steps) == pytest.approx(len(env.hltl_spec.node_ids) + 1)
-    assert (info["node_status"] == 1).all() and (info["node_progress"] == 1).all()
+    assert set(info["node_status"]) == {1} and set(info["node_progress"]) == {1.0}
 
 
 def test_order_violation_r3_packing_then_dock_before_the_rendezvous_fails_the_root():
@@ -260,8 +262,7 @@ def test_sparse_and_potential_rewards_on_the_scripted_success(reward):
         return
     # r = gamma * Phi(s') - Phi(s) (+1 at success, Phi = 0 there), Phi = -sum of distances
     _, info0 = env.reset(seed=3)
-    phis = [-info0["node_distance"].sum(dtype=float)] + \
-        [-s[3]["node_distance"].sum(dtype=float) for s in steps]
+    phis = [-sum(info0["node_distance"])] + [-sum(s[3]["node_distance"]) for s in steps]
     phis[-1] = 0.0
     expected = [0.9 * b - a for a, b in zip(phis, phis[1:], strict=False)]
     expected[-1] += 1.0
@@ -291,8 +292,11 @@ def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, 
         else:
             assert r == vr[i]
         assert (term, trunc) == (vterm[i], vtrunc[i])
-        assert_same({k: info[k] for k in INFO_KEYS}, {k: vi[k][i] for k in INFO_KEYS},
-                    f"env {i} info")
+        for k in NODE_KEYS:  # the single env's tuples, batched in the vector env's dtypes
+            assert isinstance(info[k], tuple), k
+            assert_same(np.array(info[k], dtype=vi[k].dtype), vi[k][i], f"env {i} info.{k}")
+        rest = INFO_KEYS[len(NODE_KEYS):]
+        assert_same({k: info[k] for k in rest}, {k: vi[k][i] for k in rest}, f"env {i} info")
         ev = [(c.node_ids[k], "done" if e == 1 else "failed")
               for k, e in enumerate(vi["node_event"][i]) if e]
         assert sorted(ev) == sorted(info["events"])

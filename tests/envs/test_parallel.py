@@ -90,7 +90,7 @@ def test_agent_observation_is_the_joint_vector_with_its_own_position_first():
     jobs, jr, jterm, jtrunc, jinfo = j.step(acts)
     assert rew["r2"] == jr and term["r2"] == jterm
     assert [infos[a]["invalid_move"] for a in p.possible_agents] == list(jinfo["invalid_move"])
-    assert (infos["r1"]["node_state"] == jinfo["node_state"]).all()
+    assert all(infos[a]["node_state"] == jinfo["node_state"] for a in p.possible_agents)
 
 
 def test_invalid_and_missing_actions():

@@ -170,8 +170,9 @@ def test_info_carries_the_per_node_breakdown():
     run(m, [set(), {"a"}])
     info = m.info()
     assert info["node_ids"] == m.node_ids
-    assert info["node_status"].tolist() == m.status
-    assert info["events"] == [("t1_1", "done")]
+    assert info["node_status"] == tuple(m.status) and info["node_state"] == tuple(m.state)
+    assert info["node_progress"] == tuple(m.progress)
+    assert info["events"] == (("t1_1", "done"),)
     assert not info["success"] and not info["violation"]
 
 
