@@ -304,14 +304,7 @@ class Monitor:
 
     def step(self, positions: Sequence[int]) -> float:
         """Advance one letter (the positions after a step); returns the reward."""
-        bits = self._agent_bits
-        if bits is None:
-            return self._advance(self._mask_of_positions(positions))
-        g = i = 0
-        for p in positions:  # a counter beats zip and enumerate here (zip(strict=) is slowest)
-            g |= bits[i][p]
-            i += 1  # noqa: SIM113
-        return self._advance(g)
+        return self._advance(self._mask_of_positions(positions))
 
     def reset_label(self, true_atoms: Iterable[str]) -> None:
         """Like ``reset``, from the set of true atomic propositions (no map needed)."""
@@ -321,13 +314,25 @@ class Monitor:
         return self._advance(self.compiled.atoms_mask(true_atoms))
 
     def _mask_of_positions(self, positions: Sequence[int]) -> int:
+        """The atoms true at these positions (checked: one map node per agent)."""
         bits = self._agent_bits
         if bits is None:
             raise HLTLError("this monitor has no map; drive it with reset_label/step_label")
-        g = 0
-        for i, p in enumerate(positions):
-            g |= bits[i][p]
+        g = i = 0
+        try:
+            for p in positions:  # a counter beats zip and enumerate here (zip(strict=) is slowest)
+                g |= bits[i][p]
+                i += 1  # noqa: SIM113
+        except (IndexError, TypeError):
+            raise self._positions_error(positions) from None
+        if i != len(bits):
+            raise self._positions_error(positions)
         return g
+
+    def _positions_error(self, positions: Any) -> HLTLError:
+        agents, n = self.spec.agent_ids, len(self._agent_bits[0])
+        return HLTLError(f"positions must be one map node index in 0..{n - 1} per agent "
+                         f"({', '.join(agents)}), got {positions!r}")
 
     def _start(self, atoms_mask: int) -> None:
         start = self._starts.get(atoms_mask)

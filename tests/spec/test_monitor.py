@@ -165,6 +165,18 @@ def test_positions_drive_the_monitor_on_the_map():
     assert m.done_step == {"t1_1_1_1": 1}
 
 
+@pytest.mark.parametrize("bad", [[0, 1], [0, 1, 2, 3], [0, 1, 540], ["dock", 0, 0], 5])
+def test_positions_that_are_not_one_map_node_per_agent_are_a_clear_error(bad):
+    m = Monitor("opp_task1")
+    msg = r"one map node index in 0\.\.539 per agent \(r1, r2, r3\), got"
+    with pytest.raises(HLTLError, match=msg):
+        m.reset(bad)
+    m.reset([0, 1, 2])
+    with pytest.raises(HLTLError, match=msg):
+        m.step(bad)
+    assert m.t == 0 and m.step([0, 1, 2]) == 0.0  # a refused step changed nothing
+
+
 def test_info_carries_the_per_node_breakdown():
     m = monitor(SEQ)
     run(m, [set(), {"a"}])
