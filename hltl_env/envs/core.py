@@ -370,7 +370,6 @@ class Episode:
         self._move, self._mask = core.move_list, core.mask_list
         self._inv_t = 1.0 / core.max_steps
         self._max_steps = core.max_steps
-        self._node_ids = core.node_ids
 
     def reset(self, positions: list[int]) -> None:
         self.positions = list(positions)
@@ -414,17 +413,8 @@ class Episode:
         return g
 
     def info(self) -> dict[str, Any]:
-        """The info dict (fresh; its per-node tuples are shared, being immutable)."""
-        m = self.monitor
-        hs = m.hstate
-        return {
-            "node_ids": self._node_ids,
-            "node_state": hs.state,
-            "node_distance": hs.distance,
-            "node_status": hs.status,
-            "node_progress": hs.progress,
-            "events": m.event_tuple,
-            "success": hs.success,
-            "violation": hs.failed,
-            "step": self.t,
-        }
+        """The monitor's info (fresh; its per-node tuples are shared, being immutable) and the
+        step count."""
+        info = self.monitor.info()
+        info["step"] = self.t
+        return info
