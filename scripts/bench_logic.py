@@ -22,24 +22,12 @@ from rich.markup import escape
 from rich.table import Table
 
 from hltl_env.logic import parse, translate
+from hltl_env.logic.families import and_f, nested_f
 from hltl_env.logic.translate import BACKEND, _new_bdd
 
 ROOT = Path(__file__).resolve().parent.parent
 CHAIN_TARGET_S = 0.1
 SPECS_TARGET_S = 0.050
-
-
-def chain(n: int) -> str:
-    """``F(p1 & F(p2 & ... F pn))``: n + 1 states."""
-    text = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        text = f"p{i} & F({text})" if i < n - 1 else f"p{i} & F {text}"
-    return f"F({text})" if n > 1 else f"F {text}"
-
-
-def conjunction(n: int) -> str:
-    """``F p1 & ... & F pn``: 2**n states and 3**n edges in any DFA."""
-    return " & ".join(f"F p{i}" for i in range(1, n + 1))
 
 
 def timed(fn: Callable[[], object], repeat: int = 1) -> tuple[float, object]:
@@ -292,13 +280,13 @@ def main() -> int:
     else:
         console.print("[yellow]no specs/opp_task*.yaml found; spec row skipped[/yellow]")
 
-    chain_table, chain_t = family_table("chain F(p1 & F(p2 & ... F pn)): n+1 states", chain,
+    chain_table, chain_t = family_table("chain F(p1 & F(p2 & ... F pn)): n+1 states", nested_f,
                                         range(1, 21), repeat)
     console.print(chain_table)
     # 2**n states and 3**n edges: every DFA backend pays for that; n = 10 already has 59049 edges.
     conj_max = 8 if args.quick else 10
     conj_table, _ = family_table(f"conjunction F p1 & ... & F pn: 2^n states (stops at n = "
-                                 f"{conj_max}: 3^n edges)", conjunction, range(1, conj_max + 1), 1)
+                                 f"{conj_max}: 3^n edges)", and_f, range(1, conj_max + 1), 1)
     console.print(conj_table)
 
     results = [("n = 20 chain translates < 0.1 s", chain_t[20] < CHAIN_TARGET_S,

@@ -1,9 +1,18 @@
 """The LLM pipeline: multi-sentence instructions -> hierarchical LTL spec, verified in a loop.
 
->>> from hltl_env.nl import translate, CassetteLLM, Cassette       # doctest: +SKIP
->>> tr = translate(text, world=load_map("supermarket"), agents={"r1": "dock"},
-...                llm=OpenAIChat("gpt-4o", base_url=...))            # doctest: +SKIP
->>> write_spec(tr, "task.yaml")                                     # doctest: +SKIP
+>>> from hltl_env.nl import Cassette, CassetteLLM, translate
+>>> from hltl_env.nl.cassettes import resolve_cassette
+>>> from hltl_env.spec import load_spec
+>>> from hltl_env.world import load_map
+>>> text = load_spec("opp_task2").instruction                 # the paper's order-picking task 2
+>>> llm = CassetteLLM(Cassette.load(resolve_cassette("opp_task2")), "replay")  # GPT-4, offline
+>>> tr = translate(text, world=load_map("supermarket"), agents={"r1": "dock"}, llm=llm,
+...                name="opp_task2")
+>>> tr.formulas["t1"]
+'F(t1_1 & F(t1_2 & F t1_3))'
+
+A live endpoint instead: ``llm=OpenAIChat("gpt-4o", base_url=...)``; ``write_spec(tr,
+"task.yaml")`` then writes the spec (atomically).
 
 Stages (``pipeline``): decompose (LLM) -> structure (``tree.parse_outline``) -> relations
 (``relations``: LLM or rule-based reader, compiled to LTLf) -> grounding (``grounding``: LLM or

@@ -2,8 +2,8 @@
 
 >>> from hltl_env.planning import plan
 >>> p = plan("opp_task2", "supermarket_regions", planner="exact",
-...          starts={"r1": "dock.n"})                          # doctest: +SKIP
->>> p.makespan, p.done_step["t1"]                               # doctest: +SKIP
+...          starts={"r1": "dock.n"})
+>>> p.makespan, p.done_step["t1"]
 (98, 98)
 
 ``planner="exact"``: A* on makespan (optimal on the regions map, see ``exact``);

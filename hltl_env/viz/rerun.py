@@ -99,8 +99,18 @@ class EpisodeRecorder:
     env step, where ``info`` is the monitor's per-node breakdown (``Monitor.info()``, which
     the envs' ``info`` carries); ``close()`` flushes and finishes the file (also on ``with``).
 
-    >>> from hltl_env.world import load_map                      # doctest: +SKIP
-    >>> rec = EpisodeRecorder(load_map("supermarket"), "opp_task2", "ep.rrd")
+    >>> import pathlib, tempfile
+    >>> from hltl_env.spec import Monitor
+    >>> from hltl_env.world import load_map
+    >>> world = load_map("supermarket")
+    >>> m, start = Monitor("opp_task2", world), [int(world.regions["dock"][0])]
+    >>> m.reset(start)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "ep.rrd"
+    >>> with EpisodeRecorder(world, "opp_task2", path) as rec:
+    ...     rec.reset(start, m.info())
+    ...     rec.step(start, m.step(start), m.info())
+    >>> path.stat().st_size > 0
+    True
     """
 
     def __init__(self, world: Any, spec: Any, path: str | Path | None = None, *,
@@ -414,8 +424,14 @@ class RerunRecorder(_EpisodeFiles, gym.Wrapper):
     ``path`` and episode k writes ``<stem>-ep<k>.rrd`` (``episode_path``). ``paths`` lists the
     files written so far.
 
-    >>> env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2"), "out/run.rrd")
-    ... # doctest: +SKIP
+    >>> import pathlib, tempfile
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "run.rrd"
+    >>> env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2"), out)
+    >>> _ = env.reset(seed=0)
+    >>> _ = env.step(env.action_space.sample())
+    >>> env.close()
+    >>> [p.name for p in env.paths]
+    ['run.rrd']
     """
 
     def __init__(self, env: gym.Env, path: str | Path = DEFAULT_PATH, *, trail: int = 8):

@@ -11,19 +11,9 @@ from hypothesis import given, settings
 
 from hltl_env.logic import DFA, equivalent, evaluate, parse, translate
 from hltl_env.logic import formula as fm
+from hltl_env.logic.families import and_f, nested_f
 
 from .strategies import formulas, trace_lists
-
-
-def chain(n: int) -> str:
-    text = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        text = f"p{i} & F({text})" if i < n - 1 else f"p{i} & F {text}"
-    return f"F({text})" if n > 1 else f"F {text}"
-
-
-def conjunction(n: int) -> str:
-    return " & ".join(f"F p{i}" for i in range(1, n + 1))
 
 
 @settings(max_examples=2500, deadline=None)
@@ -83,7 +73,7 @@ def test_dfa_is_complete_and_states_are_numbered_in_bfs_order(f):
 def test_chain_of_n_eventualities_has_n_plus_1_states_and_no_trap(n):
     # One state per prefix p1..pk already seen (k = 0..n-1) plus the accepting sink. There is no
     # trap: F never fails on a finite prefix, so every state can still reach acceptance.
-    dfa = translate(chain(n))
+    dfa = translate(nested_f(n))
     assert dfa.num_states == n + 1
     assert np.isfinite(dfa.distance).all()
     assert dfa.distance[0] == 1  # one letter with every p_i true satisfies the whole chain
@@ -92,7 +82,7 @@ def test_chain_of_n_eventualities_has_n_plus_1_states_and_no_trap(n):
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 6])
 def test_conjunction_of_n_eventualities_has_2_to_the_n_states(n):
-    dfa = translate(conjunction(n))
+    dfa = translate(and_f(n))
     assert dfa.num_states == 2 ** n
     assert len(dfa.edges) == 3 ** n  # subset-to-superset edges
 
@@ -100,8 +90,8 @@ def test_conjunction_of_n_eventualities_has_2_to_the_n_states(n):
 def test_raw_construction_has_an_extra_initial_state_that_minimisation_removes():
     # The raw initial state is the obligation X(F p1 & F p2); the state "nothing seen yet" is
     # X F p1 & X F p2 -- a different BDD with the same language, merged by minimisation.
-    assert translate(conjunction(2), minimize=False).num_states == 5
-    assert translate(conjunction(2)).num_states == 4
+    assert translate(and_f(2), minimize=False).num_states == 5
+    assert translate(and_f(2)).num_states == 4
 
 
 @pytest.mark.parametrize(("f", "g"), [
@@ -157,7 +147,7 @@ def test_translate_is_cached_and_accepts_text():
 
 def test_wide_alphabets_translate_symbolically():
     # A 4-step chain with G over 16 negated propositions: 20 APs, no letter enumeration needed.
-    text = f"{chain(4)} & G({' & '.join(f'!q{i}' for i in range(16))})"
+    text = f"{nested_f(4)} & G({' & '.join(f'!q{i}' for i in range(16))})"
     dfa = translate(text)
     assert len(dfa.aps) == 20
     assert dfa.num_states == 6  # chain states + trap
