@@ -227,8 +227,8 @@ class HierarchyState:
     A monitor interns them, so equal configurations are one object: ``next`` memoises the
     transitions out of it (atoms mask -> (next, reward, events); see
     ``Monitor._transition``), and callers may keep a per-configuration cache in ``cache``
-    (the envs keep their numpy arrays there). All other fields are tuples or scalars and must
-    not change.
+    (the envs keep their observation template there). All other fields are tuples or scalars
+    and must not change; ``info()`` hands the per-node tuples out as they are.
     """
 
     __slots__ = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
