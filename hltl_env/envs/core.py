@@ -9,9 +9,9 @@ into plain numpy tables once, so a step is table look-ups plus one monitor step:
   then the elapsed-time fraction. An agent's observation is the same vector with its own (x, y)
   moved to the front (``agent_index[i]`` gathers it).
 
-Start positions come from ``sample_starts``, a counter-based draw from a key the env's seeded
-``np_random`` gives, so the single envs and the vector env (which resets many sub-envs in one numpy
-pass) draw the same cells. ``StartStream`` is the single envs' side of it.
+Start positions come from a counter-based draw from a key the env's seeded ``np_random`` gives:
+``sample_one`` in plain Python for the single envs (``StartStream``), and the compiled
+``envs.kernel.sample_start`` (``sample_starts``, the vector env's resets) draw the same cells.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import REWARDS, CompiledSpec, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
@@ -78,7 +79,7 @@ class MarketCore:
         self._build_actions()
         self._build_layout()
         self._default_groups: list | None = None
-        self._salt = np.arange(1, self.num_agents + 1, dtype=np.uint64) * _GOLDEN  # wraps
+        self._default_flat: tuple[np.ndarray, ...] | None = None
         self.start = self.parse_start(start)
 
     # -- actions -------------------------------------------------------------------------------
@@ -232,6 +233,23 @@ class MarketCore:
             out.append((idx, cells.astype(np.int64), -1))
         return out
 
+    def flat_start_groups(self, start: dict[str, tuple[str, Any]] | None = None
+                          ) -> tuple[np.ndarray, ...]:
+        """``start_groups(start)`` as the flat arrays ``envs.kernel.sample_start`` reads."""
+        if (start is None or start is self.start) and self._default_flat is not None:
+            return self._default_flat
+        groups = self.start_groups(start)
+        cells = [np.zeros(0, np.int64) if c is None else c for _, c, _ in groups]
+        flat = (np.array([a for idx, _, _ in groups for a in idx], dtype=np.int64),
+                np.cumsum([0] + [len(idx) for idx, _, _ in groups]).astype(np.int64),
+                np.concatenate(cells).astype(np.int64),
+                np.cumsum([0] + [len(c) for c in cells]).astype(np.int64),
+                np.array([f if c is None else -1 for _, c, f in groups], dtype=np.int64),
+                np.zeros(self.num_agents, dtype=np.int64))
+        if start is None or start is self.start:
+            self._default_flat = flat
+        return flat
+
     def sample_starts(self, keys: np.ndarray, episodes: np.ndarray,
                       start: dict[str, tuple[str, Any]] | None = None) -> np.ndarray:
         """Start nodes ``(M, agents)`` for M episodes, each given by a 63-bit ``key`` (drawn from
@@ -240,40 +258,21 @@ class MarketCore:
         Agents sharing a start region get distinct cells of it (every cell is used once before
         any repeats when the region is smaller than the group), uniformly, as
         ``world.start_nodes`` draws them. The draw is a counter-based hash of (key, episode,
-        agent), so the vector env resets any set of sub-envs in one numpy pass and still
-        reproduces each sub-env's single-env twin exactly.
+        agent), so the vector env resets any set of sub-envs in one compiled pass and still
+        reproduces each sub-env's single-env twin (``sample_one``) exactly.
         """
         keys = np.asarray(keys, dtype=np.uint64).reshape(-1)
-        if keys.size == 1:
-            ep = int(np.asarray(episodes).reshape(-1)[0])
-            return np.array([self.sample_one(int(keys[0]), ep, start)], dtype=np.int64)
-        episodes = np.asarray(episodes, dtype=np.uint64).reshape(-1)
-        M, A = keys.size, self.num_agents
-        out = np.empty((M, A), dtype=np.int64)
-        base = keys ^ _mix(episodes * np.uint64(A) + _GOLDEN)
-        for idx, cells, fixed in self.start_groups(start):
-            if cells is None:
-                out[:, idx[0]] = fixed
-                continue
-            m = cells.size
-            chosen: list[np.ndarray] = []  # indices into cells, of this round so far
-            for j, agent in enumerate(idx):
-                if j % m == 0:
-                    chosen = []
-                left = m - len(chosen)
-                bits = _mix(base + self._salt[agent])
-                pick = (bits % np.uint64(left)).astype(np.int64)
-                # the pick-th cell not chosen yet: step over chosen indices in increasing order
-                for c in sorted_columns(chosen):
-                    pick += pick >= c
-                chosen.append(pick)
-                out[:, agent] = cells[pick]
+        episodes = np.asarray(episodes, dtype=np.int64).reshape(-1)
+        if episodes.shape != keys.shape:
+            raise HLTLError(f"sample_starts: {keys.size} keys but {episodes.size} episode numbers")
+        out = np.empty((keys.size, self.num_agents), dtype=np.int64)
+        sample_rows(keys, episodes, out, self.flat_start_groups(start))
         return out
-
 
     def sample_one(self, key: int, episode: int,
                    start: dict[str, tuple[str, Any]] | None = None) -> list[int]:
-        """``sample_starts`` for one episode in plain Python ints (same numbers, ~20x faster)."""
+        """``sample_starts`` for one episode in plain Python ints: the same numbers, with nothing
+        to compile when a single env starts."""
         A = self.num_agents
         base = key ^ _mix_int((episode * A + _G) & _MASK)
         out = [0] * A
@@ -302,26 +301,6 @@ def _mix_int(x: int) -> int:
     x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
     x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK
     return x ^ (x >> 31)
-
-
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
-
-
-def _mix(x: np.ndarray) -> np.ndarray:
-    """SplitMix64's finaliser: a well-mixed 64-bit hash, elementwise (uint64 arithmetic wraps)."""
-    x = np.asarray(x, dtype=np.uint64)
-    x = (x ^ (x >> np.uint64(30))) * _M1
-    x = (x ^ (x >> np.uint64(27))) * _M2
-    return x ^ (x >> np.uint64(31))
-
-
-def sorted_columns(cols: list[np.ndarray]) -> list[np.ndarray]:
-    """The chosen indices of each row in increasing order (rows sorted independently)."""
-    if len(cols) <= 1:
-        return cols
-    s = np.sort(np.stack(cols, axis=1), axis=1)
-    return [s[:, k] for k in range(s.shape[1])]
 
 
 class StartStream:

@@ -3,7 +3,7 @@
 ``move_rows`` checks the actions and moves every sub-env, or draws its next start (a next-step
 auto-reset, as ``MarketCore.sample_one`` draws it); ``hltl_env.spec.kernel.advance_rows`` reads
 the letters; ``finish_rows`` writes rewards, episode ends, observations and masks. No numpy
-temporaries: at N = 4096 a step costs about what the bare movement costs.
+temporaries: at N = 4096 a step costs about 10% more than the bare movement.
 
 Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
 ``(done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
@@ -61,6 +61,13 @@ def sample_start(key, episode, out, starts):  # pragma: no cover - compiled
             chosen[c] = pick
             count += 1
             out[agent] = cells[c0 + pick]
+
+
+@njit(cache=True, nogil=True)
+def sample_rows(keys, episodes, out, starts):  # pragma: no cover - compiled
+    """``sample_start`` for every row: ``out[i]`` gets the start of ``(keys[i], episodes[i])``."""
+    for i in range(keys.shape[0]):
+        sample_start(keys[i], episodes[i], out[i], starts)
 
 
 @njit(cache=True, nogil=True)

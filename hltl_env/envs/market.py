@@ -255,18 +255,6 @@ def _keep_freed_memory() -> None:
     mallopt(M_TRIM_THRESHOLD, 256 << 20)
 
 
-def _flat_starts(core: MarketCore) -> tuple[np.ndarray, ...]:
-    """``core.start_groups()`` as the flat arrays ``envs.kernel.sample_start`` reads."""
-    groups = core.start_groups()
-    cells = [np.zeros(0, np.int64) if c is None else c for _, c, _ in groups]
-    return (np.array([a for idx, _, _ in groups for a in idx], dtype=np.int64),
-            np.cumsum([0] + [len(idx) for idx, _, _ in groups]).astype(np.int64),
-            np.concatenate(cells).astype(np.int64),
-            np.cumsum([0] + [len(c) for c in cells]).astype(np.int64),
-            np.array([f if c is None else -1 for _, c, f in groups], dtype=np.int64),
-            np.zeros(core.num_agents, dtype=np.int64))
-
-
 def episode_frame(ep: Episode) -> Frame:
     m, c = ep.monitor, ep.core
     hs = m.hstate
@@ -283,7 +271,7 @@ class HLTLMarketVectorEnv(VectorEnv):
 
     A step is three compiled passes over the sub-envs, with no numpy temporaries: move (or draw
     the next start), read the letters (``BatchMonitor``), write rewards, ends and observations
-    (``hltl_env.envs.kernel``). At N = 4096 that is about as fast as the bare movement.
+    (``hltl_env.envs.kernel``). At N = 4096 that is ~90% of the bare movement's speed.
 
     Same kwargs, spaces (batched), rewards and info as ``HLTLMarketEnv``; sub-env ``i`` equals a
     ``HLTLMarketEnv`` reset with seed ``seed + i`` (or ``seed[i]`` for a list) and stepped with
@@ -340,7 +328,7 @@ class HLTLMarketVectorEnv(VectorEnv):
         self._invalid = np.zeros((N, A), dtype=bool)
         self._keys: np.ndarray | None = None  # per sub-env start key and episode counter
         self._episodes = np.zeros(N, dtype=np.int64)
-        self._starts = _flat_starts(c)
+        self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         m = self.monitor
         self._monitor_out = (m.status, m.progress, m.reward, m.terminated)

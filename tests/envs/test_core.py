@@ -93,9 +93,11 @@ def test_vectorised_starts_equal_one_at_a_time_starts():
     c = core("opp_task3")
     keys = np.array([1, 2**62 + 7, 99], dtype=np.uint64)
     eps = np.array([0, 4, 17])
-    batch = c.sample_starts(keys, eps)
-    for k, e, row in zip(keys, eps, batch, strict=True):
-        assert list(starts(c, int(k), int(e))) == list(row)
+    override = c.parse_start({"r1": "3,2", "r2": "packing", "r3": "packing"})
+    for start in (None, override):  # the compiled batch draw and the single envs' Python draw
+        batch = c.sample_starts(keys, eps, start)
+        for k, e, row in zip(keys, eps, batch, strict=True):
+            assert c.sample_one(int(k), int(e), start) == list(row)
 
 
 def test_start_override_accepts_node_names_indices_and_regions():

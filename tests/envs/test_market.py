@@ -328,10 +328,9 @@ def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, 
 ])
 def test_compiled_start_draw_equals_the_single_envs_draw(map, start):
     from hltl_env.envs.kernel import sample_start
-    from hltl_env.envs.market import _flat_starts
 
     c = MarketCore("opp_task1", map=map, start=start)
-    flat, out = _flat_starts(c), np.zeros(c.num_agents, dtype=np.int64)
+    flat, out = c.flat_start_groups(), np.zeros(c.num_agents, dtype=np.int64)
     rng = np.random.default_rng(0)
     for key in rng.integers(0, 2**63, size=50, dtype=np.uint64):
         for episode in (0, 1, 7):
