@@ -119,6 +119,7 @@ class BatchMonitor:
 
         ``positions`` has shape (N, agents), for all rows; only ``rows`` are read.
         """
+        positions = self._checked(positions)
         what = np.full(self.num_envs, RESET if rows is None else SKIP, dtype=np.int8)
         if rows is not None:
             what[rows] = RESET
@@ -126,10 +127,29 @@ class BatchMonitor:
 
     def step(self, positions: np.ndarray) -> np.ndarray:
         """Advance every running row; terminated rows stay frozen and get 0."""
-        self.advance(self._step_all, positions)
+        self.advance(self._step_all, self._checked(positions))
         return self.reward.copy()
 
     def advance(self, what: np.ndarray, positions: np.ndarray) -> None:
-        """Per row, as ``what`` (int8) says: ``kernel.SKIP``, ``STEP`` or ``RESET``."""
+        """Per row, as ``what`` (int8) says: ``kernel.SKIP``, ``STEP`` or ``RESET``.
+
+        ``positions`` is not checked here (the vector env's hot path passes its own); ``reset``
+        and ``step`` check it, as the compiled loop does not check its indices.
+        """
         advance_rows(what, np.asarray(positions, dtype=np.int64), self._reward_code,
                      self.gamma, self.rows, self.tables, self.start_cache)
+
+    def _checked(self, positions: Any) -> np.ndarray:
+        """``positions`` as int64, or an error: one map node index per env and agent."""
+        p = np.asarray(positions)
+        A, n = self.compiled.agent_bits.shape
+        got = f"{p.dtype} {p.shape}"
+        ok = p.shape == (self.num_envs, A) and p.dtype.kind in "iu"
+        if ok and p.size:
+            lo, hi = int(p.min()), int(p.max())
+            ok, got = lo >= 0 and hi < n, f"{got} with values {lo}..{hi}"
+        if not ok:
+            raise HLTLError(f"positions must be an int array of shape ({self.num_envs}, {A}) of "
+                            f"map node indices in 0..{n - 1} (agents "
+                            f"{', '.join(self.spec.agent_ids)}), got {got}")
+        return p.astype(np.int64, copy=False)

@@ -177,6 +177,19 @@ def test_positions_that_are_not_one_map_node_per_agent_are_a_clear_error(bad):
     assert m.t == 0 and m.step([0, 1, 2]) == 0.0  # a refused step changed nothing
 
 
+@pytest.mark.parametrize("bad", [np.zeros((4, 2), int), np.zeros((4, 3)), np.full((4, 3), 540),
+                                 np.full((4, 3), -1), np.zeros((3, 3), int)])
+def test_batch_monitor_refuses_positions_its_compiled_loop_would_read_out_of_bounds(bad):
+    b = BatchMonitor("opp_task1", load_map("supermarket"), 4)
+    msg = r"int array of shape \(4, 3\) of map node indices in 0\.\.539 \(agents r1, r2, r3\)"
+    with pytest.raises(HLTLError, match=msg):
+        b.reset(bad)
+    b.reset(np.zeros((4, 3), dtype=int))
+    with pytest.raises(HLTLError, match=msg):
+        b.step(bad)
+    assert b.t.tolist() == [0] * 4 and b.step(np.zeros((4, 3), dtype=np.int32)).tolist() == [0] * 4
+
+
 def test_info_carries_the_per_node_breakdown():
     m = monitor(SEQ)
     run(m, [set(), {"a"}])
