@@ -112,6 +112,7 @@ class CompiledSpec:
         # distance tables for every set of frozen children: letters with a frozen child's bit
         # set are impossible (rule 4)
         self.distances = [_Distances(d) for d in self.dfas]
+        self._distance_lists: list[dict[int, list[float]]] | None = None
         self._ground(world)
 
     def step_plan(self) -> list[tuple]:
@@ -123,8 +124,11 @@ class CompiledSpec:
                  self.parent[k], self.bit_in_parent[k]) for k in self.order]
 
     def distance_lists(self) -> list[dict[int, list[float]]]:
-        """Per node: frozen-children mask -> distance per state, as lists (computed on demand)."""
-        return [_DistanceLists(by) for by in self.distances]
+        """Per node: frozen-children mask -> distance per state, as lists (computed on demand,
+        once per compiled spec: every monitor, planner model and stepper shares them)."""
+        if self._distance_lists is None:
+            self._distance_lists = [_DistanceLists(by) for by in self.distances]
+        return self._distance_lists
 
     def _ground(self, world: Any) -> None:
         """For each agent and map node, the bitmask of atoms true when the agent stands there."""

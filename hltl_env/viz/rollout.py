@@ -104,10 +104,10 @@ def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[
     m.reset(pos[0].tolist())
     rewards, prog, state, dist, status, events, invalid = [0.0], [], [], [], [], [], []
 
-    def snap(t: int) -> None:
-        prog.append(list(m.progress))
-        state.append(list(m.state))
-        dist.append(list(m.distance))
+    def snap(t: int) -> None:  # the monitor's readers return fresh lists
+        prog.append(m.progress)
+        state.append(m.state)
+        dist.append(m.distance)
         status.append([STATUS_NAMES[s] for s in m.status])
         events.extend((t, n, k) for n, k in m.events)
 
