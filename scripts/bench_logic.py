@@ -23,7 +23,7 @@ from rich.table import Table
 
 from hltl_env.logic import parse, translate
 from hltl_env.logic.families import and_f, nested_f
-from hltl_env.logic.translate import BACKEND, _new_bdd
+from hltl_env.logic.translate import BACKEND, new_bdd
 
 ROOT = Path(__file__).resolve().parent.parent
 CHAIN_TARGET_S = 0.1
@@ -127,7 +127,7 @@ def step_rows(steps: int = 200_000) -> list[tuple[str, float]]:
         return q
 
     # Baseline: evaluate the edge guards with BDDs at run time (what the table avoids).
-    bdd = _new_bdd()
+    bdd = new_bdd()
     names = [f"p{i}" for i in range(len(dfa.aps))]
     bdd.declare(*names)
     guards: list[list[tuple[int, object]]] = [[] for _ in range(dfa.num_states)]

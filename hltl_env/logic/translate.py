@@ -34,14 +34,14 @@ from hltl_env.logic.parser import parse
 try:  # CUDD is much faster; fall back to the pure-Python BDDs of dd.
     from dd import cudd as _bddmod
 
-    def _new_bdd() -> Any:
+    def new_bdd() -> Any:
         b = _bddmod.BDD(memory_estimate=2**18, initial_cache_size=2**8)  # soft targets; grows
         b.configure(reordering=False)
         return b
 except ImportError:  # pragma: no cover - depends on the dd build
     from dd import autoref as _bddmod
 
-    def _new_bdd() -> Any:
+    def new_bdd() -> Any:
         b = _bddmod.BDD()
         b.configure(reordering=False)
         return b
@@ -58,7 +58,7 @@ class _Builder:
         self.f = f
         self.aps = tuple(sorted(f.aps))
         self.k = len(self.aps)
-        b = self.bdd = _new_bdd()
+        b = self.bdd = new_bdd()
         self.apnames = [f"p{i}" for i in range(self.k)]
         if self.apnames:
             b.declare(*self.apnames)

@@ -6,8 +6,10 @@ from hltl_env.spec.model import Agent, Proposition, Role, Spec, load_spec, save_
 from hltl_env.spec.monitor import (
     DONE,
     FAILED,
+    INACTIVE,
     PENDING,
     REWARDS,
+    SEMANTICS,
     STATUS_NAMES,
     CompiledSpec,
     Monitor,
@@ -15,7 +17,8 @@ from hltl_env.spec.monitor import (
 )
 
 __all__ = [
-    "DONE", "FAILED", "PENDING", "REWARDS", "STATUS_NAMES", "Agent", "BatchMonitor",
+    "DONE", "FAILED", "INACTIVE", "PENDING", "REWARDS", "SEMANTICS", "STATUS_NAMES", "Agent",
+    "BatchMonitor",
     "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecWarning",
     "load_spec", "save_spec", "validate",
 ]

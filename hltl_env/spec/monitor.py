@@ -1,29 +1,43 @@
 """The hierarchy monitor: automaton progress of every node of a spec, and the reward it pays.
 
-Semantics (DESIGN.md section 5), shared with the planner and the tests:
+Semantics (DESIGN.md section 5), shared with the vector kernel, the planners and the RL stepper:
 
 1. Letter 0 is the label of the initial positions (``reset``); letter t the label after step t.
-2. Every node's DFA runs from letter 0. A node is *done* at the first letter its DFA accepts, and
-   is then frozen.
-3. A composite proposition (a child id) is true at exactly one letter: the one at which the child
+2. A node is *inactive*, *pending* (active), *done* or *failed*. With ``semantics="activation"``
+   (the default) only the root is active at reset, and activation propagates down before letter
+   0 is read; with ``semantics="event"`` (the Hierarchical-LTL-STAP reading) every node is
+   active from letter 0 and never becomes inactive.
+3. An active node runs its DFA from the initial state on the letters read after it became active;
+   it is *done* at the first letter its DFA accepts, and is then frozen.
+4. A composite proposition (a child id) is true at exactly one letter: the one at which the child
    becomes done. Nodes are updated bottom-up, so a parent sees its children's events in the same
-   step.
-4. A node *fails* when its DFA can no longer reach acceptance using only letters still possible:
-   frozen (done or failed) children never fire again. The episode succeeds when the root is done
-   and fails when the root fails.
+   letter.
+5. Relevance: child ``c`` is relevant in its parent's state ``q`` when its event alone makes a
+   difference there (``hltl_env.logic.relevance``); precomputed per (node, state) as a bitmask.
+6. After a letter, activity is recomputed top-down: an inactive child relevant in its active
+   parent's new state becomes active (from the next letter); a pending child that is no longer
+   relevant, or whose parent is no longer pending, becomes inactive with its whole subtree reset.
+7. A node *fails* when its DFA can no longer reach acceptance, counting as impossible only the
+   events of children that are done or failed in this run. The episode succeeds when the root is
+   done and fails when the root fails.
+
+Distances: a pending node's effective distance comes from the distance table of its frozen
+children; an inactive node counts with its reset distance (the distance after letter 0, or the
+DFA's initial distance for a node inactive then), a done node 0, a failed one ``inf``.
 
 Reward modes: ``"progress"`` (default) pays, per node, the normalised drop of its effective
-distance to acceptance, ``(d_prev - d_now) / d_reset`` -- it telescopes to 1 for a node that gets
-done and to 0 for one that fails -- plus +1 on success and -1 on failure; ``"potential"`` pays the
-sparse reward plus ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` (``Phi = 0`` at
-termination); ``"sparse"`` pays +1 / -1 at the end only. A failed node counts with its reset
-distance in both shaped modes.
+distance, ``(d_prev - d_now) / d_reset`` -- it telescopes to 1 for a node that gets done and to
+0 for one that fails or is reset -- plus +1 on success and -1 on failure; ``"potential"`` pays
+the sparse reward plus ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` (``Phi = 0``
+at termination); ``"sparse"`` pays +1 / -1 at the end only. A failed node counts with its reset
+distance in both shaped modes; an inactive node that stays inactive earns nothing.
 
 Everything formula-related is compiled once (``CompiledSpec``): per node a DFA transition table
-over the node's own propositions, and per set of frozen children a distance table;
-``advance_nodes`` walks one letter through them. ``Monitor`` steps one episode in plain Python and
-memoises that walk per (hierarchy configuration, letter), so a repeated step is one dictionary
-lookup; ``hltl_env.spec.batch.BatchMonitor`` steps N episodes through a compiled kernel.
+over the node's own propositions, per set of frozen children a distance table, and per state the
+relevant children; ``advance_nodes`` walks one letter through them. ``Monitor`` steps one
+episode in plain Python and memoises that walk per (hierarchy configuration, letter), so a
+repeated step is one dictionary lookup; ``hltl_env.spec.batch.BatchMonitor`` steps N episodes
+through a compiled kernel.
 """
 
 from __future__ import annotations
@@ -36,11 +50,13 @@ import numpy as np
 
 from hltl_env.errors import HLTLError, SpecError
 from hltl_env.logic import translate
+from hltl_env.logic.relevance import relevant_events
 from hltl_env.spec.model import Spec, load_spec
 
-PENDING, DONE, FAILED = 0, 1, 2
-STATUS_NAMES = ("pending", "done", "failed")
+PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3
+STATUS_NAMES = ("pending", "done", "failed", "inactive")
 REWARDS = ("progress", "potential", "sparse")
+SEMANTICS = ("activation", "event")
 INF = math.inf
 
 
@@ -73,9 +89,15 @@ class _DistanceLists(dict):
 
 
 class CompiledSpec:
-    """A spec turned into tables: DFAs, child bits, distance tables, proposition grounding."""
+    """A spec turned into tables: DFAs, child bits, distance tables, relevance, grounding.
 
-    def __init__(self, spec: Spec, world: Any = None):
+    ``semantics`` (``"activation"`` or ``"event"``, DESIGN.md section 5) fixes ``relevant``:
+    per node and DFA state, the local bits of the children that are active there (under
+    ``"event"`` every child, always).
+    """
+
+    def __init__(self, spec: Spec, world: Any = None, semantics: str = "activation"):
+        self.semantics = check_semantics(semantics)
         if spec.roles:
             raise SpecError(f"spec has unbound roles {sorted(spec.roles)}; bind them to robots "
                             "first (spec.bind(...), or let the planner allocate them)",
@@ -112,8 +134,61 @@ class CompiledSpec:
         # distance tables for every set of frozen children: letters with a frozen child's bit
         # set are impossible (rule 4)
         self.distances = [_Distances(d) for d in self.dfas]
+        self.initial_distance = [float(d.distance[0]) for d in self.dfas]
         self._distance_lists: list[dict[int, list[float]]] | None = None
+        # descendants of every node (walk order: children before parents), for subtree resets
+        self.subtree: list[tuple[int, ...]] = [()] * K
+        for k in self.order:
+            self.subtree[k] = tuple(x for _, ch in self.child_bits[k]
+                                    for x in (*self.subtree[ch], ch))
+        self.activation = semantics == "activation"
+        if self.activation:
+            self._check_one_event_per_letter()
+            self.relevant = [relevant_events(d, sum(b for b, _ in self.child_bits[k]))
+                             for k, d in enumerate(self.dfas)]
+        else:
+            self.relevant = [[sum(b for b, _ in self.child_bits[k])] * d.num_states
+                             for k, d in enumerate(self.dfas)]
         self._ground(world)
+
+    def _check_one_event_per_letter(self) -> None:
+        """Under activation a parent must be satisfiable with one child event per letter: a
+        child starts only when its parent needs it, so two children never finish together on
+        purpose (``F(a & b)`` is unsatisfiable in practice)."""
+        for k, kids in enumerate(self.child_bits):
+            if len(kids) < 2:
+                continue
+            dfa = self.dfas[k]
+            events = sum(b for b, _ in kids)
+            letters = np.arange(dfa.num_letters)
+            ev = letters & events
+            single = (ev & (ev - 1)) == 0
+            if dfa.distance[0] < INF and dfa.distances(single)[0] == INF:
+                n = self.node_ids[k]
+                raise SpecError(
+                    f"formula {self.spec.formulas[n]} can only be satisfied when two children "
+                    "are done at the same step, which activation semantics never lets happen "
+                    "on purpose (a child starts only when its parent needs it); put the joint "
+                    "condition into one child node (or use semantics='event')",
+                    file=self.spec.source, node=n, line=self.spec.lines.get(n))
+
+    def activity_plan(self) -> list[tuple]:
+        """Per node with children, top-down: (index, children as (bit, index), relevant bits
+        per state, descendants) -- what ``advance_nodes`` reads to recompute activity (rule 6).
+        Empty under ``semantics="event"``, where nothing is ever inactive."""
+        if not self.activation:
+            return []
+        return [(k, self.child_bits[k], self.relevant[k], self.subtree)
+                for k in reversed(self.order) if self.child_bits[k]]
+
+    def initial_status(self) -> list[int]:
+        """Statuses before letter 0: under activation only the root is pending, and ``advance_nodes``
+        (with ``start=True``) activates what it needs; under event every node is pending."""
+        if not self.activation:
+            return [PENDING] * self.num_nodes
+        status = [INACTIVE] * self.num_nodes
+        status[self.root] = PENDING
+        return status
 
     def step_plan(self) -> list[tuple]:
         """Per node, bottom-up: (index, table, accepting, child bits, distance lists, parent,
@@ -177,16 +252,25 @@ class CompiledSpec:
 
 def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
                   status: list[int], frozen: list[int], distance: list[float],
-                  reset_distance: Sequence[float], norm: Sequence[float]) -> tuple[float, list[int]]:
-    """Read one letter through the nodes bottom-up (rules 1-4 of DESIGN.md 5), in place.
+                  reset_distance: Sequence[float], norm: Sequence[float],
+                  activity: list[tuple] = (), initial_distance: Sequence[float] = (),
+                  start: bool = False) -> tuple[float, list[tuple[int, int]], list[int]]:
+    """Read one letter through the nodes bottom-up (rules 1-4 and 7 of DESIGN.md 5), then
+    recompute activity top-down (rule 6, from ``activity``: ``CompiledSpec.activity_plan()``),
+    in place.
 
     ``letters`` holds the atomic part of each node's letter; child events are added as the walk
-    goes up. Returns the progress reward of the letter and the nodes that changed, in walk order
-    (a changed node that is no longer pending became done or failed at this letter).
+    goes up. ``start=True`` first activates what the root needs (rule 2), for letter 0.
+    Returns the progress reward of the letter, the events ``(node, DONE | FAILED)`` in walk
+    order, and the nodes that became inactive (their subtrees reset).
     """
-    fired = touched = 0  # bitmasks over nodes: done this letter; frozen-children mask grew
-    changed = []
     progress = 0.0
+    if start and activity:
+        progress += _activate(activity, state, status, frozen, distance, reset_distance, norm,
+                              initial_distance, [])
+    fired = touched = 0  # bitmasks over nodes: done this letter; frozen-children mask grew
+    events = []
+    moved = start
     for k, table, accepting, kids, dists, parent, bit in plan:
         if status[k]:
             continue
@@ -199,8 +283,7 @@ def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
         q = table[q0][letter]
         if q == q0 and not touched >> k & 1:
             continue  # same state, same reachable letters: nothing changes
-        changed.append(k)
-        state[k] = q
+        state[k], moved = q, True
         before = distance[k]
         if accepting[q]:
             status[k], d = DONE, 0.0
@@ -209,16 +292,64 @@ def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
             d = dists[frozen[k]][q]
             if d == INF:
                 status[k] = FAILED
-        if status[k] and parent >= 0:
-            frozen[parent] |= bit
-            touched |= 1 << parent
+        if status[k]:
+            events.append((k, status[k]))
+            if parent >= 0:
+                frozen[parent] |= bit
+                touched |= 1 << parent
         distance[k] = d
         rd = reset_distance[k]
         if d != before and rd != INF:
             progress += ((rd if before == INF else before) - (rd if d == INF else d)) / norm[k]
-    return progress, changed
+    resets: list[int] = []
+    if activity and moved:  # (activity is a function of the states and statuses)
+        progress += _activate(activity, state, status, frozen, distance, reset_distance, norm,
+                              initial_distance, resets)
+    return progress, events, resets
 
 
+def _activate(activity: list[tuple], state: list[int], status: list[int], frozen: list[int],
+              distance: list[float], reset_distance: Sequence[float], norm: Sequence[float],
+              initial_distance: Sequence[float], resets: list[int]) -> float:
+    """Rule 6, top-down, in place: start the inactive children that became relevant, reset the
+    pending ones that no longer are. An inactive node has state 0, no frozen children and its
+    reset distance. Returns the progress reward of the distance changes."""
+    gain = 0.0
+    for k, kids, relevant, subtree in activity:
+        s = status[k]
+        if s == INACTIVE:
+            continue
+        live = relevant[state[k]] if s == PENDING else 0
+        for b, c in kids:
+            sc = status[c]
+            if sc == INACTIVE:
+                if live & b:
+                    status[c] = PENDING
+                    gain += _set_distance(c, initial_distance[c], distance, reset_distance, norm)
+            elif sc == PENDING and not live & b:
+                resets.append(c)
+                for x in (c, *subtree[c]):
+                    state[x], status[x], frozen[x] = 0, INACTIVE, 0
+                    gain += _set_distance(x, reset_distance[x], distance, reset_distance, norm)
+    return gain
+
+
+def _set_distance(k: int, d: float, distance: list[float], reset_distance: Sequence[float],
+                  norm: Sequence[float]) -> float:
+    """Set node ``k``'s distance; the progress reward of the change (``inf`` counts as the
+    reset distance, as in ``advance_nodes``)."""
+    before, rd = distance[k], reset_distance[k]
+    distance[k] = d
+    if d == before or rd == INF:
+        return 0.0
+    return ((rd if before == INF else before) - (rd if d == INF else d)) / norm[k]
+
+
+def check_semantics(semantics: str) -> str:
+    if semantics not in SEMANTICS:
+        raise HLTLError(f"unknown semantics {semantics!r} (allowed: {', '.join(SEMANTICS)}; "
+                        "see DESIGN.md section 5)")
+    return semantics
 def check_reward_mode(reward: str) -> str:
     if reward not in REWARDS:
         raise HLTLError(f"unknown reward mode {reward!r} (allowed: {', '.join(REWARDS)})")
@@ -229,20 +360,21 @@ class HierarchyState:
     """One configuration of the whole hierarchy (every node's state, status, distance, ...).
 
     A monitor interns them, so equal configurations are one object: ``next`` memoises the
-    transitions out of it (atoms mask -> (next, reward, events); see
+    transitions out of it (atoms mask -> (next, reward, events, reset nodes); see
     ``Monitor._transition``), and callers may keep a per-configuration cache in ``cache``
     (the envs keep their observation template there). All other fields are tuples or scalars
     and must not change; ``info()`` hands the per-node tuples out as they are.
     """
 
-    __slots__ = ("state", "status", "frozen", "distance", "reset_distance", "norm", "progress",
-                 "phi", "terminated", "success", "failed", "next", "cache")
+    __slots__ = ("state", "status", "active", "frozen", "distance", "reset_distance", "norm",
+                 "progress", "phi", "terminated", "success", "failed", "next", "cache")
 
     def __init__(self, state: tuple[int, ...], status: tuple[int, ...],
                  frozen: tuple[int, ...], distance: tuple[float, ...],
                  reset_distance: tuple[float, ...], norm: tuple[float, ...], root: int):
         self.state, self.status, self.frozen, self.distance = state, status, frozen, distance
         self.reset_distance, self.norm = reset_distance, norm
+        self.active = tuple(int(s == PENDING) for s in status)
         self.progress = tuple(1.0 if s == DONE else 0.0 if s or rd == INF or rd == 0
                               else max(0.0, min(1.0, 1.0 - d / rd))
                               for s, d, rd in zip(status, distance, reset_distance, strict=True))
@@ -251,7 +383,7 @@ class HierarchyState:
                                                             strict=True) if r != INF)
         self.terminated = status[root] != PENDING
         self.success, self.failed = status[root] == DONE, status[root] == FAILED
-        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events)
+        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events, resets)
         self.cache: Any = None
 
 
@@ -274,19 +406,23 @@ class Monitor:
     ...     r = m.step_label(label)
     >>> m.success, m.done_step["t1_1"], m.done_step["t1"]
     (True, 2, 4)
+
+    ``semantics`` is ``"activation"`` (default: a child starts when its parent needs it) or
+    ``"event"`` (every node runs from letter 0); a given ``compiled`` spec fixes it.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any = None, reward: str = "progress",
                  gamma: float = 0.99, compiled: CompiledSpec | None = None,
-                 cache_limit: int = 20_000):
+                 cache_limit: int = 20_000, semantics: str = "activation"):
         if compiled is None:
             spec = load_spec(spec, world)
             if world is None and spec.map:
                 from hltl_env.world import load_map
 
                 world = load_map(spec.map)
-            compiled = CompiledSpec(spec, world)
+            compiled = CompiledSpec(spec, world, semantics)
         self.compiled = c = compiled
+        self.semantics = c.semantics
         self.spec = c.spec
         self.node_ids = c.node_ids
         self.reward_mode = check_reward_mode(reward)
@@ -295,6 +431,7 @@ class Monitor:
         self._letters: dict[int, tuple[int, ...]] = {}
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
         self._plan = c.step_plan()
+        self._activity = c.activity_plan()
         self._clear()
         self.hstate: HierarchyState | None = None
         self.event_tuple: tuple[tuple[str, str], ...] = ()
@@ -356,17 +493,20 @@ class Monitor:
         step = hs.next.get(atoms_mask)
         if step is None:
             step = self._transition(hs, atoms_mask)
-        self.hstate, r, events = step
+        self.hstate, r, events, resets = step
         self.event_tuple = events
-        if events:
-            self._record(events)
+        if events or resets:
+            self._record(events, resets)
         self.episode_reward += r
         return r
 
-    def _record(self, events: tuple[tuple[str, str], ...]) -> None:
+    def _record(self, events: tuple[tuple[str, str], ...], resets: tuple[str, ...]) -> None:
         t = self.t
         for node, what in events:
             (self.done_step if what == "done" else self.failed_step)[node] = t
+        for node in resets:  # a reset subtree has no done or failed nodes
+            self.done_step.pop(node, None)
+            self.failed_step.pop(node, None)
 
     # -- the lazily built product automaton ----------------------------------------------------
 
@@ -403,15 +543,18 @@ class Monitor:
         return letters
 
     def _walk(self, hs: HierarchyState, atoms_mask: int, reset_distance: Sequence[float],
-              norm: Sequence[float]) -> tuple[list, float, tuple]:
-        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events)."""
+              norm: Sequence[float], start: bool = False) -> tuple[list, float, tuple, tuple]:
+        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events, the nodes
+        reset to inactive with their subtrees)."""
         lists = [list(hs.state), list(hs.status), list(hs.frozen), list(hs.distance)]
-        progress, changed = advance_nodes(self._plan, self._letters_of(atoms_mask), *lists,
-                                          reset_distance, norm)
-        status = lists[1]
-        events = tuple((self.node_ids[k], STATUS_NAMES[status[k]]) for k in changed
-                       if status[k])
-        return lists, progress, events
+        c = self.compiled
+        progress, events, resets = advance_nodes(
+            self._plan, self._letters_of(atoms_mask), *lists, reset_distance, norm,
+            self._activity, c.initial_distance, start)
+        ids = self.node_ids
+        subtree = c.subtree
+        return (lists, progress, tuple((ids[k], STATUS_NAMES[what]) for k, what in events),
+                tuple(ids[x] for k in resets for x in (k, *subtree[k])))
 
     def _make(self, lists: list, reset_distance: tuple, norm: tuple) -> HierarchyState:
         state, status, frozen, distance = (tuple(x) for x in lists)
@@ -421,19 +564,21 @@ class Monitor:
     def _compute_start(self, atoms_mask: int) -> tuple:
         c = self.compiled
         K = c.num_nodes
-        d0 = tuple(float(c.distances[k][0][0]) for k in range(K))
-        before = HierarchyState((0,) * K, (PENDING,) * K, (0,) * K, d0, d0, (1.0,) * K, c.root)
-        lists, _, events = self._walk(before, atoms_mask, d0, before.norm)
+        d0 = tuple(c.initial_distance)
+        before = HierarchyState((0,) * K, tuple(c.initial_status()), (0,) * K, d0, d0,
+                                (1.0,) * K, c.root)
+        lists, _, events, resets = self._walk(before, atoms_mask, d0, before.norm, start=True)
         rd = tuple(lists[3])
         hs = self._make(lists, rd, tuple(d if 0 < d < INF else 1.0 for d in rd))
-        done = {n: 0 for n, what in events if what == "done"}
-        failed = {n: 0 for n, what in events if what == "failed"}
+        reset = set(resets)
+        done = {n: 0 for n, what in events if what == "done" and n not in reset}
+        failed = {n: 0 for n, what in events if what == "failed" and n not in reset}
         start = self._starts[atoms_mask] = (hs, done, failed, events)
         self._count(hs)
         return start
 
     def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple:
-        lists, progress, events = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
+        lists, progress, events, resets = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
         nxt = self._make(lists, hs.reset_distance, hs.norm)
         terminal = (1.0 if nxt.success else -1.0) if nxt.terminated else 0.0
         if self.reward_mode == "progress":
@@ -442,7 +587,7 @@ class Monitor:
             r = terminal
         else:
             r = terminal + self.gamma * (0.0 if nxt.terminated else nxt.phi) - hs.phi
-        step = hs.next[atoms_mask] = (nxt, r, events)
+        step = hs.next[atoms_mask] = (nxt, r, events, resets)
         self._count(nxt)
         return step
 
@@ -455,8 +600,13 @@ class Monitor:
 
     @property
     def status(self) -> list[int]:
-        """Per node: ``PENDING``, ``DONE`` or ``FAILED``."""
+        """Per node: ``PENDING``, ``DONE``, ``FAILED`` or ``INACTIVE``."""
         return list(self.hstate.status)
+
+    @property
+    def active(self) -> list[int]:
+        """Per node: 1 while its automaton runs (pending), else 0."""
+        return list(self.hstate.active)
 
     @property
     def frozen(self) -> list[int]:
@@ -507,6 +657,7 @@ class Monitor:
             "node_state": hs.state,
             "node_distance": hs.distance,
             "node_status": hs.status,
+            "node_active": hs.active,
             "node_progress": hs.progress,
             "events": self.event_tuple,
             "success": hs.success,

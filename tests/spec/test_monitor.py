@@ -36,8 +36,8 @@ def test_child_event_fires_in_same_step_as_parent_sees_it():
     assert m.events == [("t1_2", "done"), ("t1", "done")]
 
 
-def test_both_children_in_one_letter_complete_the_sequence():
-    m = monitor(SEQ)
+def test_both_children_in_one_letter_complete_the_sequence_under_event_semantics():
+    m = monitor(SEQ, semantics="event")
     run(m, [set(), {"a", "b"}])
     assert m.done_step == {"t1_1": 1, "t1_2": 1, "t1": 1} and m.success
 
@@ -58,8 +58,8 @@ def test_done_node_is_frozen_and_never_fires_again():
     assert m.failed and m.failed_step["t1"] == 1
 
 
-def test_finishing_the_second_child_first_fails_the_parent():
-    m = monitor(SEQ)
+def test_finishing_the_second_child_first_fails_the_parent_under_event_semantics():
+    m = monitor(SEQ, semantics="event")
     run(m, [set(), {"b"}])
     assert m.done_step == {"t1_2": 1}
     assert m.failed and m.failed_step == {"t1": 1}
@@ -87,7 +87,7 @@ def test_alternative_succeeds_with_one_branch_and_fails_when_both_fail():
 def test_pending_node_whose_sibling_event_passed_cannot_wait_forever():
     # t1 needs t1_1 and t1_2 at the same letter; once t1_1 is done alone, t1 fails
     with pytest.warns(SpecWarning, match="same instant"):
-        m = monitor({"t1": "F(t1_1 & t1_2)", "t1_1": "F a", "t1_2": "F b"})
+        m = monitor({"t1": "F(t1_1 & t1_2)", "t1_1": "F a", "t1_2": "F b"}, semantics="event")
     run(m, [set(), {"a"}])
     assert m.failed_step == {"t1": 1}
 
@@ -123,7 +123,7 @@ def test_failed_node_pays_back_what_it_earned():
 def test_sparse_reward_pays_only_at_the_end():
     m = monitor(SEQ, reward="sparse")
     assert run(m, [set(), {"a"}, set(), {"b"}]) == [0.0, 0.0, 1.0]
-    m = monitor(SEQ, reward="sparse")
+    m = monitor({"t1": "!t1_2 U t1_1", "t1_1": "F a", "t1_2": "F b"}, reward="sparse")
     assert run(m, [set(), {"b"}]) == [-1.0]
 
 
@@ -197,6 +197,7 @@ def test_info_carries_the_per_node_breakdown():
     assert info["node_ids"] == m.node_ids
     assert info["node_status"] == tuple(m.status) and info["node_state"] == tuple(m.state)
     assert info["node_progress"] == tuple(m.progress)
+    assert info["node_active"] == (1, 0, 1) and m.node_ids == ("t1", "t1_1", "t1_2")
     assert info["events"] == (("t1_1", "done"),)
     assert not info["success"] and not info["violation"]
 
