@@ -336,49 +336,57 @@ def test_monitor_agrees_with_ltlf_semantics_on_leaves(trace):
 
 class ListMonitor:
     """The monitor before memoisation, as reference: ``advance_nodes`` on mutable lists at every
-    letter, the progress of the changed nodes recomputed, the quiet-letter shortcut."""
+    letter, progress recomputed, the quiet-letter shortcut."""
 
     def __init__(self, compiled, reward, gamma):
         self.c, self.mode, self.gamma = compiled, reward, gamma
-        self.plan = compiled.step_plan()
+        self.plan, self.activity = compiled.step_plan(), compiled.activity_plan()
+
+    def _advance(self, g, reset_distance, norm, start=False):
+        from hltl_env.spec.monitor import advance_nodes
+
+        c = self.c
+        progress, events, resets = advance_nodes(
+            self.plan, c.letters_of(g), self.state, self.status, self.frozen, self.distance,
+            reset_distance, norm, self.activity, c.initial_distance, start)
+        return progress, events, resets
 
     def reset(self, g):
-        from hltl_env.spec.monitor import INF, advance_nodes
+        from hltl_env.spec.monitor import INF
 
         c, K = self.c, self.c.num_nodes
-        self.state, self.status, self.frozen = [0] * K, [PENDING] * K, [0] * K
-        d0 = [float(c.distances[k][0][0]) for k in range(K)]
+        self.state, self.status, self.frozen = [0] * K, c.initial_status(), [0] * K
+        d0 = list(c.initial_distance)
         self.distance = list(d0)
-        _, changed = advance_nodes(self.plan, c.letters_of(g), self.state, self.status,
-                                   self.frozen, self.distance, d0, [1.0] * K)
+        _, events, resets = self._advance(g, d0, [1.0] * K, start=True)
         self.reset_distance = list(self.distance)
         self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
-        self.progress = [1.0 if s == DONE else 0.0 for s in self.status]
         self.t, self.done_step, self.failed_step = -1, {}, {}
-        self._events(changed)
-        self.t, self.quiet, self.phi = 0, -1 if changed else g, self._potential()
+        self._events(events, resets)
+        self.t, self.quiet, self.phi = 0, -1 if events or resets else g, self._potential()
 
     def _potential(self):
         return -sum(r if d == math.inf else d
                     for d, r in zip(self.distance, self.reset_distance, strict=True)
                     if r != math.inf)
 
-    def _events(self, changed):
-        self.events = []
-        for k in changed:
-            s, rd, d = self.status[k], self.reset_distance[k], self.distance[k]
-            self.progress[k] = (1.0 if s == DONE else 0.0 if s or rd in (0, math.inf)
-                                else max(0.0, min(1.0, 1.0 - d / rd)))
-            if s:
-                node = self.c.node_ids[k]
-                self.events.append((node, "done" if s == DONE else "failed"))
-                (self.done_step if s == DONE else self.failed_step)[node] = self.t + 1
+    def _events(self, events, resets):
+        self.progress = [1.0 if s == DONE else 0.0 if s or rd in (0, math.inf)
+                         else max(0.0, min(1.0, 1.0 - d / rd))
+                         for s, d, rd in zip(self.status, self.distance, self.reset_distance,
+                                             strict=True)]
+        ids = self.c.node_ids
+        self.events = [(ids[k], "done" if s == DONE else "failed") for k, s in events]
+        for node, what in self.events:
+            (self.done_step if what == "done" else self.failed_step)[node] = self.t + 1
+        for k in resets:
+            for x in (k, *self.c.subtree[k]):
+                self.done_step.pop(ids[x], None)
+                self.failed_step.pop(ids[x], None)
         root = self.status[self.c.root]
         self.terminated, self.success, self.failed = root != PENDING, root == DONE, root == FAILED
 
     def step(self, g):
-        from hltl_env.spec.monitor import advance_nodes
-
         if self.terminated:
             self.events = []
             return 0.0
@@ -386,12 +394,11 @@ class ListMonitor:
             self.t += 1
             self.events = []
             return self.gamma * self.phi - self.phi if self.mode == "potential" else 0.0
-        progress, changed = advance_nodes(self.plan, self.c.letters_of(g), self.state,
-                                          self.status, self.frozen, self.distance,
-                                          self.reset_distance, self.norm)
-        self._events(changed)
+        before_state = (list(self.state), list(self.status))
+        progress, events, resets = self._advance(g, self.reset_distance, self.norm)
+        self._events(events, resets)
         self.t += 1
-        self.quiet = -1 if changed else g
+        self.quiet = g if (list(self.state), list(self.status)) == before_state else -1
         terminal = (1.0 if self.success else -1.0) if self.terminated else 0.0
         if self.mode == "progress":
             return progress + terminal
