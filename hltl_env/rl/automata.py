@@ -6,11 +6,13 @@ machines, Toro Icarte et al. 2022) needs the same step as a function:
 ``AutomataStepper.step(config, atoms_mask) -> (config', reward, terminal)``.
 
 A *configuration* is the tuple ``(state_0..state_{K-1}, status_0..status_{K-1})`` in
-``spec.node_ids`` order (DFA state and pending/done/failed status of every node). Everything else
-the monitor tracks is derived from it: the frozen-children masks (children whose status is not
-pending) and the effective distances (distance table of the frozen mask, at the state). Rewards
-use the reset distances of the episode's first letter (``set_reset``), as ``Monitor`` does. The
-test ``tests/rl/test_automata.py`` checks the stepper against ``Monitor`` step by step.
+``spec.node_ids`` order (DFA state and pending/done/failed/inactive status of every node). It
+follows the compiled spec's semantics (activation or event, DESIGN.md section 5). Everything
+else the monitor tracks is derived from it: the frozen-children masks (children that are done
+or failed) and the effective distances (distance table of the frozen mask, at the state; the
+reset distance for an inactive node). Rewards use the reset distances of the episode's first
+letter (``initial``), as ``Monitor`` does. The test ``tests/rl/test_automata.py`` checks the
+stepper against ``Monitor`` step by step.
 """
 
 from __future__ import annotations
@@ -18,9 +20,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from hltl_env.spec import CompiledSpec, advance_nodes
+from hltl_env.spec import DONE, FAILED, INACTIVE, PENDING, STATUS_NAMES, CompiledSpec, advance_nodes
 
-PENDING, DONE, FAILED = 0, 1, 2
 INF = math.inf
 Config = tuple[int, ...]
 
@@ -39,6 +40,7 @@ class AutomataStepper:
         self.K = c.num_nodes
         self._dist = c.distance_lists()
         self._plan = c.step_plan()
+        self._activity = c.activity_plan()
         self._letters: dict[int, tuple[int, ...]] = {}
         self._cache: dict[tuple[Config, int], tuple[Config, float, bool]] = {}
         self.reset_distance: list[float] = [1.0] * self.K
@@ -51,17 +53,17 @@ class AutomataStepper:
         K, c = self.K, self.compiled
         fr = [0] * K
         for k in range(K):
-            if config[K + k] and c.parent[k] >= 0:
+            if config[K + k] in (DONE, FAILED) and c.parent[k] >= 0:
                 fr[c.parent[k]] |= c.bit_in_parent[k]
         return fr
 
     def distances(self, config: Config) -> list[float]:
         """Effective distance to acceptance of every node (0 done, inf failed)."""
-        K, fr = self.K, self.frozen(config)
+        K, fr, rd = self.K, self.frozen(config), self.reset_distance
         out = []
         for k in range(K):
             s = config[K + k]
-            out.append(0.0 if s == DONE else INF if s == FAILED
+            out.append(0.0 if s == DONE else INF if s == FAILED else rd[k] if s == INACTIVE
                        else float(self._dist[k][fr[k]][config[k]]))
         return out
 
@@ -87,9 +89,14 @@ class AutomataStepper:
     def initial(self, atoms_mask: int) -> Config:
         """The configuration after letter 0 (the reset positions); also fixes the reset distances
         the shaped rewards normalise by (the monitor's ``reset_distance``)."""
-        start = (0,) * self.K + (PENDING,) * self.K
-        config = self._advance(start, atoms_mask)[0]
-        rd = self.distances(config)
+        c = self.compiled
+        state, status = [0] * self.K, c.initial_status()
+        distance = list(c.initial_distance)
+        advance_nodes(self._plan, self.letters(atoms_mask), state, status, [0] * self.K,
+                      distance, distance[:], [1.0] * self.K, self._activity,
+                      c.initial_distance, True)
+        config = tuple(state) + tuple(status)
+        rd = distance
         if rd != self.reset_distance:
             self.reset_distance = rd
             self.norm = [d if 0 < d < INF else 1.0 for d in rd]
@@ -106,14 +113,16 @@ class AutomataStepper:
 
     def _advance(self, config: Config, atoms_mask: int) -> tuple[Config, float, bool]:
         K = self.K
-        if config[K + self.compiled.root]:
+        if config[K + self.compiled.root] != PENDING:
             return config, 0.0, True
         letters = self.letters(atoms_mask)
         state, status = list(config[:K]), list(config[K:])
         frozen = self.frozen(config)
         distance = self.distances(config)
-        progress, _ = advance_nodes(self._plan, letters, state, status, frozen, distance,
-                                    self.reset_distance, self.norm)
+        c = self.compiled
+        progress, _, _ = advance_nodes(self._plan, letters, state, status, frozen, distance,
+                                       self.reset_distance, self.norm, self._activity,
+                                       c.initial_distance)
         new = tuple(state) + tuple(status)
         root = status[self.compiled.root]
         terminal = 1.0 if root == DONE else -1.0 if root == FAILED else 0.0
@@ -128,6 +137,5 @@ class AutomataStepper:
 
     def describe(self, config: Config) -> dict[str, Any]:
         """Readable form: node -> (state, status name)."""
-        names = ("pending", "done", "failed")
-        return {n: (config[k], names[config[self.K + k]])
+        return {n: (config[k], STATUS_NAMES[config[self.K + k]])
                 for k, n in enumerate(self.compiled.node_ids)}

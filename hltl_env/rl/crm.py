@@ -50,7 +50,7 @@ class Tables:
 
     def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
-                 start: Mapping[str, Any] | None = None):
+                 start: Mapping[str, Any] | None = None, semantics: str = "activation"):
         if reward not in REWARDS:
             raise HLTLError(f"unknown reward {reward!r} (allowed: {', '.join(REWARDS)})")
         if action_mode not in ("neighbor", "region"):
@@ -62,7 +62,7 @@ class Tables:
             map = probe.map
         self.world: WorldMap = map if isinstance(map, WorldMap) else load_map(map)
         self.spec = load_spec(spec, self.world)
-        self.compiled = CompiledSpec(self.spec, self.world)
+        self.compiled = CompiledSpec(self.spec, self.world, semantics)
         self.reward, self.gamma, self.max_steps = reward, float(gamma), int(max_steps)
         self.action_mode = action_mode
         self.agent_ids = self.spec.agent_ids
@@ -125,7 +125,8 @@ class TrainStats:
 class CRMAgent:
     """Q-learning with counterfactual automaton updates (see the module docstring).
 
-    ``spec``/``map``/``reward``/``gamma``/``max_steps``/``action_mode``/``start`` as the envs take
+    ``spec``/``map``/``reward``/``gamma``/``max_steps``/``action_mode``/``start``/``semantics``
+    as the envs take
     them (``MarketCore``); ``alpha`` the step size, ``epsilon`` the exploration rate,
     ``replays`` the counterfactual configurations per real step, ``q_init`` the initial
     Q-value (optimism drives systematic exploration), ``seed`` the generator of
@@ -136,12 +137,13 @@ class CRMAgent:
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
                  start: Mapping[str, Any] | None = None, alpha: float = 0.5,
                  epsilon: float = 0.1, counterfactual: bool = True, replays: int = 64,
-                 max_configs: int = 20_000, q_init: float = 0.0, seed: int = 0):
+                 max_configs: int = 20_000, q_init: float = 0.0, seed: int = 0,
+                 semantics: str = "activation"):
         self.core = c = Tables(spec, map=map, reward=reward, gamma=gamma, max_steps=max_steps,
-                               action_mode=action_mode, start=start)
+                               action_mode=action_mode, start=start, semantics=semantics)
         self.kwargs = {"spec": c.spec.to_dict(), "map": c.world.name, "reward": c.reward,
                        "gamma": c.gamma, "max_steps": c.max_steps, "action_mode": c.action_mode,
-                       "start": dict(c.start)}
+                       "start": dict(c.start), "semantics": semantics}
         self.gamma, self.alpha, self.epsilon = c.gamma, float(alpha), float(epsilon)
         self.counterfactual, self.replays = bool(counterfactual), int(replays)
         self.max_configs, self.seed = int(max_configs), int(seed)

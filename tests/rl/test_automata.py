@@ -6,12 +6,13 @@ from hltl_env.spec import CompiledSpec, Monitor, load_spec
 from hltl_env.world import load_map
 
 
+@pytest.mark.parametrize("semantics", ["activation", "event"])
 @pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
 @pytest.mark.parametrize("name", ["opp_task1", "opp_task2"])
-def test_stepper_matches_monitor_on_random_walks(name, reward):
+def test_stepper_matches_monitor_on_random_walks(name, reward, semantics):
     world = load_map("supermarket_regions")
     spec = load_spec(name, world)
-    compiled = CompiledSpec(spec, world)
+    compiled = CompiledSpec(spec, world, semantics)
     monitor = Monitor(spec, world, reward=reward, compiled=compiled)
     stepper = AutomataStepper(compiled, reward=reward)
     bits = compiled.agent_bits
@@ -30,6 +31,7 @@ def test_stepper_matches_monitor_on_random_walks(name, reward):
             config, r2, terminal = stepper.step(config, mask)
             assert config == tuple(monitor.state) + tuple(monitor.status)
             assert r2 == pytest.approx(r, abs=1e-9)
+            assert stepper.distances(config) == monitor.distance
             assert terminal == monitor.terminated
             if terminal:
                 break
