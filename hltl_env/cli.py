@@ -58,13 +58,94 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
         self._action_max_length = 18
 
 
-def _spec_tree(spec, automata: bool = False) -> Tree:
+SEMANTICS_HELP = ("activation (default: a child node starts when its parent needs it, so "
+                  "'a, then b' means b counts only after a is done) or event (every node runs "
+                  "from step 0; 'then' orders completions only, the Hierarchical-LTL-STAP "
+                  "reading); see DESIGN.md section 5")
+
+
+def _add_semantics(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--semantics", default="activation", choices=("activation", "event"),
+                   help=f"hierarchy semantics {what}: {SEMANTICS_HELP}")
+
+
+def _semantics_kw(fn: Any, semantics: str, what: str) -> dict[str, Any]:
+    """``{"semantics": semantics}`` if ``fn`` takes it; nothing for the default when it does not
+    (activation is every layer's default), an error for ``event``."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return {"semantics": semantics}
+    if "semantics" in params or any(q.kind is q.VAR_KEYWORD for q in params.values()):
+        return {"semantics": semantics}
+    if semantics == "activation":
+        return {}
+    raise HLTLError(f"{what} does not take semantics= in this version, so --semantics "
+                    f"{semantics} is not available for it")
+
+
+def _plan_function() -> Any:
+    try:
+        from hltl_env.planning import plan as plan_fn
+    except ImportError:
+        from hltl_env.planning.plan import plan as plan_fn
+    return plan_fn
+
+
+def active_children(spec, semantics: str = "activation") -> dict[str, list[list[str]]]:
+    """Per node: for every state of its DFA, the children active (relevant) there, in the
+    order of the DFA's propositions -- ``CompiledSpec.relevant`` (DESIGN.md section 5, rule 5).
+    Under ``"event"`` every child, always. Leaves map to lists of empty lists."""
+    from hltl_env.errors import SpecError
+    from hltl_env.spec import CompiledSpec
+
+    try:
+        c = CompiledSpec(spec, None, semantics)
+        relevant = c.relevant
+        kids = [[(b, c.node_ids[ch]) for b, ch in c.child_bits[k]]
+                for k in range(c.num_nodes)]
+    except SpecError:  # unbound roles, or invalid under this semantics: the same relevance
+        from hltl_env.logic import translate
+        from hltl_env.logic.relevance import relevant_events
+
+        relevant, kids = [], []
+        for n in spec.node_ids:
+            dfa = translate(spec.formulas[n])
+            ks = [(1 << i, ap) for i, ap in enumerate(dfa.aps) if ap in spec.nodes]
+            mask = sum(b for b, _ in ks)
+            relevant.append(relevant_events(dfa, mask) if semantics == "activation"
+                            else [mask] * dfa.num_states)
+            kids.append(ks)
+    return {n: [[c for b, c in kids[k] if r & b] for r in relevant[k]]
+            for k, n in enumerate(spec.node_ids)}
+
+
+def active_at_start(spec, semantics: str = "activation") -> set[str]:
+    """The nodes active before letter 0 is read: the root, and down from it every child
+    relevant in its active parent's initial DFA state (rule 2); every node under ``event``."""
+    if semantics != "activation":
+        return set(spec.node_ids)
+    rel = active_children(spec, semantics)
+    out, todo = set(), [spec.root]
+    while todo:
+        n = todo.pop()
+        out.add(n)
+        todo += rel[n][0] if rel[n] else []
+    return out
+
+
+def _spec_tree(spec, automata: bool = False, semantics: str | None = None) -> Tree:
     from hltl_env.logic import translate
+
+    start = active_at_start(spec, semantics) if semantics else set(spec.node_ids)
 
     def label(n: str) -> str:
         dfa = translate(spec.formulas[n])
+        off = "" if n in start else "  [dim italic](inactive at start)[/]"
         return (f"[bold]{n}[/] [dim](level {spec.level[n]}, {dfa.num_states} states, "
-                f"{len(dfa.edges)} edges)[/]  {spec.formulas[n]}")
+                f"{len(dfa.edges)} edges)[/]  {spec.formulas[n]}{off}")
 
     tree = Tree(label(spec.root))
 
@@ -79,7 +160,7 @@ def _spec_tree(spec, automata: bool = False) -> Tree:
 # -- check-spec / show-spec ----------------------------------------------------------------------
 
 def cmd_check_spec(args: argparse.Namespace) -> int:
-    from hltl_env.spec import load_spec
+    from hltl_env.spec import CompiledSpec, load_spec
 
     names = args.specs or data.shipped("specs")
     failures = 0
@@ -88,6 +169,8 @@ def cmd_check_spec(args: argparse.Namespace) -> int:
             warnings.simplefilter("always", SpecWarning)
             try:
                 spec = load_spec(name)
+                if not spec.roles:  # what only the compiled spec checks (activation: rule 4)
+                    CompiledSpec(spec, None, args.semantics)
             except HLTLError as e:
                 err_console.print(f"[red]error[/] {e}")
                 failures += 1
@@ -99,7 +182,7 @@ def cmd_check_spec(args: argparse.Namespace) -> int:
                       f"{spec.depth} levels, map {spec.map or '-'}, agents {agents}")
         for w in caught:
             err_console.print(f"[yellow]warning[/] {w.message}")
-        console.print(_spec_tree(spec))
+        console.print(_spec_tree(spec, semantics=args.semantics))
     return 1 if failures else 0
 
 
@@ -157,25 +240,54 @@ def cmd_show_spec(args: argparse.Namespace) -> int:
     if spec.instruction:
         console.print(f"[dim]{spec.instruction}[/]")
     console.print(f"map {spec.map or '-'}, agents {agents}, {len(spec.node_ids)} nodes, "
-                  f"{spec.depth} levels")
-    console.print(_spec_tree(spec))
+                  f"{spec.depth} levels, {args.semantics} semantics")
+    console.print(_spec_tree(spec, semantics=args.semantics))
+    active = active_children(spec, args.semantics)
     for n in nodes:
-        dfa = translate(spec.formulas[n])
-        t = Table(title=f"{n}: {spec.formulas[n]}", title_justify="left", show_edge=False,
-                  pad_edge=False)
-        t.add_column("from", justify="right")
-        t.add_column("guard")
-        t.add_column("to", justify="right")
-        t.add_column("", style="dim")
-        for src, dst, guard in dfa.edges:
-            note = []
-            if dfa.accepting[dst]:
-                note.append("accepting")
-            if dfa.distance[dst] == float("inf"):
-                note.append("trap")
-            t.add_row(str(src), guard, str(dst), ", ".join(note))
-        console.print(t)
+        console.print(automaton_table(spec, n, active[n], args.semantics))
     return 0
+
+
+def automaton_table(spec, node: str, active: list[list[str]], semantics: str) -> Table:
+    """One row per DFA state of ``node``: accepting, distance to acceptance, the children active
+    there (``active[q]``, from ``active_children``) and the outgoing edges."""
+    from hltl_env.logic import translate
+
+    dfa = translate(spec.formulas[node])
+    kids = list(spec.children[node])
+    caption = None
+    if kids:
+        caption = (f"active: the children that run in that state, whose completion counts "
+                   f"({semantics} semantics); inactive ones are ignored, and reset if they "
+                   "had started. In an accepting or trap state the node is done or failed "
+                   "and frozen: none of its children runs.")
+    t = Table(title=f"{node}: {spec.formulas[node]}", title_justify="left", caption=caption,
+              caption_justify="left", show_edge=False, pad_edge=False, show_lines=True)
+    t.add_column("state", justify="right")
+    t.add_column("accepting", justify="center")
+    t.add_column("distance", justify="right")
+    if kids:
+        t.add_column("active", style="bold")
+        t.add_column("inactive", style="dim")
+    t.add_column("guard -> to", overflow="fold")
+    out: dict[int, list[str]] = {q: [] for q in range(dfa.num_states)}
+    for src, dst, guard in dfa.edges:
+        out[src].append(f"{guard} -> {dst}")
+    for q in range(dfa.num_states):
+        d = dfa.distance[q]
+        trap = d == float("inf")
+        row = [str(q), "[green]yes[/]" if dfa.accepting[q] else "no",
+               "inf (trap)" if trap else str(int(d))]
+        if kids:
+            if dfa.accepting[q] or trap:
+                row += [f"- (node {'done' if dfa.accepting[q] else 'failed'})", ""]
+            else:
+                on = active[q] if q < len(active) else []
+                row += [", ".join(on) or "-",
+                        ", ".join(c for c in kids if c not in on) or "-"]
+        row.append("\n".join(out[q]) or "-")
+        t.add_row(*row)
+    return t
 
 
 # -- demo ----------------------------------------------------------------------------------------
@@ -184,10 +296,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """Plan the OPP tasks offline, replay them through the monitor, record and plot."""
     from hltl_env.world import load_map
 
-    try:
-        from hltl_env.planning import plan as plan_fn
-    except ImportError:
-        from hltl_env.planning.plan import plan as plan_fn
+    plan_fn = _plan_function()
+    sem = _semantics_kw(plan_fn, args.semantics, "the planner")
     from hltl_env.viz.plot import plot_progress, snapshot
     from hltl_env.viz.rerun import record_rollout
     from hltl_env.viz.rollout import replay
@@ -199,16 +309,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
     with console.status("planning") as status:
         for task in args.tasks:
             status.update(f"planning {task} ({args.planner}, budget {args.budget:g} s)")
-            p = plan_fn(task, world, planner=args.planner, seed=args.seed, budget=args.budget)
-            ro = replay(p.spec, world, p.paths, name=task)
+            p = plan_fn(task, world, planner=args.planner, seed=args.seed, budget=args.budget,
+                        **sem)
+            ro = replay(p.spec, world, p.paths, name=task, semantics=args.semantics)
             rrd = record_rollout(ro, out / f"{task}.rrd")
             rollouts.append(ro)
             rows.append((task, len(p.spec.agent_ids), ro, p, rrd))
     png = plot_progress(rollouts, out / "progress.png",
                         title=f"per-node progress of the planned tasks ({world.name} map)")
     frame = snapshot(rollouts[0], out / "store.png")
-    t = Table(title=f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}",
-              title_justify="left")
+    t = Table(title=f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}, "
+                    f"{args.semantics} semantics", title_justify="left")
     for col, just in (("task", "left"), ("robots", "right"), ("makespan", "right"),
                       ("travel", "right"), ("nodes done", "right"), ("success", "center"),
                       ("plan s", "right")):
@@ -232,19 +343,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
 class _PlannerPolicy:
     """Plans once per episode from the env's start positions, then follows the paths."""
 
-    def __init__(self, env: Any, planner: str, budget: float, seed: int | None):
-        try:
-            from hltl_env.planning import plan as plan_fn
-        except ImportError:
-            from hltl_env.planning.plan import plan as plan_fn
+    def __init__(self, env: Any, planner: str, budget: float, seed: int | None,
+                 semantics: str = "activation"):
+        plan_fn = _plan_function()
         self.plan_fn, self.env, self.planner, self.budget = plan_fn, env, planner, budget
         self.seed = seed
+        self.kw = _semantics_kw(plan_fn, semantics, "the planner")
 
     def reset(self) -> None:
         base = self.env.unwrapped
         starts = dict(zip(base.agent_ids, base.positions, strict=True))
         p = self.plan_fn(base.hltl_spec, base.world, planner=self.planner, starts=starts,
-                         seed=self.seed, budget=self.budget)
+                         seed=self.seed, budget=self.budget, **self.kw)
         self.paths = [p.paths[a] for a in base.agent_ids]
         self.t = 0
         self.makespan = p.makespan
@@ -328,7 +438,7 @@ class _SB3Policy:
 
 def _make_policy(args: argparse.Namespace, env: Any) -> Any:
     if args.policy == "planner":
-        return _PlannerPolicy(env, args.planner, args.budget, args.seed)
+        return _PlannerPolicy(env, args.planner, args.budget, args.seed, args.semantics)
     if args.policy == "random":
         return _RandomPolicy(env, args.seed)
     path = Path(args.policy)
@@ -353,6 +463,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         kwargs["map"] = args.map
     if args.max_steps:
         kwargs["max_steps"] = args.max_steps
+    env_cls = gym.envs.registration.load_env_creator(gym.spec(envs.ENV_ID).entry_point)
+    kwargs |= _semantics_kw(env_cls, args.semantics, envs.ENV_ID)
     env = gym.make(envs.ENV_ID, **kwargs)
     if args.rrd:
         from hltl_env.viz.rerun import RerunRecorder, episode_path
@@ -389,8 +501,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             results.append((ep, steps, ret, nodes_done, outcome, file))
             progress.update(bar, advance=1, note=f"last: {outcome} in {steps} steps")
     env.close()
-    t = Table(title=f"hltl run {spec.name}: policy {args.policy}, {args.episodes} episode(s)",
-              title_justify="left")
+    t = Table(title=f"hltl run {spec.name}: policy {args.policy}, {args.episodes} episode(s), "
+                    f"{args.semantics} semantics", title_justify="left")
     for col, just in (("episode", "right"), ("steps", "right"), ("return", "right"),
                       ("nodes done", "right"), ("outcome", "left")):
         t.add_column(col, justify=just)
@@ -419,6 +531,15 @@ def rerun_binary() -> str | None:
     return shutil.which("rerun")
 
 
+def _rerun_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f", {version('rerun-sdk')}"
+    except PackageNotFoundError:
+        return ""
+
+
 def _has_display() -> bool:
     if sys.platform.startswith("linux"):
         return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
@@ -435,9 +556,9 @@ def cmd_view(args: argparse.Namespace) -> int:
     names = " ".join(str(f) for f in files)
     if binary is None:
         err_console.print("the Rerun viewer is not installed here. Install it with "
-                          "[bold]pip install rerun-sdk[/] (same version as the recording, "
-                          f"0.41), then run [bold]rerun {names}[/]; or drag the files into "
-                          "the web viewer at https://rerun.io/viewer")
+                          "[bold]pip install rerun-sdk[/] (the version that wrote the "
+                          f"recording{_rerun_version()}), then run [bold]rerun {names}[/]; or "
+                          "drag the files into the web viewer at https://rerun.io/viewer")
         return 1
     cmd = [binary, *map(str, files)]
     if args.web:
@@ -464,6 +585,20 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 # -- the parser ----------------------------------------------------------------------------------
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``hltl plan`` with ``--semantics``: planning's own command, the semantics passed on."""
+    from hltl_env.planning.command import print_plan
+
+    plan_fn = _plan_function()
+    kw = _semantics_kw(plan_fn, args.semantics, "the planner")
+    result = plan_fn(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget, **kw)
+    print_plan(result, console)
+    if args.json_out:
+        result.save(args.json_out)
+        console.print(f"plan written to {args.json_out}")
+    return 0
+
+
 def _add_optional_commands(sub: Any) -> None:
     """``plan`` and ``translate`` live with their layers; the CLI works without either."""
     try:
@@ -471,18 +606,17 @@ def _add_optional_commands(sub: Any) -> None:
     except ImportError:
         add_plan_command = None
     if add_plan_command is not None:
-        add_plan_command(sub)
+        p = add_plan_command(sub)
+        if p is not None and "--semantics" not in p._option_string_actions:
+            _add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
+            p.set_defaults(func=cmd_plan)
     try:
         from hltl_env.nl.command import add_translate_command
     except ImportError:
         return
 
     def verify_plan(spec: Any) -> Any:  # the semantic verifier: a plan exists
-        try:
-            from hltl_env.planning import plan as plan_fn
-        except ImportError:
-            from hltl_env.planning.plan import plan as plan_fn
-        return plan_fn(spec)
+        return _plan_function()(spec)
 
     try:
         p = add_translate_command(sub, verify_plan=verify_plan)
@@ -520,29 +654,40 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "check-spec", help="validate specs and print their trees with automaton sizes",
         description="Validate hierarchical LTL spec files and print each tree: node, level, "
-                    "formula, DFA states and edges. Exit status 1 if any spec is invalid.",
+                    "formula, DFA states and edges; under activation semantics the nodes that "
+                    "do not run from the start are marked inactive, and a parent that needs two "
+                    "children done at the same step is an error. Exit status 1 if any spec is "
+                    "invalid.",
         epilog="examples:\n  hltl check-spec opp_task1\n  hltl check-spec specs/*.yaml\n"
-               "  hltl check-spec            # every shipped spec",
+               "  hltl check-spec            # every shipped spec\n"
+               "  hltl check-spec mine.yaml --semantics event",
         formatter_class=_Formatter)
     p.add_argument("specs", nargs="*", metavar="SPEC", help="spec name or file (default: all)")
+    _add_semantics(p, "to check under")
     p.set_defaults(func=cmd_check_spec)
 
     p = sub.add_parser(
         "show-spec", help="a spec's tree and every node's automaton (text, DOT or HOA)",
-        description="Print a spec: instruction, agents, the tree of nodes with formulas, and "
-                    "each node's minimal DFA as a table of edges (guard, accepting, trap). "
-                    "--dot prints Graphviz source instead: the tree, or with --node the "
-                    "nodes' automata; --hoa prints the automata in HOA v1 (Spot's autfilt "
-                    "reads it).",
+        description="Print a spec: instruction, agents, the tree of nodes with formulas (nodes "
+                    "that do not run from the start marked inactive), and each node's minimal "
+                    "DFA as one row per state: accepting, distance to acceptance, the children "
+                    "active in that state (the ones whose completion counts there; the others "
+                    "are inactive: what they do is ignored and a started one is reset), and "
+                    "the outgoing edges (guard -> to). Activity depends on --semantics: under "
+                    "event every child is always active. --dot prints Graphviz source "
+                    "instead: the tree, or with --node the nodes' automata; --hoa prints the "
+                    "automata in HOA v1 (Spot's autfilt reads it).",
         epilog="examples:\n  hltl show-spec opp_task1\n"
-               "  hltl show-spec opp_task1 --node t1_1          # one node's automaton\n"
+               "  hltl show-spec opp_task1 --node t1          # t1's states, active children\n"
+               "  hltl show-spec opp_task1 --node t1 --semantics event\n"
                "  hltl show-spec opp_task1 --dot | dot -Tsvg > tree.svg\n"
                "  hltl show-spec opp_task1 --node t1 --dot | dot -Tpng > t1.png\n"
                "  hltl show-spec specs/opp_task2.yaml --node t1 --hoa | autfilt --stats=%s",
         formatter_class=_Formatter)
     p.add_argument("spec", metavar="SPEC", help="spec name or file")
     p.add_argument("--node", "-n", action="append", metavar="ID",
-                   help="only this node's automaton (repeatable)")
+                   help="only this node's automaton and active children (repeatable)")
+    _add_semantics(p, "for the active children")
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument("--dot", action="store_true", help="Graphviz source (tree, or --node DFAs)")
     fmt.add_argument("--hoa", action="store_true", help="HOA v1 of the automata")
@@ -558,7 +703,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "network, no viewer needed.",
         epilog="examples:\n  hltl demo\n  hltl demo --out /tmp/demo --seed 3\n"
                "  hltl demo --tasks opp_task2 --budget 2\n"
-               "  hltl demo --map supermarket_regions --planner exact",
+               "  hltl demo --map supermarket_regions --planner exact\n"
+               "  hltl demo --semantics event      # the completion-event reading, to compare",
         formatter_class=_Formatter)
     p.add_argument("--out", "-o", default="out", metavar="DIR",
                    help="output directory (default: out/)")
@@ -570,6 +716,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
                    help="planning time budget per task (default: 10)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start cells (default: 0)")
+    _add_semantics(p, "to plan and replay under")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -585,7 +732,8 @@ def build_parser() -> argparse.ArgumentParser:
                "  hltl run opp_task1 --policy random --episodes 20 --seed 1\n"
                "  hltl run opp_task3 --policy models/ppo_task3.zip --episodes 5 "
                "--rrd 'out/ppo-{episode}.rrd'\n"
-               "  hltl run specs/opp_task2.yaml --map supermarket_regions --max-steps 300",
+               "  hltl run specs/opp_task2.yaml --map supermarket_regions --max-steps 300\n"
+               "  hltl run opp_task1 --policy random --semantics event",
         formatter_class=_Formatter)
     p.add_argument("spec", metavar="SPEC", help="spec name or file")
     p.add_argument("--policy", "-p", default="planner", metavar="POLICY",
@@ -603,6 +751,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
                    help="planning budget per episode (default: 10)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    _add_semantics(p, "of the env's monitor (and the planner's)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser(

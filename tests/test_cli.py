@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 
 import pytest
+from rich.console import Console
 
+import hltl_env.cli as cli
 from hltl_env.cli import build_parser, main
+from hltl_env.spec import load_spec
+from tests.viz.hand import HAND_SPECS, write_spec
 
 COMMANDS = ("check-spec", "show-spec", "demo", "run", "view")
 
@@ -43,17 +48,103 @@ def test_every_registered_subcommand_has_examples():
         assert "example" in (p.epilog or "") + (p.description or "") + (p.format_help()), name
 
 
-def test_show_spec_prints_tree_and_automata(capsys):
+@pytest.fixture
+def wide(monkeypatch):
+    """The CLI's console at 200 columns, so table rows are one line each."""
+    monkeypatch.setattr(cli, "console", Console(highlight=False, width=200))
+
+
+def test_show_spec_prints_tree_and_automata(capsys, wide):
     assert main(["show-spec", "opp_task2"]) == 0
     out = capsys.readouterr().out
-    assert "t1_1_1_1" in out and "F furniture_r1" in out
-    assert "accepting" in out and "guard" in out
+    for n in load_spec("opp_task2").node_ids:
+        assert f"{n}: " in out  # one automaton table per node
+    assert "accepting" in out and "guard" in out and "activation semantics" in out
+
+
+def _state_rows(out: str) -> dict[int, list[str]]:
+    """state -> cells of the rows of a show-spec automaton table."""
+    rows = {}
+    for line in out.splitlines():
+        cells = [c.strip() for c in line.split("│")]
+        if len(cells) > 3 and cells[0].isdigit():
+            rows[int(cells[0])] = cells
+    return rows
+
+
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_show_spec_node_lists_the_active_children_per_state(tmp_path, capsys, wide,
+                                                            semantics):
+    spec = write_spec(tmp_path / "seq.yaml", "seq", HAND_SPECS["seq"])  # F(t1_1 & F t1_2)
+    assert main(["show-spec", str(spec), "--node", "t1", "--semantics", semantics]) == 0
+    out = capsys.readouterr().out
+    head = next(line for line in out.splitlines() if "accepting" in line)
+    assert [c.strip() for c in head.split("┃")] == ["state", "accepting", "distance", "active",
+                                                   "inactive", "guard -> to"]
+    rows = _state_rows(out)
+    assert sorted(rows) == [0, 1, 2]
+    if semantics == "activation":  # t1_2 starts only once t1_1 is done
+        assert rows[0][3:5] == ["t1_1", "t1_2"] and rows[1][3:5] == ["t1_2", "t1_1"]
+        assert re.search(r"t1_2 .*F outdoor_r1\s+\(inactive at start\)", out)
+    else:  # every child runs from the start
+        assert rows[0][3:5] == ["t1_1, t1_2", "-"] and "inactive at start" not in out
+    assert rows[2][1] == "yes" and rows[2][3] == "- (node done)"
+    assert rows[0][1] == rows[1][1] == "no"
+    from hltl_env.logic import translate
+
+    for _src, dst, guard in translate(HAND_SPECS["seq"]["t1"]).edges:  # every edge, once
+        cell = re.compile(rf"│ {re.escape(guard)} -> {dst}\s*$", re.MULTILINE)
+        assert len(cell.findall(out)) == 1, guard
+    assert f"{semantics} semantics" in out
+
+
+def test_show_spec_node_of_a_leaf_has_no_children_columns(tmp_path, capsys, wide):
+    spec = write_spec(tmp_path / "seq.yaml", "seq", HAND_SPECS["seq"])
+    assert main(["show-spec", str(spec), "--node", "t1_2"]) == 0
+    out = capsys.readouterr().out
+    head = next(line for line in out.splitlines() if "accepting" in line)
+    assert [c.strip() for c in head.split("┃")] == ["state", "accepting", "distance",
+                                                   "guard -> to"]
+
+
+def test_check_spec_rejects_two_child_events_at_once_under_activation(tmp_path, capsys):
+    nodes = {"t1": "F(t1_1 & t1_2)", "t1_1": "F furniture_r1", "t1_2": "F outdoor_r1"}
+    spec = write_spec(tmp_path / "joint.yaml", "joint", nodes)
+    assert main(["check-spec", str(spec)]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "joint.yaml" in err and "t1" in err and "same step" in err
+    assert main(["check-spec", str(spec), "--semantics", "event"]) == 0
+
+
+@pytest.mark.parametrize("command", ["show-spec", "check-spec", "demo", "run", "plan"])
+def test_semantics_option_is_documented(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--semantics {activation,event}" in out and "DESIGN.md section 5" in out
+
+
+def test_semantics_is_passed_on_only_where_it_is_taken():
+    from hltl_env.errors import HLTLError
+
+    def new(spec, *, semantics="activation"):
+        pass
+
+    def old(spec):
+        pass
+
+    assert cli._semantics_kw(new, "event", "x") == {"semantics": "event"}
+    assert cli._semantics_kw(old, "activation", "x") == {}
+    with pytest.raises(HLTLError, match="semantics"):
+        cli._semantics_kw(old, "event", "the planner")
 
 
 def test_show_spec_dot_is_graphviz(capsys):
+    spec = load_spec("opp_task2")
     assert main(["show-spec", "opp_task2", "--dot"]) == 0
     out = capsys.readouterr().out
-    assert out.startswith('digraph "opp_task2" {') and '"t1" -> "t1_1";' in out
+    first = spec.children[spec.root][0]
+    assert out.startswith('digraph "opp_task2" {') and f'"{spec.root}" -> "{first}";' in out
     assert out.rstrip().endswith("}")
     assert main(["show-spec", "opp_task2", "--node", "t1_2", "--dot"]) == 0
     assert "digraph" in capsys.readouterr().out
@@ -83,7 +174,10 @@ def test_demo_writes_recordings_plot_and_table(tmp_path, capsys):
     text = capsys.readouterr().out
     assert (out / "opp_task2.rrd").stat().st_size > 1000
     assert (out / "progress.png").read_bytes()[:4] == b"\x89PNG"
-    for word in ("task", "makespan", "nodes done", "success", "opp_task2", "13/13", "yes"):
+    k = len(load_spec("opp_task2").node_ids)
+    assert re.search(rf"\b\d+/{k}\b", text)  # nodes done (an "or" may leave some undone)
+    for word in ("task", "makespan", "nodes done", "success", "opp_task2", "yes",
+                 "activation semantics"):
         assert word in text
 
 
@@ -161,3 +255,30 @@ def test_run_loads_a_maskable_ppo_checkpoint(tmp_path, capsys):
     assert "opp_task2" in capsys.readouterr().out
     assert main(["run", "opp_task1", "--policy", str(tmp_path / "m.zip"), "-q"]) == 1
     assert "other spaces" in " ".join(capsys.readouterr().err.split())
+
+
+def test_plan_passes_the_semantics_to_the_planner(tmp_path, capsys, monkeypatch):
+    from hltl_env.errors import PlanError
+
+    seen = {}
+
+    def fake_plan(spec, world=None, planner="fast", *, seed=None, budget=30.0,
+                  semantics="activation"):
+        seen["semantics"] = semantics
+        raise PlanError("stop here")
+
+    import hltl_env.planning.command as command
+
+    monkeypatch.setattr(cli, "_plan_function", lambda: fake_plan)
+    monkeypatch.setattr(command, "plan", fake_plan)  # in case planning's own command runs
+    spec = write_spec(tmp_path / "seq.yaml", "seq", HAND_SPECS["seq"])
+    for semantics in ("event", "activation"):
+        assert main(["plan", str(spec), "--semantics", semantics]) == 1
+        out = capsys.readouterr()
+        assert seen["semantics"] == semantics and "stop here" in out.out + out.err
+
+
+def test_plan_of_a_hand_spec_under_activation(tmp_path, capsys):
+    spec = write_spec(tmp_path / "seq.yaml", "seq", HAND_SPECS["seq"])
+    assert main(["plan", str(spec), "--map", "supermarket_regions"]) == 0
+    assert "t1_2" in capsys.readouterr().out

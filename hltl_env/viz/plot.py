@@ -1,7 +1,9 @@
 """Progress plots (matplotlib, Agg: no display needed): per-node progress over time.
 
 One panel per rollout: nodes are rows (in spec tree order), steps are columns, the colour is the
-node's progress toward acceptance; ticks mark the steps at which nodes were done.
+node's progress toward acceptance; ticks mark the steps at which nodes were done. Under activation
+semantics a node is inactive until its parent needs it (and again after a reset): those cells are
+grey and hatched, so "not started" never looks like "started, no progress yet" (pale blue).
 """
 
 from __future__ import annotations
@@ -12,19 +14,33 @@ from typing import Any
 
 import numpy as np
 
+PENDING_LOW = np.array([226, 233, 245], dtype=np.uint8)  # pending, no progress yet
+HATCH = "////"  # over inactive cells
+
 
 def _cells(ro: Any) -> np.ndarray:
-    """(K, T+1, 3) colours: pending progress from light grey to blue, done green, failed red."""
+    """(K, T+1, 3) colours: pending progress from pale to full blue, done green, failed red,
+    inactive grey (``STATUS_COLORS["inactive"]``)."""
     from hltl_env.viz.style import STATUS_COLORS
 
     prog = ro.progress.T  # (K, T+1)
-    status = np.array(ro.status).T
-    lo = np.array([232, 232, 232], dtype=np.float64)
+    status = np.array(ro.status).reshape(len(ro.status), -1).T
+    lo = PENDING_LOW.astype(np.float64)
     hi = STATUS_COLORS["pending"].astype(np.float64)
-    img = lo + (hi - lo) * prog[..., None] * 0.85
-    img[status == "done"] = STATUS_COLORS["done"]
-    img[status == "failed"] = STATUS_COLORS["failed"]
+    img = lo + (hi - lo) * np.clip(prog, 0.0, 1.0)[..., None] * 0.85
+    for name in ("done", "failed", "inactive"):
+        img[status == name] = STATUS_COLORS[name]
     return img.astype(np.uint8)
+
+
+def inactive_runs(ro: Any) -> list[tuple[int, int, int]]:
+    """(node row, first step, last step) of every maximal run of steps a node is inactive."""
+    status = np.array(ro.status).reshape(len(ro.status), -1).T == "inactive"
+    runs = []
+    for k, row in enumerate(status):
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], row.astype(np.int8), [0]))))
+        runs += [(k, int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    return runs
 
 
 def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | None = None,
@@ -32,15 +48,25 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
     """Write a PNG of per-node progress over time for each ``Rollout``; returns the path.
 
     One panel per rollout: a row per node (spec tree order, indented by level), one column per
-    step; grey -> blue is the node's progress toward acceptance, green = done, red = failed.
-    A black tick marks the step each node was done.
+    step; pale -> full blue is a pending node's progress toward acceptance, green = done,
+    red = failed, hatched grey = inactive (not needed by its parent at that step). A black
+    tick marks the step each node was done. ``progress_figure`` builds the same figure.
     """
+    fig = progress_figure(rollouts, title=title, dpi=dpi)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
+
+
+def progress_figure(rollouts: Sequence[Any], *, title: str | None = None, dpi: int = 110) -> Any:
+    """The matplotlib ``Figure`` that ``plot_progress`` saves (Agg canvas, no display)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch, Rectangle
 
     from hltl_env.viz.style import STATUS_COLORS, hex_color
 
@@ -54,6 +80,9 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
         K, T1 = len(spec.node_ids), ro.progress.shape[0]
         ax.imshow(_cells(ro), aspect="auto", interpolation="nearest",
                   extent=(-0.5, T1 - 0.5, K - 0.5, -0.5))
+        for k, a, b in inactive_runs(ro):
+            ax.add_patch(Rectangle((a - 0.5, k - 0.5), b - a + 1, 1.0, fill=False, lw=0,
+                                   hatch=HATCH, edgecolor="white", gid="inactive"))
         ax.set_yticks(range(K))
         ax.set_yticklabels(["  " * (spec.level[n] - 1) + n for n in spec.node_ids],
                            fontsize=7, family="monospace")
@@ -67,19 +96,20 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
         done = f"{ro.nodes_done}/{K} nodes done"
         end = (f"makespan {ro.makespan}" if ro.makespan is not None
                else ("violation" if ro.violation else f"not done after {ro.steps} steps"))
-        ax.set_title(f"{ro.name}: {end}, {done}", loc="left", fontsize=10)
+        sem = "" if getattr(ro, "semantics", "activation") == "activation" else \
+            f" [{ro.semantics} semantics]"
+        ax.set_title(f"{ro.name}{sem}: {end}, {done}", loc="left", fontsize=10)
         ax.tick_params(axis="x", labelsize=8)
     axes[-1, 0].set_xlabel("step")
     handles = [Patch(color=hex_color(STATUS_COLORS["pending"]), label="progress (pending)"),
                Patch(color=hex_color(STATUS_COLORS["done"]), label="done"),
-               Patch(color=hex_color(STATUS_COLORS["failed"]), label="failed")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+               Patch(color=hex_color(STATUS_COLORS["failed"]), label="failed"),
+               Patch(facecolor=hex_color(STATUS_COLORS["inactive"]), edgecolor="white",
+                     hatch=HATCH, label="inactive")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     if title:
         fig.suptitle(title, fontsize=11)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path
+    return fig
 
 
 def snapshot(rollout: Any, path: str | Path, t: int | None = None, trail: int = 24) -> Path:

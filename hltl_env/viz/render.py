@@ -1,5 +1,8 @@
 """``rgb_array`` frames: the map with regions, labels, robots, short trails and a progress strip.
 
+The strip shows the root and its children: pending blue (growing with progress), done green,
+failed red, inactive (activation semantics: not started yet, or no longer needed) grey stripes.
+
 The static picture (cells or graph, region tints, region and node labels) is rasterised once, with
 numpy for the geometry and matplotlib's Agg canvas for the text; a frame is then a copy of that
 background plus a few numpy discs, so rendering costs well under a millisecond per step and
@@ -26,6 +29,7 @@ from hltl_env.viz.style import (
     BACKGROUND,
     EDGE,
     FREE,
+    INACTIVE,
     OBSTACLE,
     STATUS_COLORS,
     agent_color,
@@ -35,6 +39,7 @@ from hltl_env.viz.style import (
 MARGIN = 8
 GRID_LINE = np.array([200, 200, 200], dtype=np.uint8)
 STRIP = 32  # height of the progress strip under the map
+TRACK = np.array([215, 215, 215], dtype=np.uint8)  # an empty progress bar
 
 
 def _pad16(n: int) -> int:
@@ -219,7 +224,8 @@ class MapRenderer:
             self._bars = [(self.map_height + STRIP // 2, int(MARGIN + j * slot + 2),
                            int(MARGIN + (j + 1) * slot - 6)) for j in range(len(self.strip_nodes))]
             for r, c0, c1 in self._bars:
-                img[r:r + 6, c0:c1] = (215, 215, 215)
+                img[r:r + 6, c0:c1] = TRACK
+            self._stripes = (np.arange(self.shape[1]) // 3) % 2 == 0
         _composite(img, _text_layer(self.shape[1], self.shape[0], items))
         img.setflags(write=False)
         return img
@@ -235,8 +241,11 @@ class MapRenderer:
               node_progress: Sequence[float] | None = None) -> np.ndarray:
         """A new HxWx3 uint8 frame: robots at ``positions`` (map nodes, agent order).
 
-        ``trails`` holds each agent's recent nodes (oldest first); ``node_status`` and
-        ``node_progress`` (in ``spec.node_ids`` order) fill the progress strip.
+        ``trails`` holds each agent's recent nodes (oldest first); ``node_status`` (names or
+        codes of ``hltl_env.spec.STATUS_NAMES``) and ``node_progress`` (in ``spec.node_ids``
+        order) fill the progress strip: a blue bar grows with a pending node's progress, done
+        is a full green bar, failed a full red one, and an inactive node (its parent does not
+        need it now) is grey stripes over the whole bar.
         """
         img = self._background.copy()
         flat = img.reshape(-1, 3)
@@ -267,9 +276,17 @@ class MapRenderer:
             _stamp(img, row, col, *self._small_mask, color)
         if self.strip_nodes and node_status is not None and self.spec is not None:
             index = {n: k for k, n in enumerate(self.spec.node_ids)}
+            if any(not isinstance(x, str) for x in node_status):
+                from hltl_env.spec import STATUS_NAMES
+
+                node_status = [x if isinstance(x, str) else STATUS_NAMES[int(x)]
+                               for x in node_status]
             for (r, c0, c1), n in zip(self._bars, self.strip_nodes, strict=True):
                 k = index[n]
                 status = node_status[k]
+                if status == "inactive":  # not running: grey stripes over the whole bar
+                    img[r:r + 6, c0:c1][:, self._stripes[:c1 - c0]] = INACTIVE
+                    continue
                 frac = 1.0 if status == "done" else (
                     float(node_progress[k]) if node_progress is not None else 0.0)
                 if status == "failed":
@@ -277,6 +294,13 @@ class MapRenderer:
                 end = c0 + int(round((c1 - c0) * max(0.0, min(1.0, frac))))
                 img[r:r + 6, c0:end] = STATUS_COLORS.get(status, STATUS_COLORS["pending"])
         return img
+
+    def bar(self, node: str) -> tuple[int, int, int]:
+        """(row, first col, end col) of ``node``'s bar in the progress strip (6 rows high);
+        ``KeyError`` for a node the strip does not show."""
+        if node not in self.strip_nodes:
+            raise KeyError(f"node {node!r} is not in the progress strip {self.strip_nodes}")
+        return self._bars[self.strip_nodes.index(node)]
 
     def agent_color(self, i: int) -> np.ndarray:
         return agent_color(i)

@@ -19,13 +19,21 @@ entity                             archetype     what
 ``world/robots``                   Points2D      every robot, agent order, labelled ``r1``...
 ``world/trails/<agent>``           LineStrips2D  the robot's last ``trail`` (8) positions
 ``progress``                       Scalars       one series per node (``spec.node_ids`` order,
-                                                 named by node id): 0..1, 1 = done
+                                                 named by node id): 0..1, 1 = done; drawn in
+                                                 the node's colour (``style.node_color``)
+                                                 while it runs or is done/failed, and grey
+                                                 (``STATUS_COLORS["inactive"]``) while it is
+                                                 inactive (a ``SeriesLines`` colour per step)
+``automaton/status``               Scalars       per node: status code, ``STATUS_NAMES`` order
+                                                 (0 pending, 1 done, 2 failed, 3 inactive)
 ``automaton/state``                Scalars       per node: its DFA state
 ``automaton/distance``             Scalars       per node: effective distance to acceptance
                                                  (NaN once the node can no longer be done)
 ``reward/step``, ``reward/return``  Scalars      the step's reward, the running return
 ``events``                         TextLog       episode start, node done / failed, success,
-                                                 violation, invalid move, truncation
+                                                 violation, invalid move, truncation; at DEBUG
+                                                 level the nodes that became active or
+                                                 inactive (activation semantics)
 =================================  ============  ==============================================
 
 Steps are buffered and sent with ``send_columns`` (one call per entity per flush), which keeps
@@ -49,7 +57,14 @@ import rerun as rr
 import rerun.blueprint as rrb
 from pettingzoo.utils.wrappers import BaseParallelWrapper
 
-from hltl_env.viz.style import FREE, OBSTACLE, STATUS_COLORS, agent_color, region_color
+from hltl_env.viz.style import (
+    FREE,
+    OBSTACLE,
+    STATUS_COLORS,
+    agent_color,
+    node_color,
+    region_color,
+)
 
 APPLICATION_ID = "hltl_env"
 # static map archetypes per (world, spec): built once, logged into every episode's file
@@ -126,6 +141,9 @@ class EpisodeRecorder:
         self._xy = view_xy(world)
         self._colors = np.array([agent_color(i) for i in range(len(self.agents))],
                                 dtype=np.uint8)
+        self._node_colors = np.array([node_color(k) for k in range(len(spec.node_ids))],
+                                     dtype=np.uint8)
+        self._status: tuple[int, ...] | None = None  # the last logged node statuses
         self._trails: list[list[int]] = [[] for _ in self.agents]
         self._return = 0.0
         self._t = -1
@@ -195,8 +213,12 @@ class EpisodeRecorder:
                 colors=self._colors[i], radii=0.1, draw_order=4.0)))
         names = list(self.spec.node_ids)
         widths = [max(1.0, 4.0 - self.spec.level[n]) for n in names]
-        for entity in ("progress", "automaton/state", "automaton/distance"):
-            items.append((entity, rr.SeriesLines(names=names, widths=widths)))
+        colors = self._node_colors
+        # progress: colours are logged per step (grey while inactive); static colours would
+        # shadow them, so only names and widths are static there
+        items.append(("progress", rr.SeriesLines(names=names, widths=widths)))
+        for entity in ("automaton/status", "automaton/state", "automaton/distance"):
+            items.append((entity, rr.SeriesLines(names=names, widths=widths, colors=colors)))
         items.append(("reward/step", rr.SeriesLines(names="reward", colors=[70, 130, 220])))
         items.append(("reward/return", rr.SeriesLines(names="return", colors=[40, 170, 70]),
                 ))
@@ -222,7 +244,7 @@ class EpisodeRecorder:
         self._times: list[int] = []
         self._rows_xy: list[np.ndarray] = []
         self._rows_trail: list[list[np.ndarray]] = []
-        self._rows_nodes: list[tuple[int, Any, Any, Any]] = []
+        self._rows_nodes: list[tuple[int, Any, Any, Any, Any]] = []
         self._rows_reward: list[tuple[int, float]] = []
         self._rows_return: list[tuple[int, float]] = []
 
@@ -239,7 +261,7 @@ class EpisodeRecorder:
 
     def _buffer_nodes(self, info: dict[str, Any]) -> None:
         self._rows_nodes.append((self._t, info.get("node_progress"), info.get("node_state"),
-                                 info.get("node_distance")))
+                                 info.get("node_distance"), info.get("node_status")))
 
     def flush(self) -> None:
         """Send the buffered steps to the stream (``close`` calls it; so does every
@@ -265,6 +287,19 @@ class EpisodeRecorder:
                     vals[~np.isfinite(vals)] = np.nan  # a trap: a gap in the plot
                 rec.send_columns(entity, indexes=seq, columns=rr.Scalars.columns(
                     scalars=vals.ravel()).partition([K] * len(rows)))
+        rows = [r for r in self._rows_nodes if r[4] is not None]
+        if rows:
+            from hltl_env.spec import INACTIVE
+
+            seq = [rr.TimeColumn(TIMELINE, sequence=[r[0] for r in rows])]
+            K = len(self.spec.node_ids)
+            status = np.array([r[4] for r in rows], dtype=np.int64)
+            rec.send_columns("automaton/status", indexes=seq, columns=rr.Scalars.columns(
+                scalars=status.astype(np.float64).ravel()).partition([K] * len(rows)))
+            colors = np.where((status == INACTIVE)[..., None], STATUS_COLORS["inactive"],
+                              self._node_colors[None])
+            rec.send_columns("progress", indexes=seq, columns=rr.SeriesLines.columns(
+                colors=colors.reshape(-1, 3).astype(np.uint8)).partition([K] * len(rows)))
         for entity, buf in (("reward/step", self._rows_reward),
                             ("reward/return", self._rows_return)):
             if buf:
@@ -277,12 +312,41 @@ class EpisodeRecorder:
         self.rec.set_time(TIMELINE, sequence=self._t)
         self.rec.log("events", rr.TextLog(text, level=level, color=color))
 
-    def _log_events(self, info: dict[str, Any]) -> None:
+    def _log_activity(self, status: Sequence[int] | None, start: bool) -> None:
+        """DEBUG lines for the nodes whose activity changed (rule 6 of DESIGN.md section 5)."""
+        if status is None or (not start and status == self._status):
+            return  # the common case: nothing changed
+        from hltl_env.spec import INACTIVE, PENDING, STATUS_NAMES
+
+        status, ids = tuple(int(s) for s in status), self.spec.node_ids
+        prev, self._status = self._status, status
+        if start:
+            if INACTIVE in status:  # activation semantics: say what runs from letter 0
+                self._text("active at start: " + ", ".join(
+                    n for n, s in zip(ids, status, strict=True) if s == PENDING),
+                    rr.TextLogLevel.DEBUG, STATUS_COLORS["pending"])
+            return
+        if prev is None or prev == status:
+            return
+        on = [n for n, a, b in zip(ids, prev, status, strict=True)
+              if a == INACTIVE and b == PENDING]
+        off = [n + ("" if a == PENDING else f" (reset, was {STATUS_NAMES[a]})")
+               for n, a, b in zip(ids, prev, status, strict=True)
+               if a != INACTIVE and b == INACTIVE]
+        if on:
+            self._text("activated: " + ", ".join(on), rr.TextLogLevel.DEBUG,
+                       STATUS_COLORS["pending"])
+        if off:
+            self._text("deactivated: " + ", ".join(off), rr.TextLogLevel.DEBUG,
+                       STATUS_COLORS["inactive"])
+
+    def _log_events(self, info: dict[str, Any], start: bool = False) -> None:
         for node, kind in info.get("events", ()):
             if kind == "done":
                 self._text(f"node {node} done", rr.TextLogLevel.INFO, STATUS_COLORS["done"])
             else:
                 self._text(f"node {node} failed", rr.TextLogLevel.WARN, STATUS_COLORS["failed"])
+        self._log_activity(info.get("node_status"), start)  # recomputed after the letter
         if info.get("success"):
             self._text(f"success: root {self.spec.root} done at step {self._t}",
                        rr.TextLogLevel.INFO, STATUS_COLORS["done"])
@@ -302,9 +366,10 @@ class EpisodeRecorder:
         names = self.world.node_names
         self._text(f"episode {self.episode} start: " + ", ".join(
             f"{a} at {names[int(p)]}" for a, p in zip(self.agents, positions, strict=True)))
+        self._status = None
         if info is not None:
             self._buffer_nodes(info)
-            self._log_events(info)
+            self._log_events(info, start=True)
         self._rows_return.append((0, 0.0))
 
     def step(self, positions: Sequence[int], reward: float, info: dict[str, Any] | None = None,
@@ -369,11 +434,12 @@ def record_rollout(rollout: Any, path: str | Path, *, episode: int = 0, trail: i
 
 
 def record_paths(spec: Any, world: Any, paths: Any, path: str | Path, *,
-                 reward: str = "progress", trail: int = 8) -> Any:
-    """Planner paths -> monitor replay -> ``.rrd`` file; returns the ``Rollout``."""
+                 reward: str = "progress", trail: int = 8, semantics: str = "activation") -> Any:
+    """Planner paths -> monitor replay (under ``semantics``) -> ``.rrd`` file; returns the
+    ``Rollout``."""
     from hltl_env.viz.rollout import replay
 
-    rollout = replay(spec, world, paths, reward=reward)
+    rollout = replay(spec, world, paths, reward=reward, semantics=semantics)
     record_rollout(rollout, path, trail=trail)
     return rollout
 

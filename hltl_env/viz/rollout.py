@@ -23,7 +23,9 @@ class Rollout:
 
     ``positions`` (T+1, A) map nodes; ``rewards`` (T+1,) with 0 at reset; ``progress``,
     ``state``, ``distance`` (T+1, K) per node in ``spec.node_ids`` order; ``status`` (T+1, K)
-    status names; ``events`` (t, node, "done"|"failed"); ``invalid`` (t, agent, from, to).
+    status names (``hltl_env.spec.STATUS_NAMES``: pending, done, failed, inactive); ``events``
+    (t, node, "done"|"failed"); ``invalid`` (t, agent, from, to); ``semantics`` the monitor's
+    (``"activation"`` or ``"event"``).
     """
 
     spec: Any
@@ -40,6 +42,7 @@ class Rollout:
     done_step: dict[str, int]
     invalid: list[tuple[int, str, int, int]] = field(default_factory=list)
     name: str = ""
+    semantics: str = "activation"
 
     @property
     def steps(self) -> int:
@@ -55,6 +58,11 @@ class Rollout:
         return len(self.done_step)
 
     @property
+    def active(self) -> np.ndarray:
+        """(T+1, K) 1 where the node's automaton runs (pending), as ``info["node_active"]``."""
+        return (np.array(self.status) == "pending").astype(np.int8).reshape(len(self.status), -1)
+
+    @property
     def episode_return(self) -> float:
         return float(self.rewards.sum())
 
@@ -66,6 +74,7 @@ class Rollout:
                 "node_state": tuple(self.state[t].tolist()),
                 "node_distance": tuple(self.distance[t].tolist()),
                 "node_status": tuple(STATUS_NAMES.index(s) for s in self.status[t]),
+                "node_active": tuple(int(s == "pending") for s in self.status[t]),
                 "node_progress": tuple(self.progress[t].tolist()), "events": ev,
                 "success": self.success and last, "violation": self.violation and last}
 
@@ -89,17 +98,19 @@ def _as_paths(spec: Any, paths: Mapping[str, Sequence[int]] | Sequence[Sequence[
 
 
 def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[Sequence[int]],
-           reward: str = "progress", stop_at_end: bool = True, name: str = "") -> Rollout:
+           reward: str = "progress", stop_at_end: bool = True, name: str = "",
+           semantics: str = "activation") -> Rollout:
     """Run per-agent node paths (``path[0]`` = start) through the spec's monitor.
 
     Shorter paths wait at their last node. With ``stop_at_end`` the rollout stops when the root
-    is done or failed, as an episode would.
+    is done or failed, as an episode would. ``semantics`` is the monitor's (DESIGN.md section
+    5): ``"activation"`` (default) or ``"event"``.
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec, world)
     rows = _as_paths(spec, paths)
     horizon = max(len(r) for r in rows)
     pos = np.array([r + [r[-1]] * (horizon - len(r)) for r in rows], dtype=np.int64).T
-    m = Monitor(spec, world, reward=reward)
+    m = Monitor(spec, world, reward=reward, semantics=semantics)
     agents = spec.agent_ids
     m.reset(pos[0].tolist())
     rewards, prog, state, dist, status, events, invalid = [0.0], [], [], [], [], [], []
@@ -128,4 +139,5 @@ def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[
                    state=np.array(state, dtype=np.int64),
                    distance=np.array(dist, dtype=np.float64), status=status, events=events,
                    success=bool(m.success), violation=bool(m.failed),
-                   done_step=dict(m.done_step), invalid=invalid, name=name or spec.name)
+                   done_step=dict(m.done_step), invalid=invalid, name=name or spec.name,
+                   semantics=m.semantics)

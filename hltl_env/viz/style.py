@@ -20,9 +20,20 @@ FREE = np.array([236, 236, 236], dtype=np.uint8)
 OBSTACLE = np.array([70, 70, 78], dtype=np.uint8)
 EDGE = np.array([150, 150, 150], dtype=np.uint8)
 BACKGROUND = np.array([255, 255, 255], dtype=np.uint8)
+# per node status (``hltl_env.spec.STATUS_NAMES``): an inactive node (activation semantics: its
+# parent does not need it yet, or any more) is a neutral grey everywhere, drawn hatched/striped
+# where there is room, so it never reads as "pending with no progress" (a pale blue)
 STATUS_COLORS = {"pending": np.array([70, 130, 220], dtype=np.uint8),
                  "done": np.array([40, 170, 70], dtype=np.uint8),
-                 "failed": np.array([220, 50, 50], dtype=np.uint8)}
+                 "failed": np.array([220, 50, 50], dtype=np.uint8),
+                 "inactive": np.array([165, 165, 165], dtype=np.uint8)}
+INACTIVE = STATUS_COLORS["inactive"]
+# one colour per spec node (``spec.node_ids`` order) for the recordings' time series
+NODE_COLORS = np.array([
+    [31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189],
+    [140, 86, 75], [227, 119, 194], [188, 189, 34], [23, 190, 207], [57, 59, 121],
+    [173, 73, 74], [99, 121, 57], [206, 109, 189], [231, 186, 82], [82, 84, 163],
+], dtype=np.uint8)
 
 
 def region_color(k: int) -> np.ndarray:
@@ -33,6 +44,11 @@ def region_color(k: int) -> np.ndarray:
 def agent_color(i: int) -> np.ndarray:
     """Colour of the i-th agent (in ``spec.agent_ids`` order)."""
     return AGENT_COLORS[i % len(AGENT_COLORS)]
+
+
+def node_color(k: int) -> np.ndarray:
+    """Colour of the k-th spec node (in ``spec.node_ids`` order) in time-series plots."""
+    return NODE_COLORS[k % len(NODE_COLORS)]
 
 
 def hex_color(rgb: np.ndarray) -> str:

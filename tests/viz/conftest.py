@@ -10,6 +10,8 @@ import pytest
 import rerun as rr
 from rerun.chunk import RrdReader
 
+from tests.viz.hand import HAND_SPECS, write_spec
+
 
 @pytest.fixture(autouse=True)
 def strict_rerun():
@@ -65,3 +67,11 @@ class Recording:
 @pytest.fixture
 def read_rrd():
     return Recording
+
+
+
+@pytest.fixture(scope="session")
+def hand_specs(tmp_path_factory) -> dict[str, Path]:
+    """name -> spec file of ``tests.viz.hand.HAND_SPECS`` (supermarket, r1 at the dock)."""
+    d = tmp_path_factory.mktemp("specs")
+    return {n: write_spec(d / f"{n}.yaml", n, nodes) for n, nodes in HAND_SPECS.items()}

@@ -53,3 +53,42 @@ def test_plot_progress_writes_a_png(tmp_path, world):
     out = plot_progress([ro, ro], tmp_path / "sub" / "p.png", title="t")
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+# -- activation semantics: inactive nodes are hatched grey --------------------------------------
+
+def test_plot_shows_inactive_nodes_grey_and_hatched(world, hand_specs):
+    from hltl_env.viz.plot import _cells, inactive_runs, progress_figure
+    from hltl_env.viz.style import STATUS_COLORS
+    from tests.viz.hand import walk
+
+    path = walk(world, "dock", "furniture", "outdoor")
+    ro = replay(hand_specs["seq"], world, {"r1": path})
+    k = ro.spec.node_ids.index("t1_2")
+    waited = ro.done_step["t1_1"]  # t1_2 is inactive until t1_1 is done, then runs
+    assert inactive_runs(ro) == [(k, 0, waited - 1)]
+    cells = _cells(ro)
+    np.testing.assert_array_equal(cells[k, :waited], np.tile(STATUS_COLORS["inactive"],
+                                                             (waited, 1)))
+    assert not (cells[:, waited:] == STATUS_COLORS["inactive"]).all(axis=-1).any()
+    fig = progress_figure([ro, replay(hand_specs["seq"], world, {"r1": path},
+                                      semantics="event")])
+    act, ev = fig.axes[:2]
+    hatched = [p for p in act.patches if p.get_gid() == "inactive"]
+    assert len(hatched) == 1 and hatched[0].get_hatch()
+    assert hatched[0].get_x() == -0.5 and hatched[0].get_width() == waited
+    assert hatched[0].get_y() == k - 0.5
+    assert not [p for p in ev.patches if p.get_gid() == "inactive"]  # event: nothing waits
+    assert "event semantics" in ev.get_title(loc="left")
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "inactive" in labels
+
+
+def test_inactive_runs_split_at_every_reactivation():
+    from types import SimpleNamespace
+
+    from hltl_env.viz.plot import inactive_runs
+
+    status = [["pending", "inactive"], ["inactive", "inactive"], ["pending", "pending"],
+              ["inactive", "done"], ["inactive", "done"]]
+    assert inactive_runs(SimpleNamespace(status=status)) == [(0, 1, 1), (0, 3, 4), (1, 0, 1)]

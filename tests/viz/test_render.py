@@ -100,3 +100,41 @@ def test_rgb_array_works_with_gymnasiums_frame_collector():
     frames = env.render()
     assert len(frames) == 5 and all(f.shape == frames[0].shape for f in frames)
     env.close()
+
+
+# -- activation semantics: inactive nodes in the progress strip --------------------------------
+
+def _bar_colours(f, r, node):
+    row, c0, c1 = r.bar(node)
+    return {tuple(p) for p in f[row:row + 6, c0:c1].reshape(-1, 3)}
+
+
+def test_inactive_nodes_are_grey_stripes_in_the_strip(grid, hand_specs):
+    from hltl_env.viz.render import TRACK
+    from hltl_env.viz.style import STATUS_COLORS
+
+    r = MapRenderer(grid, load_spec(hand_specs["seq"], grid))
+    assert r.strip_nodes == ("t1", "t1_1", "t1_2")
+    grey, blue = tuple(STATUS_COLORS["inactive"]), tuple(STATUS_COLORS["pending"])
+    for status in (["pending", "done", "inactive"], [0, 1, 3]):  # names or STATUS_NAMES codes
+        f = r.frame([grid.node("3,2")], None, status, [0.5, 1.0, 0.0])
+        assert _bar_colours(f, r, "t1_2") == {grey, tuple(TRACK)}  # stripes, no progress
+        assert _bar_colours(f, r, "t1_1") == {tuple(STATUS_COLORS["done"])}
+        assert blue in _bar_colours(f, r, "t1") and grey not in _bar_colours(f, r, "t1")
+    # pending with no progress yet is an empty bar, not grey
+    f = r.frame([grid.node("3,2")], None, ["pending", "pending", "pending"], [0.0] * 3)
+    assert _bar_colours(f, r, "t1_2") == {tuple(TRACK)}
+
+
+def test_env_rgb_array_greys_the_nodes_that_wait(grid, hand_specs):
+    from hltl_env.viz.style import STATUS_COLORS
+
+    env = gym.make("HLTLMarket-v0", spec=str(hand_specs["seq"]), render_mode="rgb_array")
+    _, info = env.reset(seed=0)
+    f = env.render()
+    r = MapRenderer(grid, env.unwrapped.hltl_spec)
+    waiting = [n for n, a in zip(info["node_ids"], info["node_active"], strict=True) if not a]
+    assert waiting == ["t1_2"]  # "t1_1, then t1_2" under the default activation semantics
+    assert tuple(STATUS_COLORS["inactive"]) in _bar_colours(f, r, "t1_2")
+    assert tuple(STATUS_COLORS["inactive"]) not in _bar_colours(f, r, "t1_1")
+    env.close()

@@ -113,24 +113,26 @@ def test_reward_series_match_the_env(tmp_path, read_rrd):
     assert names == list(infos[0]["node_ids"])
 
 
-def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd):
-    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", max_steps=200,
+def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd, grid, hand_specs):
+    import networkx as nx
+
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec=str(hand_specs["veto"]), max_steps=200,
                                  start={"r1": "0,0"}), tmp_path / "v.rrd")
     obs, info = env.reset(seed=1)
-    mask = obs["action_mask"].reshape(3, -1)
-    bad = int(np.flatnonzero(mask[0] == 0)[0])  # a move into a wall for r1
-    obs, *_, info = env.step(np.array([bad, 0, 0]))
+    bad = int(np.flatnonzero(obs["action_mask"] == 0)[0])  # a move into a wall
+    obs, *_, info = env.step(np.array([bad]))
     assert info["invalid_move"][0]
-    rng = np.random.default_rng(2)
+    # "no outdoor before furniture": walk straight to outdoor
+    path = nx.shortest_path(grid.graph, grid.node("0,0"), int(grid.regions["outdoor"][0]))
     violation_at = None
-    for t in range(2, 200):
-        m = obs["action_mask"].reshape(3, -1)
-        obs, r, term, trunc, info = env.step(np.array([rng.choice(np.flatnonzero(x)) for x in m]))
+    for t in range(len(path)):
+        v = env.unwrapped.positions[0]
+        obs, r, term, trunc, info = env.step(np.array([_planner_actions(grid, path, t, v)]))
         if term or trunc:
-            violation_at = t if info["violation"] else None
+            violation_at = t + 2 if info["violation"] else None
             break
     env.close()
-    assert violation_at is not None, "seeded random walk should violate opp_task1"
+    assert violation_at is not None, "entering outdoor before furniture violates the veto"
     texts = read_rrd(env.paths[0]).texts()
     assert (1, "invalid move: r1 at 0,0") in texts
     assert any(s == violation_at and txt.startswith("violation") for s, txt in texts)
@@ -247,3 +249,76 @@ def test_render_mode_rerun_writes_nothing_for_an_episode_without_steps(tmp_path)
     env.render()
     env.close()
     assert renderer.paths == [] and not list(tmp_path.iterdir())
+
+
+# -- activation semantics: inactive nodes ------------------------------------------------------
+
+def _packed(rgb) -> int:
+    """A colour as Rerun stores it (0xRRGGBBAA)."""
+    r, g, b = (int(v) for v in rgb[:3])
+    return (r << 24) | (g << 16) | (b << 8) | 0xFF
+
+
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_inactive_nodes_are_grey_in_the_recording(tmp_path, read_rrd, regions, hand_specs,
+                                                  semantics):
+    from hltl_env.spec import STATUS_NAMES
+    from hltl_env.viz.style import STATUS_COLORS, node_color
+    from tests.viz.hand import walk
+
+    path = walk(regions, "dock", "outdoor", "furniture", "outdoor")
+    ro = replay(hand_specs["seq"], regions, {"r1": path}, semantics=semantics)
+    rec = read_rrd(record_rollout(ro, tmp_path / "seq.rrd"))
+    status = rec.series("/automaton/status", "Scalars:scalars")
+    colors = rec.series("/progress", "SeriesLines:colors")
+    assert sorted(status) == sorted(colors) == list(range(ro.steps + 1))
+    grey = _packed(STATUS_COLORS["inactive"])
+    seen_inactive = 0
+    for t in range(ro.steps + 1):
+        assert status[t] == [STATUS_NAMES.index(s) for s in ro.status[t]]
+        for k, s in enumerate(ro.status[t]):
+            want = grey if s == "inactive" else _packed(node_color(k))
+            assert colors[t][k] == want, (t, k, s)
+            seen_inactive += s == "inactive"
+    if semantics == "activation":  # "t1_1, then t1_2": t1_2 waits for t1_1
+        k = ro.spec.node_ids.index("t1_2")
+        assert ro.status[0][k] == "inactive" and colors[0][k] == grey
+        assert ro.success and seen_inactive > 0
+    else:  # every node runs from letter 0: nothing grey, and the early outdoor visit fails t1
+        assert seen_inactive == 0 and ro.violation
+    # colours change over time, so they are not also logged statically (static would win)
+    assert "SeriesLines:colors" not in rec.static["/progress"]
+    assert rec.static["/progress"]["SeriesLines:names"] == list(ro.spec.node_ids)
+
+
+def test_activity_changes_are_in_the_event_log(tmp_path, read_rrd, regions, hand_specs):
+    from tests.viz.hand import walk
+
+    ro = replay(hand_specs["seq"], regions, {"r1": walk(regions, "dock", "furniture",
+                                                        "outdoor")})
+    texts = read_rrd(record_rollout(ro, tmp_path / "a.rrd")).texts()
+    assert (0, "active at start: t1, t1_1") in texts
+    assert (ro.done_step["t1_1"], "activated: t1_2") in texts
+    # "t1_1 or t1_2": t1_2 done first, so the root is done and t1_1's subtree is reset
+    ro = replay(hand_specs["either"], regions, {"r1": walk(regions, "dock", "furniture",
+                                                           "outdoor")})
+    assert ro.success and "t1_1_1" not in ro.done_step
+    texts = read_rrd(record_rollout(ro, tmp_path / "b.rrd")).texts()
+    end = ro.done_step["t1"]
+    off = [txt for s, txt in texts if s == end and txt.startswith("deactivated: ")]
+    assert off == ["deactivated: t1_1, t1_1_1 (reset, was done), t1_1_2"]
+    # the done events come first: activity is recomputed after the letter
+    at_end = [txt for s, txt in texts if s == end]
+    assert at_end.index("node t1_2 done") < at_end.index(off[0])
+
+
+def test_env_recording_statuses_match_the_envs_info(tmp_path, read_rrd, grid, hand_specs):
+    from hltl_env.spec import INACTIVE
+
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec=str(hand_specs["seq"]), max_steps=25),
+                        tmp_path / "env.rrd")
+    _, _, infos = _run_gym(env, 25, np.random.default_rng(1))
+    env.close()
+    status = read_rrd(env.paths[0]).series("/automaton/status", "Scalars:scalars")
+    assert [status[t] for t in sorted(status)] == [list(i["node_status"]) for i in infos]
+    assert INACTIVE in infos[0]["node_status"]  # the default semantics is activation
