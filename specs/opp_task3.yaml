@@ -1,5 +1,6 @@
 # Order-picking task 3 of the seed paper (Appendix C.C). Tree and levels as in GPT-4's HTN
-# (Fig. 13), formulas from Table IV; idioms as in opp_task1.yaml (events, "go back to dock").
+# (Fig. 13), formulas from Table IV, read under the activation semantics; idioms as in
+# opp_task1.yaml.
 name: opp_task3
 instruction: >-
   Three robots are tasked with retrieving items from a market. Robot_1 is responsible for
@@ -25,22 +26,28 @@ nodes:
   t1: "F t1_1 & (F t1_2 | F t1_3) & F outdoor_r2 & F outdoor_r3"
   # Table IV: "Task_1.1.1, Task_1.1.2, Task_1.1.3, and Task_1.1.4 can execute in any order, but
   # Task_1.1.5 must occur after all these tasks are completed, followed by Task_1.1.6."
+  # Instruction: "These items can be gathered in any sequence. Once Robot_1 has secured all the
+  # necessary items, it will proceed to the packing area before heading to the docking zone."
+  # The four items start at once; packing (then dock) starts only once all four are done -- one
+  # chain per item, so a packing visit before that does not count and does not harm (no veto).
   t1_1: >-
-    (!t1_1_5 U t1_1_1) & (!t1_1_5 U t1_1_2) & (!t1_1_5 U t1_1_3) & (!t1_1_5 U t1_1_4)
-    & F(t1_1_5 & F t1_1_6)
+    F(t1_1_1 & F(t1_1_5 & F t1_1_6)) & F(t1_1_2 & F(t1_1_5 & F t1_1_6))
+    & F(t1_1_3 & F(t1_1_5 & F t1_1_6)) & F(t1_1_4 & F(t1_1_5 & F t1_1_6))
   t1_1_1: "F health_r1"          # medicine: the health section
   t1_1_2: "F grocery_r1"
   t1_1_3: "F electronics_r1"
   t1_1_4: "F pet_r1"
   t1_1_5: "F packing_r1"
-  t1_1_6: "F(!dock_r1 & F dock_r1)"
+  t1_1_6: "F dock_r1"            # starts after packing
   # Table IV: "Task_1.2.1 must be completed before Task_1.2.2 can start, and Task_1.2.2 must be
-  # completed before Task_1.2.3 can start." (Task_1.3 likewise.)
+  # completed before Task_1.2.3 can start." (Task_1.3 likewise.) Instruction: "Their assignment
+  # is to first acquire outdoor products, then move to the packing area, and finally proceed to
+  # the docking area."
   t1_2: "F(t1_2_1 & F(t1_2_2 & F t1_2_3))"
   t1_2_1: "F outdoor_r2"
   t1_2_2: "F packing_r2"
-  t1_2_3: "F(!dock_r2 & F dock_r2)"
+  t1_2_3: "F dock_r2"
   t1_3: "F(t1_3_1 & F(t1_3_2 & F t1_3_3))"
   t1_3_1: "F outdoor_r3"
   t1_3_2: "F packing_r3"
-  t1_3_3: "F(!dock_r3 & F dock_r3)"
+  t1_3_3: "F dock_r3"

@@ -4,17 +4,19 @@ Offline, :func:`ground_leaf` is a lexical matcher: it finds the robots a leaf na
 or the one its ancestors name, or the only agent), the places it names (region names and the
 synonyms the map file declares: *medicine* -> ``health``, *docking zone* -> ``dock``; plural and
 singular alike), and the words between them (*then*, *or*, *avoiding*, *together*). Idioms, as in
-the shipped specs (places are events at the step a robot is there):
+the shipped specs (places are events at the step a robot is there; a leaf starts when its parent
+needs it, DESIGN.md section 5 "activation"):
 
 - "Robot_k goes to R"                       ``F R_rk``
 - "... R1, then R2"                         ``F(R1_rk & F R2_rk)``
 - "... R1 and R2" / "R1 or R2"              ``F R1_rk & F R2_rk`` / ``F R1_rk | F R2_rk``
 - "... R avoiding Q"                        ``(!Q_rk U R_rk)``
-- back to the region the robot starts in    ``F(!dock_rk & F dock_rk)`` (a plain ``F dock_rk`` would
-  be done at reset)
+- back to the region the robot starts in    ``F dock_rk``, like any other place: the leaf is
+  sequenced after the tasks it follows, so it starts once the robot has left
 - "Robot_i and Robot_j ... together"        ``F(R_ri & R_rj)``
 - "Robot_i remains in R until Robot_j arrives" (the leaf's or an ancestor's parenthesis), on the
-  leaf where Robot_i goes to R:             ``F(R_ri & (R_ri U R_rj))``
+  leaf where Robot_i goes to R:             ``F(!R_rj & X(R_rj & R_ri))`` (Robot_j steps into R
+  and finds Robot_i there: Robot_i got there first, or at the same step, and stayed)
 
 Specs without a map ground onto their declared propositions (``plates_lower``): a proposition
 matches a leaf when every word of its name occurs in the leaf.
@@ -221,25 +223,23 @@ def ground_leaf(tree: TaskTree, number: str, lex: Lexicon) -> LeafGrounding:
     ops = ["then" if o == "after" else o for o in ops][: max(len(targets) - 1, 0)]
     while len(ops) < len(targets) - 1:
         ops.append("and")
-    starts = {lex.agents.get(a) for a in agents} if agents else set()
     together = bool(_TOGETHER.search(task.instruction)) and len(agents) >= 2
 
     remain = _remain_for(tree, task, agents, targets, lex)
     if remain is not None:
         waiter, comer, place = remain
         a, b = lex.atom(place, waiter), lex.atom(place, comer)
-        formula = f"F({a} & ({a} U {b}))"
+        formula = f"F(!{b} & X({b} & {a}))"
     elif together:
         formula = " & ".join(f"F({' & '.join(lex.atom(p, a) for a in agents)})" for p in targets)
     else:
-        per_agent = [_compose(targets, ops, avoid, a, lex, starts) for a in (agents or [None])]
+        per_agent = [_compose(targets, ops, avoid, a, lex) for a in (agents or [None])]
         formula = " & ".join(_paren(f) for f in per_agent) if len(per_agent) > 1 else per_agent[0]
     return LeafGrounding(number, formula, tuple(agents), tuple(dict.fromkeys(targets + avoid)))
 
 
 def _compose(targets: list[str], ops: list[str], avoid: list[str], agent: str | None,
-             lex: Lexicon, starts: set) -> str:
-    start = lex.agents.get(agent) if agent is not None else None
+             lex: Lexicon) -> str:
     # Split into alternatives (or), conjuncts (and), chains (then).
     alts: list[list[list[str]]] = [[[targets[0]]]]
     for op, t in zip(ops, targets[1:], strict=True):
@@ -255,14 +255,8 @@ def _compose(targets: list[str], ops: list[str], avoid: list[str], agent: str | 
 
     def chain(ps: list[str]) -> str:
         text = f"F {event(ps[-1])}"
-        if len(ps) == 1 and ps[0] == start:
-            return f"F(!{event(ps[0])} & F {event(ps[0])})"
-        for p in reversed(ps[1:-1]):
+        for p in reversed(ps[:-1]):
             text = f"F({event(p)} & {text})"
-        if len(ps) > 1:
-            first = event(ps[0])
-            text = (f"F(!{first} & F({first} & {text}))" if ps[0] == start
-                    else f"F({first} & {text})")
         return text
 
     if avoid:

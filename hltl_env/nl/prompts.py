@@ -74,8 +74,10 @@ them. Example: "Eventually Task_1.1 happens, and after that eventually Task_1.2 
 Finally list the relations, each drawn from this vocabulary (tasks are sub-task ids):
 - any_order(tasks): each of them happens, in any order
 - sequence(tasks): they happen one after the other, in the listed order
-- precedes(tasks -> targets): each target happens only after all the listed tasks
-- avoid_until(tasks -> targets): none of the tasks may happen before all targets have happened
+- precedes(tasks -> targets): each target starts only after all the listed tasks are done \
+(what happens for it earlier does not count)
+- avoid_until(tasks -> targets): none of the tasks may happen before all targets have happened \
+(a veto: one of the tasks happening first fails the parent)
 - until(tasks -> targets): the task keeps going until the target happens
 - either(tasks): at least one of them must happen; the others are optional
 - together(tasks): they complete at the same moment
@@ -96,10 +98,11 @@ Idioms:
 - "R1, then R2": F(R1_rk & F R2_rk); "R1 and R2 in any order": F R1_rk & F R2_rk; "R1 or R2": \
 F R1_rk | F R2_rk
 - "go to R avoiding Q": (!Q_rk U R_rk)
-- going back to the place the robot starts in (S): F(!S_rk & F S_rk), since the robot is \
-already there at the start
+- going back to the place the robot starts in (S): F S_rk, like any place (a task starts only \
+when the tasks before it are done, so the robot has left S by then)
 - "Robot_i and Robot_j do X in R together": F(R_ri & R_rj)
-- "Robot_i goes to R and remains there until Robot_j arrives": F(R_ri & (R_ri U R_rj))
+- "Robot_i goes to R and remains there until Robot_j arrives": F(!R_rj & X(R_rj & R_ri)) \
+(Robot_j steps into R and finds Robot_i there)
 Never use G, R or W, and never mention task ids.
 
 The task network (for context; the constraints in parentheses apply to the tasks under them):

@@ -2,22 +2,29 @@
 
 The relations stage (an LLM, or the rule-based reader below) says, for one parent, how its
 children relate; :func:`compile_relations` turns that into the parent's formula over child ids,
-deterministically. Child ids are *composite propositions*: completion events, true at one letter
-only (DESIGN.md section 5), which fixes the idioms.
+deterministically. Child ids are *composite propositions*, true at the one letter at which the
+child is done, and the hierarchy runs under the activation semantics (DESIGN.md section 5): a
+child starts when its parent needs it, and what happens for it before does not count and does
+not harm. That fixes the idioms: "then" and "after" are chains, in which a later task starts
+only once the earlier one is done, and nothing is a veto unless the words say "avoid" or "not
+... until".
 
 ==============  ==========  =========  =============================================  ===========================
 kind            tasks       targets    meaning                                        LTLf
 ==============  ==========  =========  =============================================  ===========================
 ``any_order``   a, b, ...   --         each happens, in any order                     ``F a & F b``
 ``sequence``    a, b, c     --         one after the other, in this order             ``F(a & F(b & F c))``
-``precedes``    A           B          each of B only after the tasks of A            ``F(a & F b)``; a task that
-                                                                                      waits for several:
-                                                                                      ``(!b U a1) & (!b U a2)``
+``precedes``    A           B          each of B starts only after the tasks of A     ``F(a & F b)``; a task that
+                                                                                      waits for several, one
+                                                                                      chain per predecessor:
+                                                                                      ``F(a1 & F b) & F(a2 & F b)``
 ``avoid_until`` A           B          no task of A before every task of B is done    ``(!a U b)``
+                                       (a veto: A finishing first fails the parent)
 ``until``       a           b          a keeps on until b happens (for events the     ``F a & F b``
                                        waiting belongs in a's own formula)
 ``either``      a, b, ...   --         at least one of them (the others optional)     ``(F a | F b)``
-``together``    a, b, ...   --         at the same instant                            ``F(a & b)``
+``together``    a, b, ...   --         at the same instant (the activation validator  ``F(a & b)``
+                                       rejects it: put the joint condition in a task)
 ``attempt``     a, b, ...   --         each is at least started: its first step       first leaf's formula
                                        (first leaf in the outline) happens
 ==============  ==========  =========  =============================================  ===========================
@@ -152,25 +159,16 @@ def compile_relations(parent: str, children: Sequence[str], relations: Sequence[
     terms: list[tuple[int, int, str]] = []          # (first child index, kind rank, text)
     covered: set[str] = set()
     succ = _edges(relations)
-    preds: dict[str, list[str]] = {}
-    for a, bs in succ.items():
-        for b in bs:
-            preds.setdefault(b, []).append(a)
-    # A task waiting for several others: strong until per predecessor (the task cannot happen
-    # before each of them, and each of them must happen).
-    for b, ps in preds.items():
-        if len(ps) >= 2:
-            for a in sorted(ps, key=index.__getitem__):
-                terms.append((index[a], 1, f"(!{node_id(b)} U {node_id(a)})"))
-                covered.add(a)
-                succ[a].remove(b)
     for r in relations:
         if r.kind == "avoid_until":
             for a in r.tasks:
                 for b in r.targets:
                     terms.append((min(index[a], index[b]), 1, f"(!{node_id(a)} U {node_id(b)})"))
                     covered.add(b)
-    # What remains is a forest; each root-to-leaf path is one chain F(a & F(b & F c)).
+    # Each path of the order, from a task without predecessors to one without successors, is one
+    # chain F(a & F(b & F c)). A task with several predecessors closes several chains; their
+    # conjunction says it happens after all of them, and (unlike a veto !b U a) lets the task
+    # start only once the last of them is done.
     has_pred = {b for bs in succ.values() for b in bs}
     for root in sorted((a for a, bs in succ.items() if bs and a not in has_pred),
                        key=index.__getitem__):

@@ -1,7 +1,8 @@
 # Role version of opp_task1.yaml for the published allocation experiments: 6 robots of
 # 3 types (2 each); each designated robot of the original is a role the planner fills with a
 # robot of that role's type (one role = one robot). Same tree and formulas, with <region>_rK
-# renamed to <region>_<role>.
+# renamed to <region>_<role>; the sentence each formula stands for is commented in
+# specs/opp_task1.yaml (activation semantics, DESIGN.md section 5).
 name: opp_task1_roles
 instruction: >-
   Several robots are tasked with finding, retrieving, and packing items within a market. Each
@@ -31,19 +32,19 @@ root: t1
 nodes:
   t1: "F(t1_1 & F t1_2) & F(t1_1 & F t1_3) & F t1_4"
   t1_1: "F t1_1_1 & F(t1_1_2 & F t1_1_3)"
-  t1_1_1: "F(furniture_a & (furniture_a U furniture_c))"
+  t1_1_1: "F(!furniture_c & X(furniture_c & furniture_a))"
   t1_1_2: "F furniture_c"
   t1_1_3: "F(furniture_a & furniture_c)"
   t1_2: "F(t1_2_1 & F t1_2_2)"
   t1_2_1: "F packing_c"
-  t1_2_2: "F(!dock_c & F dock_c)"
+  t1_2_2: "F dock_c"
   t1_3: "F(t1_3_1 & F(t1_3_2 & F(t1_3_3 & F t1_3_4)))"
   t1_3_1: "F outdoor_a"
   t1_3_2: "F pet_a"
   t1_3_3: "F packing_a"
-  t1_3_4: "F(!dock_a & F dock_a)"
+  t1_3_4: "F dock_a"
   t1_4: "F(t1_4_1 & F(t1_4_2 & F(t1_4_3 & F t1_4_4)))"
   t1_4_1: "F health_b"
   t1_4_2: "F grocery_b"
   t1_4_3: "F packing_b"
-  t1_4_4: "F(!dock_b & F dock_b)"
+  t1_4_4: "F dock_b"

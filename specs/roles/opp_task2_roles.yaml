@@ -1,7 +1,8 @@
 # Role version of opp_task2.yaml for the published allocation experiments: 6 robots of
 # 3 types (2 each); each designated robot of the original is a role the planner fills with a
 # robot of that role's type (one role = one robot). Same tree and formulas, with <region>_rK
-# renamed to <region>_<role>.
+# renamed to <region>_<role>; the sentence each formula stands for is commented in
+# specs/opp_task2.yaml (activation semantics, DESIGN.md section 5).
 name: opp_task2_roles
 instruction: >-
   Robot_1 is tasked with collecting various items in a marketplace. The items include furniture,
@@ -35,4 +36,4 @@ nodes:
   t1_1_3_1: "F electronics_a"
   t1_1_3_2: "F pet_a"
   t1_2: "F packing_a"
-  t1_3: "F(!dock_a & F dock_a)"
+  t1_3: "F dock_a"

@@ -1,7 +1,8 @@
 # Role version of opp_task3.yaml for the published allocation experiments: 6 robots of
 # 3 types (2 each); each designated robot of the original is a role the planner fills with a
 # robot of that role's type (one role = one robot). Same tree and formulas, with <region>_rK
-# renamed to <region>_<role>.
+# renamed to <region>_<role>; the sentence each formula stands for is commented in
+# specs/opp_task3.yaml (activation semantics, DESIGN.md section 5).
 name: opp_task3_roles
 instruction: >-
   Three robots are tasked with retrieving items from a market. Robot_1 is responsible for
@@ -27,18 +28,20 @@ roles:
 root: t1
 nodes:
   t1: "F t1_1 & (F t1_2 | F t1_3) & F outdoor_b & F outdoor_c"
-  t1_1: "(!t1_1_5 U t1_1_1) & (!t1_1_5 U t1_1_2) & (!t1_1_5 U t1_1_3) & (!t1_1_5 U t1_1_4) & F(t1_1_5 & F t1_1_6)"
+  t1_1: >-
+    F(t1_1_1 & F(t1_1_5 & F t1_1_6)) & F(t1_1_2 & F(t1_1_5 & F t1_1_6))
+    & F(t1_1_3 & F(t1_1_5 & F t1_1_6)) & F(t1_1_4 & F(t1_1_5 & F t1_1_6))
   t1_1_1: "F health_a"
   t1_1_2: "F grocery_a"
   t1_1_3: "F electronics_a"
   t1_1_4: "F pet_a"
   t1_1_5: "F packing_a"
-  t1_1_6: "F(!dock_a & F dock_a)"
+  t1_1_6: "F dock_a"
   t1_2: "F(t1_2_1 & F(t1_2_2 & F t1_2_3))"
   t1_2_1: "F outdoor_b"
   t1_2_2: "F packing_b"
-  t1_2_3: "F(!dock_b & F dock_b)"
+  t1_2_3: "F dock_b"
   t1_3: "F(t1_3_1 & F(t1_3_2 & F t1_3_3))"
   t1_3_1: "F outdoor_c"
   t1_3_2: "F packing_c"
-  t1_3_3: "F(!dock_c & F dock_c)"
+  t1_3_3: "F dock_c"

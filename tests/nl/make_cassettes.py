@@ -128,8 +128,9 @@ def answers(name: str) -> tuple[dict, dict]:
         items = [{"task_id": "Task_" + n[1:].replace("_", "."), "formula": gold.nodes[n]}
                  for n in leaves]
         table[("grounding", label)] = json.dumps(
-            {"reasoning": "Each bottom task is one robot reaching one region; the dock is where "
-                          "the robots start, so going there is a return.", "leaves": items},
+            {"reasoning": "Each bottom task is one robot reaching one region; going back to the "
+                          "dock is a plain visit, since that task starts only after packing.",
+             "leaves": items},
             indent=1)
         src[("grounding", label)] = "written for this cassette (the paper grounded leaves by hand)"
     return table, src

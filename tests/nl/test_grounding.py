@@ -24,7 +24,9 @@ def leaf(text: str, lex=LEX3, parent: str = "Do it", cond: str = "") -> str:
     ("Robot_1 goes to the medicine area", "F health_r1"),
     ("Collect pharmaceutical items", "F health_r1"),
     ("Collect groceries", "F grocery_r1"),
-    ("Move to the docking zone", "F(!dock_r1 & F dock_r1)"),
+    # The start region is a place like any other: a leaf starts only when it is needed.
+    ("Move to the docking zone", "F dock_r1"),
+    ("Go to the dock, then the pet area", "F(dock_r1 & F pet_r1)"),
     ("Collect furniture and outdoor goods", "F furniture_r1 & F outdoor_r1"),
     ("Visit the pet aisle, then the electronics section", "F(pet_r1 & F electronics_r1)"),
     ("Go to the grocery or the health area", "F grocery_r1 | F health_r1"),
@@ -41,7 +43,7 @@ def test_robot_comes_from_the_leaf_or_its_ancestors():
         "F(furniture_r1 & furniture_r3)"
     assert leaf("Robot_1 goes to the furniture area",
                 cond="Robot_1 will remain in the furniture area until Robot_3 arrives") == \
-        "F(furniture_r1 & (furniture_r1 U furniture_r3))"
+        "F(!furniture_r3 & X(furniture_r3 & furniture_r1))"
 
 
 @pytest.mark.parametrize("text, message", [

@@ -89,7 +89,10 @@ def test_negated_until_is_an_order():
 @pytest.mark.parametrize("rels, formula", [
     ([Relation("sequence", ("1.1", "1.2", "1.3"))], "F(t1_1 & F(t1_2 & F t1_3))"),
     ([Relation("precedes", ("1.1",), ("1.2", "1.3"))], "F(t1_1 & F t1_2) & F(t1_1 & F t1_3)"),
-    ([Relation("precedes", ("1.1", "1.2"), ("1.3",))], "(!t1_3 U t1_1) & (!t1_3 U t1_2) & F t1_3"),
+    # One chain per predecessor (no veto): 1.3 starts once both are done.
+    ([Relation("precedes", ("1.1", "1.2"), ("1.3",))], "F(t1_1 & F t1_3) & F(t1_2 & F t1_3)"),
+    ([Relation("sequence", ("1.1", "1.3")), Relation("sequence", ("1.2", "1.3"))],
+     "F(t1_1 & F t1_3) & F(t1_2 & F t1_3)"),
     ([Relation("avoid_until", ("1.3",), ("1.1",))], "(!t1_3 U t1_1) & F t1_2 & F t1_3"),
     ([Relation("together", ("1.1", "1.2"))], "F(t1_1 & t1_2) & F t1_3"),
     ([Relation("either", ("1.2", "1.3"))], "F t1_1 & (F t1_2 | F t1_3)"),

@@ -11,4 +11,4 @@ nodes:
   t1: F(t1_1 & F(t1_2 & F t1_3))
   t1_1: F grocery_r1
   t1_2: F pet_r1
-  t1_3: F(!dock_r1 & F dock_r1)
+  t1_3: F dock_r1

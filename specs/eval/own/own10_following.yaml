@@ -14,4 +14,4 @@ nodes:
   t1_1_2: F furniture_r1
   t1_2: F(t1_2_1 & F t1_2_2)
   t1_2_1: F packing_r1
-  t1_2_2: F(!dock_r1 & F dock_r1)
+  t1_2_2: F dock_r1

@@ -16,4 +16,4 @@ nodes:
   t1_1_2: F packing_r1
   t1_2: F(t1_2_1 & F t1_2_2)
   t1_2_1: F packing_r2
-  t1_2_2: F(!dock_r2 & F dock_r2)
+  t1_2_2: F dock_r2

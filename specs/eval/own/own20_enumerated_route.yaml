@@ -12,4 +12,4 @@ nodes:
   t1_1: F grocery_r1
   t1_2: F health_r1
   t1_3: F outdoor_r1
-  t1_4: F(!dock_r1 & F dock_r1)
+  t1_4: F dock_r1

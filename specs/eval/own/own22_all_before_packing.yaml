@@ -8,7 +8,7 @@ agents:
     start: dock
 root: t1
 nodes:
-  t1: (!t1_3 U t1_1) & (!t1_3 U t1_2) & F t1_3
+  t1: F(t1_1 & F t1_3) & F(t1_2 & F t1_3)
   t1_1: F t1_1_1 & F t1_1_2
   t1_1_1: F grocery_r1
   t1_1_2: F pet_r1
