@@ -4,6 +4,14 @@ Sub-commands: ``check-spec``, ``show-spec``, ``demo``, ``run``, ``view``, and --
 packages are present -- ``plan`` (``hltl_env.planning.command``) and ``translate``
 (``hltl_env.nl.command``). Heavy imports (gymnasium, rerun, matplotlib, the planners) happen
 inside the commands, so ``hltl --help`` is instant.
+
+Errors and exit status (``main``): a bad option value is an argparse error (usage line, exit 2);
+an ``HLTLError`` (bad spec, map, output file, ...) or an ``OSError`` is one ``error ...`` line
+on stderr and exit 1; Ctrl-C exits 130 (``run`` first prints the episodes so far and closes
+the recording of the interrupted one); a closed stdout (``hltl show-spec X | head -1``) ends
+the command quietly with exit 141, as a Unix tool killed by SIGPIPE. Every file is written
+through ``hltl_env.files`` (temporary file + rename, the user's umask), and outputs are checked
+before long work starts, so a bad ``-o`` fails at once and nothing half-written is left.
 """
 
 from __future__ import annotations
@@ -24,9 +32,19 @@ from rich.tree import Tree
 
 from hltl_env import __version__, data
 from hltl_env.errors import HLTLError, SpecWarning
+from hltl_env.files import check_writable, ensure_dir, write_text_atomic
 
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
+
+class _Console(Console):
+    """rich's Console, except that a closed stdout ends the command through ``main`` (quiet,
+    exit 141) like the plain writes do, instead of rich's own ``SystemExit(1)``."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+console = _Console(highlight=False)
+err_console = _Console(stderr=True, highlight=False)
 
 OPP_TASKS = ("opp_task1", "opp_task2", "opp_task3")
 SB3_HINT = ("loading a checkpoint needs stable-baselines3 (and sb3-contrib for MaskablePPO); "
@@ -56,6 +74,48 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
         # argparse measures sub-command names one indent short, which wraps "check-spec"
         # onto its own line; start the help column past the longest command name
         self._action_max_length = 18
+
+
+# -- option values -------------------------------------------------------------------------------
+
+MAX_SEED = 2**64 - 1
+MAX_EPISODES = 100_000
+MAX_STEPS = 1_000_000
+MAX_BUDGET = 86_400.0  # seconds: one day
+
+
+def int_in(lo: int, hi: int) -> Any:
+    """An argparse ``type=``: an integer in ``[lo, hi]``, else a clear argparse error."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{v} is out of range (allowed: {lo} to {hi})")
+        return v
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def seconds(text: str) -> float:
+    """An argparse ``type=``: a finite number of seconds, > 0 and at most ``MAX_BUDGET``."""
+    import math
+
+    try:
+        v = float(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(v) or not 0 < v <= MAX_BUDGET:
+        raise argparse.ArgumentTypeError(f"{text} is out of range (allowed: more than 0, at "
+                                         f"most {MAX_BUDGET:g} seconds)")
+    return v
+
+
+seconds.__name__ = "seconds"
+SEED = int_in(0, MAX_SEED)
 
 
 SEMANTICS_HELP = ("activation (default: a child node starts when its parent needs it, so "
@@ -302,8 +362,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from hltl_env.viz.rerun import record_rollout
     from hltl_env.viz.rollout import replay
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_dir(args.out)
+    for f in [*(f"{t}.rrd" for t in args.tasks), "progress.png", "store.png"]:
+        check_writable(out / Path(f).name)  # before planning, not after
     world = load_map(args.map)
     rows, rollouts = [], []
     with console.status("planning") as status:
@@ -458,67 +519,115 @@ def cmd_run(args: argparse.Namespace) -> int:
     envs.register_envs()
     if args.episodes < 1:
         raise HLTLError(f"--episodes must be >= 1, got {args.episodes}")
+    rrd = _rrd_pattern(args.rrd, args.episodes) if args.rrd else None
     kwargs: dict[str, Any] = {"spec": args.spec, "reward": args.reward}
     if args.map:
         kwargs["map"] = args.map
-    if args.max_steps:
+    if args.max_steps is not None:
         kwargs["max_steps"] = args.max_steps
     env_cls = gym.envs.registration.load_env_creator(gym.spec(envs.ENV_ID).entry_point)
     kwargs |= _semantics_kw(env_cls, args.semantics, envs.ENV_ID)
     env = gym.make(envs.ENV_ID, **kwargs)
-    if args.rrd:
-        from hltl_env.viz.rerun import RerunRecorder, episode_path
+    if rrd:
+        from hltl_env.viz.rerun import RerunRecorder
 
-        rrd = args.rrd
-        if args.episodes > 1 and "{" not in rrd:
-            p = Path(rrd)
-            rrd = str(p.with_name(f"{p.stem}-ep{{episode}}{p.suffix or '.rrd'}"))
         env = RerunRecorder(env, rrd)
     policy = _make_policy(args, env)
     spec = env.unwrapped.hltl_spec
     K = len(spec.node_ids)
     results = []
+    interrupted = None  # (episode, steps) when Ctrl-C stopped the run
     cols = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
             TextColumn("{task.fields[note]}"), TimeElapsedColumn())
+    ep, steps, ret, info = 0, 0, 0.0, None
     with Progress(*cols, console=err_console, transient=False,
                   disable=args.quiet) as progress:
         bar = progress.add_task(f"{spec.name} / {args.policy}", total=args.episodes, note="")
-        for ep in range(args.episodes):
-            obs, info = env.reset(seed=None if args.seed is None else args.seed + ep)
-            policy.reset()
-            ret, steps, done = 0.0, 0, False
-            while not done:
-                obs, r, term, trunc, info = env.step(policy(obs))
-                ret += float(r)
-                steps += 1
-                done = term or trunc
-                if steps % 50 == 0:
-                    progress.update(bar, note=f"episode {ep}: step {steps}")
-            nodes_done = info["node_status"].count(DONE)
-            outcome = ("success" if info["success"] else
-                       "violation" if info["violation"] else "truncated")
-            file = str(episode_path(rrd, ep, spec.name)) if args.rrd else ""
-            results.append((ep, steps, ret, nodes_done, outcome, file))
-            progress.update(bar, advance=1, note=f"last: {outcome} in {steps} steps")
+        try:
+            for ep in range(args.episodes):
+                steps, ret, info = 0, 0.0, None
+                obs, info = env.reset(seed=None if args.seed is None else args.seed + ep)
+                policy.reset()
+                done = False
+                while not done:
+                    obs, r, term, trunc, info = env.step(policy(obs))
+                    ret += float(r)
+                    steps += 1
+                    done = term or trunc
+                    if steps % 50 == 0:
+                        progress.update(bar, note=f"episode {ep}: step {steps}")
+                outcome = ("success" if info["success"] else
+                           "violation" if info["violation"] else "truncated")
+                results.append((ep, steps, ret, info["node_status"].count(DONE), outcome))
+                progress.update(bar, advance=1, note=f"last: {outcome} in {steps} steps")
+        except KeyboardInterrupt:
+            interrupted = (ep, steps)
+            if info is not None:
+                results.append((ep, steps, ret, info["node_status"].count(DONE),
+                                "interrupted"))
+    saved: tuple[str, int] | None = None
+    if interrupted is not None:
+        # the interrupted episode's recording: closed (complete, with a last event), not lost
+        rec = getattr(env, "recorder", None)
+        if rec is not None and not rec.closed:
+            saved = (str(rec.path), rec.steps)
+            rec.close(note=f"interrupted (Ctrl-C) at step {rec.steps}")
     env.close()
-    t = Table(title=f"hltl run {spec.name}: policy {args.policy}, {args.episodes} episode(s), "
+    paths = [str(p) for p in getattr(env, "paths", []) if Path(p).is_file()]
+    _run_summary(args, spec.name, K, results, paths, interrupted, saved)
+    return 130 if interrupted is not None else 0
+
+
+def _rrd_pattern(rrd: str, episodes: int) -> str:
+    """The ``--rrd`` name as a pattern for ``episode_path``: ``{episode}`` added before the
+    suffix when several episodes would otherwise share one file; checked now, so a bad name
+    or directory fails before the run."""
+    from hltl_env.viz.rerun import episode_path
+
+    try:
+        first = episode_path(rrd, 0, "spec")
+        if episodes > 1 and "{episode" not in rrd:
+            p = Path(rrd)
+            rrd = str(p.with_name(f"{p.stem}-ep{{episode}}{p.suffix or '.rrd'}"))
+            first = episode_path(rrd, 0, "spec")
+        if episodes > 1 and episode_path(rrd, 1, "spec") == first:
+            raise ValueError("every episode would write the same file")
+    except (KeyError, ValueError, IndexError, AttributeError) as e:
+        raise HLTLError(f"--rrd {rrd!r}: not a usable file name pattern ({e}); only "
+                        "{episode} (e.g. {episode:03d}) and {spec} may be in braces") from None
+    check_writable(first)
+    return rrd
+
+
+def _run_summary(args: argparse.Namespace, name: str, K: int, results: list, paths: list[str],
+                 interrupted: tuple[int, int] | None, saved: tuple[str, int] | None) -> None:
+    n = args.episodes
+    t = Table(title=f"hltl run {name}: policy {args.policy}, {n} episode(s), "
                     f"{args.semantics} semantics", title_justify="left")
     for col, just in (("episode", "right"), ("steps", "right"), ("return", "right"),
                       ("nodes done", "right"), ("outcome", "left")):
         t.add_column(col, justify=just)
-    style = {"success": "green", "violation": "red", "truncated": "yellow"}
-    for ep, steps, ret, nd, outcome, _file in results:
-        row = [str(ep), str(steps), f"{ret:+.3f}", f"{nd}/{K}",
-               f"[{style[outcome]}]{outcome}[/]"]
-        t.add_row(*row)
-    console.print(t)
-    wins = sum(1 for r in results if r[4] == "success")
-    console.print(f"success {wins}/{len(results)}, mean return "
-                  f"{sum(r[2] for r in results) / len(results):+.3f}")
-    if args.rrd:
-        console.print("recordings: " + ", ".join(r[5] for r in results))
-        console.print(f"open them: [bold]hltl view {results[0][5]}[/]")
-    return 0
+    style = {"success": "green", "violation": "red", "truncated": "yellow",
+             "interrupted": "magenta"}
+    for ep, steps, ret, nd, outcome in results:
+        t.add_row(str(ep), str(steps), f"{ret:+.3f}", f"{nd}/{K}",
+                  f"[{style[outcome]}]{outcome}[/]")
+    if results:
+        console.print(t)
+    full = [r for r in results if r[4] != "interrupted"]
+    wins = sum(1 for r in full if r[4] == "success")
+    mean = f"{sum(r[2] for r in full) / len(full):+.3f}" if full else "-"
+    console.print(f"success {wins}/{len(full)}, mean return {mean}")
+    if interrupted is not None:
+        ep, steps = interrupted
+        what = (f"the recording of episode {ep} was closed at step {saved[1]}: {saved[0]}"
+                if saved
+                else "no recording of it was written" if args.rrd else "")
+        err_console.print(f"interrupted (Ctrl-C) in episode {ep} at step {steps}, after "
+                          f"{len(full)} of {n} episode(s)" + (f"; {what}" if what else ""))
+    if paths:
+        console.print("recordings: " + ", ".join(paths))
+        console.print(f"open them: [bold]hltl view {paths[0]}[/]")
 
 
 # -- view ----------------------------------------------------------------------------------------
@@ -552,6 +661,10 @@ def cmd_view(args: argparse.Namespace) -> int:
     if missing:
         raise HLTLError(f"no such recording: {', '.join(missing)} "
                         "(write one with 'hltl demo' or 'hltl run SPEC --rrd FILE.rrd')")
+    dirs = [str(f) for f in files if f.is_dir()]
+    if dirs:
+        raise HLTLError(f"{', '.join(dirs)}: a directory, not a recording (give the .rrd "
+                        "files, e.g. out/*.rrd)")
     binary = rerun_binary()
     names = " ".join(str(f) for f in files)
     if binary is None:
@@ -587,16 +700,29 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     """``hltl plan`` with ``--semantics``: planning's own command, the semantics passed on."""
+    import json
+
     from hltl_env.planning.command import print_plan
 
     plan_fn = _plan_function()
     kw = _semantics_kw(plan_fn, args.semantics, "the planner")
+    if args.json_out:
+        check_writable(args.json_out)  # before planning, not after
     result = plan_fn(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget, **kw)
     print_plan(result, console)
     if args.json_out:
-        result.save(args.json_out)
+        write_text_atomic(args.json_out, json.dumps(result.to_json(), indent=1) + "\n")
         console.print(f"plan written to {args.json_out}")
     return 0
+
+
+def _check_plan_options(p: argparse.ArgumentParser) -> None:
+    """Planning's own parser declares ``--seed``/``--budget`` as plain int/float: give them
+    the range checks the other commands have (a negative seed, a NaN budget)."""
+    for opt, kind in (("--seed", SEED), ("--budget", seconds)):
+        action = p._option_string_actions.get(opt)
+        if action is not None and action.type in (int, float):
+            action.type = kind
 
 
 def _add_optional_commands(sub: Any) -> None:
@@ -610,6 +736,8 @@ def _add_optional_commands(sub: Any) -> None:
         if p is not None and "--semantics" not in p._option_string_actions:
             _add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
             p.set_defaults(func=cmd_plan)
+        if p is not None:
+            _check_plan_options(p)
     try:
         from hltl_env.nl.command import add_translate_command
     except ImportError:
@@ -713,9 +841,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--map", default="supermarket", help="map (default: supermarket)")
     p.add_argument("--planner", default="fast", choices=("fast", "exact"),
                    help="planner (default: fast)")
-    p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
+    p.add_argument("--budget", type=seconds, default=10.0, metavar="SECONDS",
                    help="planning time budget per task (default: 10)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the start cells (default: 0)")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the start cells (default: 0)")
     _add_semantics(p, "to plan and replay under")
     p.set_defaults(func=cmd_demo)
 
@@ -738,17 +866,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", metavar="SPEC", help="spec name or file")
     p.add_argument("--policy", "-p", default="planner", metavar="POLICY",
                    help="planner | random | PATH.zip (default: planner)")
-    p.add_argument("--episodes", "-n", type=int, default=1, help="episodes (default: 1)")
+    p.add_argument("--episodes", "-n", type=int_in(1, MAX_EPISODES), default=1,
+                   help=f"episodes, 1 to {MAX_EPISODES} (default: 1)")
     p.add_argument("--rrd", metavar="OUT", help="write Rerun recordings (.rrd)")
-    p.add_argument("--seed", type=int, default=0,
-                   help="seed; episode k resets with seed+k (default: 0)")
+    p.add_argument("--seed", type=SEED, default=0,
+                   help="seed >= 0; episode k resets with seed+k (default: 0)")
     p.add_argument("--map", help="map (default: the spec's)")
-    p.add_argument("--max-steps", type=int, help="step limit per episode (default: env's)")
+    p.add_argument("--max-steps", type=int_in(1, MAX_STEPS), metavar="N",
+                   help=f"step limit per episode, 1 to {MAX_STEPS} (default: the env's)")
     p.add_argument("--reward", default="progress", choices=("progress", "potential", "sparse"),
                    help="reward mode (default: progress)")
     p.add_argument("--planner", default="fast", choices=("fast", "exact"),
                    help="planner for --policy planner (default: fast)")
-    p.add_argument("--budget", type=float, default=10.0, metavar="SECONDS",
+    p.add_argument("--budget", type=seconds, default=10.0, metavar="SECONDS",
                    help="planning budget per episode (default: 10)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     _add_semantics(p, "of the env's monitor (and the planner's)")
@@ -773,20 +903,55 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EXIT_BROKEN_PIPE = 141  # what a shell reports for a tool killed by SIGPIPE (128 + 13)
+
+
+def _stdout_gone() -> int:
+    """stdout was closed under us (``| head``): stop quietly, and keep Python's exit-time
+    flush of stdout from failing again (the recipe of the ``signal`` module's docs)."""
+    import contextlib
+
+    with contextlib.suppress(Exception):  # no real stdout (tests capture it): nothing to do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    return EXIT_BROKEN_PIPE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
+    """The ``hltl`` entry point: returns the exit status (see the module docstring)."""
     try:
-        return int(args.func(args) or 0)
-    except HLTLError as e:
-        err_console.print(f"[red]error[/] {e}")
-        return 1
-    except KeyboardInterrupt:
-        err_console.print("interrupted")
-        return 130
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
+        try:
+            return int(args.func(args) or 0)
+        except BrokenPipeError:
+            raise
+        except HLTLError as e:
+            _error_line(str(e))
+            return 1
+        except OSError as e:  # a file the user named, outside the layers' own checks
+            where = f"{e.filename}: " if e.filename else ""
+            _error_line(f"{where}{e.strerror or e}")
+            return 1
+        except RecursionError:
+            _error_line("the input is nested too deeply to process")
+            return 1
+        except KeyboardInterrupt:
+            err_console.print("interrupted")
+            return 130
+        finally:
+            sys.stdout.flush()
+    except BrokenPipeError:
+        return _stdout_gone()
+
+
+def _error_line(message: str) -> None:
+    from rich.markup import escape
+
+    err_console.print(f"[red]error[/] {escape(message)}", soft_wrap=True)
 
 
 if __name__ == "__main__":

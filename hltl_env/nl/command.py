@@ -4,7 +4,10 @@
                    [--model M --base-url URL] [--record C | --replay C] [--rules]
 
 Shows each stage as it runs, prints the tree with its formulas, and writes the spec only when
-every verifier passed.
+every verifier passed: atomically (``hltl_env.files``: temporary file + rename, the user's
+umask), after checking before any LLM call that ``-o`` can be written. Input files are read up
+to ``MAX_INPUT_BYTES``; a propositions file is YAML without aliases; numbers are range-checked
+by argparse.
 """
 
 from __future__ import annotations
@@ -20,6 +23,41 @@ import yaml
 from hltl_env.errors import HLTLError, TranslationError
 
 VerifyPlan = Callable[[Any], Any]
+
+MAX_INPUT_BYTES = 1 << 20  # an instruction, outline or propositions file: 1 MiB
+MAX_AGENTS = 100  # --agents N
+MAX_RETRIES = 20
+MAX_ROUNDS = 50
+MAX_TIMEOUT = 3600.0
+
+
+def _int_in(lo: int, hi: int) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in ``[lo, hi]``."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{v} is out of range (allowed: {lo} to {hi})")
+        return v
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _timeout(text: str) -> float:
+    import math
+
+    try:
+        v = float(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(v) or not 0 < v <= MAX_TIMEOUT:
+        raise argparse.ArgumentTypeError(f"{text} is out of range (allowed: more than 0, at "
+                                         f"most {MAX_TIMEOUT:g} seconds)")
+    return v
 
 
 def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
@@ -44,10 +82,13 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     p.add_argument("--model", help="model name at the endpoint (env HLTL_MODEL)")
     p.add_argument("--base-url", help="OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 "
                                       "(key from OPENAI_API_KEY)")
-    p.add_argument("--timeout", type=float, default=120.0, help="seconds per request (120)")
-    p.add_argument("--max-retries", type=int, default=3, help="retries on 429/5xx (3)")
-    p.add_argument("--attempts", type=int, default=3, help="answers per stage call (3)")
-    p.add_argument("--rounds", type=int, default=3, help="verify/repair rounds (3)")
+    p.add_argument("--timeout", type=_timeout, default=120.0, help="seconds per request (120)")
+    p.add_argument("--max-retries", type=_int_in(0, MAX_RETRIES), default=3,
+                   help=f"retries on 429/5xx, 0 to {MAX_RETRIES} (3)")
+    p.add_argument("--attempts", type=_int_in(1, MAX_RETRIES), default=3,
+                   help=f"answers per stage call, 1 to {MAX_RETRIES} (3)")
+    p.add_argument("--rounds", type=_int_in(1, MAX_ROUNDS), default=3,
+                   help=f"verify/repair rounds, 1 to {MAX_ROUNDS} (3)")
     p.add_argument("--no-structured", action="store_true",
                    help="never send a JSON schema (for servers without structured output)")
     cas = p.add_mutually_exclusive_group()
@@ -67,20 +108,82 @@ def parse_agents(text: str | None, world: Any = None) -> dict[str, str | None]:
         return {}
     default = "dock" if world is not None and "dock" in world.region_names else None
     if text.strip().isdigit():
-        return {f"r{i}": default for i in range(1, int(text) + 1)}
+        n = int(text.strip()) if len(text.strip()) < 8 else MAX_AGENTS + 1
+        if not 1 <= n <= MAX_AGENTS:
+            raise TranslationError(f"--agents {text.strip()}: a count of robots must be 1 to "
+                                   f"{MAX_AGENTS}")
+        return {f"r{i}": default for i in range(1, n + 1)}
     out: dict[str, str | None] = {}
     for item in text.split(","):
         name, _, start = item.strip().partition("@")
+        if name in out:
+            raise TranslationError(f"--agents: robot {name!r} is named twice")
         if name:
             out[name] = start or default
+    if not out:
+        raise TranslationError(f"--agents {text!r}: no robot names (give 'r1,r2', "
+                               "'r1@dock' or a count)")
+    if len(out) > MAX_AGENTS:
+        raise TranslationError(f"--agents: {len(out)} robots, at most {MAX_AGENTS}")
     return out
 
 
 def _read(path: str, what: str) -> str:
+    """A user's input file as text: at most ``MAX_INPUT_BYTES``, UTF-8."""
     try:
-        return Path(path).read_text(encoding="utf-8")
+        with Path(path).open("rb") as fh:
+            data = fh.read(MAX_INPUT_BYTES + 1)
     except OSError as e:
         raise TranslationError(f"cannot read the {what} {path}: {e.strerror}") from None
+    if len(data) > MAX_INPUT_BYTES:
+        raise TranslationError(f"the {what} {path} is larger than {MAX_INPUT_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise TranslationError(f"the {what} {path} is not UTF-8 text (byte {e.start})") from None
+
+
+class _NoAliasLoader(yaml.SafeLoader):
+    """YAML without anchors/aliases (no "billion laughs") and without duplicate keys."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            mark = self.peek_event().start_mark
+            raise yaml.MarkedYAMLError(problem="YAML aliases (*name) are not allowed here",
+                                       problem_mark=mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+        seen = set()
+        for key, _ in node.value:
+            k = getattr(key, "value", None)
+            if k in seen:
+                raise yaml.MarkedYAMLError(problem=f"duplicate key {k!r}",
+                                           problem_mark=key.start_mark)
+            seen.add(k)
+        return super().construct_mapping(node, deep)
+
+
+def _propositions(path: str) -> dict[str, Any]:
+    """The ``--propositions`` file: a mapping of names to descriptions."""
+    text = _read(path, "propositions file")
+    try:
+        data = yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506 -- a SafeLoader subclass
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark is not None else ""
+        problem = getattr(e, "problem", None) or str(e)
+        raise TranslationError(f"{path}{where}: not valid YAML/JSON: {problem}") from None
+    except RecursionError:
+        raise TranslationError(f"{path}: nested too deeply") from None
+    if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):
+        raise TranslationError(f"{path}: a propositions file must map names to descriptions "
+                               "({name: description})")
+    return data
+
+
+def _spec_text(spec: Any) -> str:
+    return yaml.safe_dump(spec.to_dict(), sort_keys=False, allow_unicode=True, width=100)
 
 
 def run_translate(args: argparse.Namespace) -> int:
@@ -91,7 +194,9 @@ def run_translate(args: argparse.Namespace) -> int:
     try:
         return _run(args, err)
     except HLTLError as e:
-        err.print(f"[bold red]error:[/] {e}", highlight=False)
+        from rich.markup import escape
+
+        err.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
         err.print("nothing written.", style="dim")
         return 1
 
@@ -101,11 +206,16 @@ def _run(args: argparse.Namespace, err: Any) -> int:
 
     from rich.console import Console
 
+    from hltl_env.files import check_writable, write_text_atomic
     from hltl_env.nl.cassettes import cassette_args, resolve_cassette
     from hltl_env.nl.client import Cassette, CassetteLLM, OpenAIChat
-    from hltl_env.nl.pipeline import translate, write_spec
+    from hltl_env.nl.pipeline import translate
     from hltl_env.world import load_map
 
+    if args.output:
+        check_writable(args.output)  # before any LLM call
+    if args.record:
+        check_writable(args.record)
     recorded: dict[str, Any] = {}
     llm = None
     if args.replay:
@@ -137,7 +247,7 @@ def _run(args: argparse.Namespace, err: Any) -> int:
     agents = parse_agents(args.agents, world) if args.agents else dict(recorded.get("agents") or {})
     props = recorded.get("propositions")
     if args.propositions:
-        props = yaml.safe_load(_read(args.propositions, "propositions file"))
+        props = _propositions(args.propositions)
     name = args.name or recorded.get("name") or (Path(args.output).stem if args.output else None)
     rules = "rules" if (args.rules or llm is None) else "llm"
     verify = None if args.no_plan else args.verify_plan
@@ -155,10 +265,10 @@ def _run(args: argparse.Namespace, err: Any) -> int:
                    on_event=show)
     Console(stderr=True).print(render_translation(tr))
     if args.output:
-        path = write_spec(tr, args.output)
+        path = write_text_atomic(args.output, _spec_text(tr.spec))
         err.print(f"wrote [bold]{path}[/]")
     else:
-        sys.stdout.write(yaml.safe_dump(tr.spec.to_dict(), sort_keys=False, width=100))
+        sys.stdout.write(_spec_text(tr.spec))
     return 0
 
 

@@ -52,11 +52,14 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
     red = failed, hatched grey = inactive (not needed by its parent at that step). A black
     tick marks the step each node was done. ``progress_figure`` builds the same figure.
     """
+    import io
+
+    from hltl_env.files import write_bytes_atomic
+
     fig = progress_figure(rollouts, title=title, dpi=dpi)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path
+    buf = io.BytesIO()  # rendered first, then written whole: no half-written image
+    fig.savefig(buf, format=Path(path).suffix.lstrip(".").lower() or "png")
+    return write_bytes_atomic(path, buf.getvalue())
 
 
 def progress_figure(rollouts: Sequence[Any], *, title: str | None = None, dpi: int = 110) -> Any:
@@ -115,15 +118,17 @@ def progress_figure(rollouts: Sequence[Any], *, title: str | None = None, dpi: i
 def snapshot(rollout: Any, path: str | Path, t: int | None = None, trail: int = 24) -> Path:
     """Write the ``rgb_array`` frame of a rollout at step ``t`` (default: half-way) as a PNG,
     with each robot's last ``trail`` positions."""
+    import io
+
     from matplotlib.image import imsave
 
+    from hltl_env.files import write_bytes_atomic
     from hltl_env.viz.render import MapRenderer
 
     t = rollout.steps // 2 if t is None else max(0, min(t, rollout.steps))
     r = MapRenderer(rollout.world, rollout.spec)
     trails = [rollout.positions[max(0, t - trail):t, i] for i in range(rollout.positions.shape[1])]
     img = r.frame(rollout.positions[t], trails, rollout.status[t], rollout.progress[t])
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    imsave(path, img)
-    return path
+    buf = io.BytesIO()
+    imsave(buf, img, format=Path(path).suffix.lstrip(".").lower() or "png")
+    return write_bytes_atomic(path, buf.getvalue())

@@ -39,6 +39,15 @@ entity                             archetype     what
 Steps are buffered and sent with ``send_columns`` (one call per entity per flush), which keeps
 recording cheap: see ``scripts/bench_recording.py``.
 
+**Files are written whole, at ``close()``.** A recording is kept in memory (Rerun's memory sink)
+while its episode runs and written by ``hltl_env.files.write_bytes_atomic`` when it is closed:
+a temporary file in the same directory, renamed over the target, so a reader never sees a
+truncated recording, a full disk or a write error is an ``OutputError`` naming the file (Rerun's
+own file sink only logs such errors and then blocks), and the file gets the user's umask.
+``EpisodeRecorder(path=...)`` checks at once that ``path`` can be written. ``close(note=...)``
+adds a last event (``hltl run`` writes "interrupted at step t" there after Ctrl-C), and the file
+is then a complete recording of the steps so far.
+
 Coordinates are map coordinates with ``y`` flipped (``y' = y_max - y``) so the store appears
 with the dock at the bottom left, as in the ``rgb_array`` frames and the papers' figures
 (``view_xy``).
@@ -57,6 +66,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from pettingzoo.utils.wrappers import BaseParallelWrapper
 
+from hltl_env.files import check_writable, write_bytes_atomic
 from hltl_env.viz.style import (
     FREE,
     OBSTACLE,
@@ -112,7 +122,10 @@ class EpisodeRecorder:
 
     Drive it with ``reset(positions, info)`` then ``step(positions, reward, info, ...)`` per
     env step, where ``info`` is the monitor's per-node breakdown (``Monitor.info()``, which
-    the envs' ``info`` carries); ``close()`` flushes and finishes the file (also on ``with``).
+    the envs' ``info`` carries); ``close()`` flushes and writes the file, atomically (also on
+    ``with``). Until then the recording is in memory; nothing exists at ``path``. An
+    unwritable ``path`` raises ``hltl_env.files.OutputError`` here, a failed write (a full
+    disk) in ``close()``.
 
     >>> import pathlib, tempfile
     >>> from hltl_env.spec import Monitor
@@ -149,12 +162,16 @@ class EpisodeRecorder:
         self._t = -1
         self._closed = False
         self._owns_stream = stream is None
+        self._memory: Any = None
         if stream is None:
+            if self.path is not None:
+                check_writable(self.path)
             rid = recording_id or f"{spec.name}-ep{self.episode}"
             stream = rr.RecordingStream(APPLICATION_ID, recording_id=rid)
             if self.path is not None:
-                self.path.parent.mkdir(parents=True, exist_ok=True)
-                stream.save(self.path, default_blueprint=blueprint())
+                # not stream.save(): Rerun's file sink logs a write error and then blocks
+                self._memory = stream.memory_recording()
+                stream.send_blueprint(blueprint(), make_active=False, make_default=True)
             stream.send_recording_name(name or f"{spec.name} episode {self.episode}")
         self.rec = stream
         self._static_done = False
@@ -267,15 +284,17 @@ class EpisodeRecorder:
         """Send the buffered steps to the stream (``close`` calls it; so does every
         ``flush_every``-th step)."""
         rec = self.rec
-        if self._times:
-            seq = [rr.TimeColumn(TIMELINE, sequence=self._times)]
+        # a step cut short (Ctrl-C between two appends) may have filled some lists only
+        n = min(len(self._times), len(self._rows_xy), len(self._rows_trail))
+        if n:
+            seq = [rr.TimeColumn(TIMELINE, sequence=self._times[:n])]
             A = len(self.agents)
             rec.send_columns("world/robots", indexes=seq, columns=rr.Points2D.columns(
-                positions=np.concatenate(self._rows_xy)).partition([A] * len(self._times)))
+                positions=np.concatenate(self._rows_xy[:n])).partition([A] * n))
             for i, a in enumerate(self.agents):
                 rec.send_columns(f"world/trails/{rr.escape_entity_path_part(a)}", indexes=seq,
                                  columns=rr.LineStrips2D.columns(
-                                     strips=[row[i] for row in self._rows_trail]))
+                                     strips=[row[i] for row in self._rows_trail[:n]]))
         rows = [r for r in self._rows_nodes if r[1] is not None]
         if rows:
             seq = [rr.TimeColumn(TIMELINE, sequence=[r[0] for r in rows])]
@@ -398,16 +417,32 @@ class EpisodeRecorder:
         if len(self._times) >= self.flush_every:
             self.flush()
 
-    def close(self) -> None:
-        """Flush and finish the file (idempotent)."""
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def steps(self) -> int:
+        """The last step logged (0 after ``reset``, -1 before)."""
+        return self._t
+
+    def close(self, note: str | None = None) -> None:
+        """Flush and write the file, atomically (idempotent). ``note``: a last WARN event at
+        the current step (e.g. why the episode stopped early)."""
         if self._closed:
             return
         self._closed = True
+        if note and self._t >= 0:
+            self._text(note, rr.TextLogLevel.WARN)
         self.flush()
-        if self._owns_stream:
-            self.rec.disconnect()
-        else:
+        if not self._owns_stream:
             self.rec.flush()
+            return
+        data = self._memory.drain_as_bytes() if self._memory is not None else None
+        self.rec.disconnect()
+        self._memory = None
+        if data is not None and self.path is not None:
+            write_bytes_atomic(self.path, data)
 
     def __enter__(self) -> EpisodeRecorder:
         return self

@@ -231,15 +231,119 @@ def test_replay_flags_jumps_as_invalid_moves(tmp_path, read_rrd, grid):
     assert any(s == 2 and t.startswith("invalid move: r1") for s, t in rec.texts())
 
 
-def test_recorder_writes_to_a_given_stream_without_a_file(grid):
+def test_recorder_writes_to_a_given_stream_without_a_file(tmp_path, read_rrd, grid):
     import rerun as rr
 
     stream = rr.RecordingStream("hltl_env_test", recording_id="mem")
     mem = stream.memory_recording()
+    a, b = grid.node("3,2"), grid.node("4,2")
     with EpisodeRecorder(grid, "opp_task2", stream=stream) as rec:
-        rec.reset([grid.node("3,2")], None)
-        rec.step([grid.node("4,2")], 0.0, None)
-    assert len(mem.drain_as_bytes()) > 0
+        rec.reset([a], None)
+        rec.step([b], 0.5, None)
+    assert list(tmp_path.iterdir()) == []  # no file of its own
+    (tmp_path / "mem.rrd").write_bytes(mem.drain_as_bytes())
+    got = read_rrd(tmp_path / "mem.rrd")  # what went into the stream: this episode
+    assert got.recordings[0].application_id == "hltl_env_test"
+    assert got.recordings[0].recording_id == "mem"
+    logged = got.series("/world/robots", "Points2D:positions")
+    np.testing.assert_allclose(logged[0], view_xy(grid)[[a]])
+    np.testing.assert_allclose(logged[1], view_xy(grid)[[b]])
+    assert got.series("/reward/step", "Scalars:scalars") == {1: [0.5]}
+    assert got.texts()[0] == (0, "episode 0 start: r1 at 3,2")
+
+
+# -- files: written whole at close, never through Rerun's file sink --------------------------
+
+def _start(grid, path, **kw):
+    rec = EpisodeRecorder(grid, "opp_task2", path, **kw)
+    rec.reset([grid.node("3,2")], None)
+    rec.step([grid.node("4,2")], 0.25, None)
+    return rec
+
+
+def test_the_file_appears_whole_at_close(tmp_path, read_rrd, grid):
+    from rerun.chunk import RrdReader
+
+    path = tmp_path / "sub" / "ep.rrd"
+    rec = _start(grid, path)
+    assert list(path.parent.iterdir()) == []  # nothing half-written while the episode runs
+    rec.close()
+    assert list(path.parent.iterdir()) == [path]
+    RrdReader(str(path)).store()  # a complete file: it has its footer
+    blueprints = RrdReader(str(path)).blueprints()
+    assert [b.application_id for b in blueprints] == ["hltl_env"]  # the default layout
+    assert read_rrd(path).series("/reward/return", "Scalars:scalars") == {0: [0.0], 1: [0.25]}
+
+
+def test_close_with_a_note_ends_the_log_with_it(tmp_path, read_rrd, grid):
+    rec = _start(grid, tmp_path / "ep.rrd")
+    rec.close(note="interrupted (Ctrl-C) at step 1")
+    rec.close(note="ignored: already closed")
+    assert read_rrd(tmp_path / "ep.rrd").texts()[-1] == (1, "interrupted (Ctrl-C) at step 1")
+
+
+def test_a_step_cut_short_is_dropped_not_a_crash(tmp_path, read_rrd, grid):
+    """Ctrl-C between two buffer appends: the half step is left out, the file is valid."""
+    rec = _start(grid, tmp_path / "ep.rrd")
+    rec._times.append(2)  # step 2 began, its positions never arrived
+    rec.close()
+    assert sorted(read_rrd(tmp_path / "ep.rrd").series("/world/robots",
+                                                       "Points2D:positions")) == [0, 1]
+
+
+def test_rerun_file_sink_is_never_used(tmp_path, grid, monkeypatch):
+    """Rerun's file sink logs a write error (full disk) and then blocks: not used."""
+    import rerun as rr
+
+    def no_file_sink(*a, **k):
+        raise AssertionError("RecordingStream.save called")
+
+    monkeypatch.setattr(rr.RecordingStream, "save", no_file_sink)
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2", max_steps=3),
+                        tmp_path / "r.rrd")
+    _run_gym(env, 3, np.random.default_rng(0))
+    env.close()
+    assert env.paths == [tmp_path / "r.rrd"] and env.paths[0].stat().st_size > 1000
+
+
+def test_an_unwritable_path_fails_at_once(tmp_path, grid):
+    from hltl_env.files import OutputError
+
+    (tmp_path / "file").write_text("")
+    for bad in (tmp_path, tmp_path / "file" / "x.rrd"):
+        with pytest.raises(OutputError, match="cannot"):
+            EpisodeRecorder(grid, "opp_task2", bad)
+
+
+def test_a_full_disk_at_close_is_an_output_error_and_leaves_nothing(tmp_path, grid,
+                                                                     monkeypatch):
+    import errno
+    import os
+
+    import hltl_env.files as files
+    from hltl_env.files import OutputError
+
+    rec = _start(grid, tmp_path / "ep.rrd")
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(files.os, "fsync", full)
+    with pytest.raises(OutputError, match="No space left on device"):
+        rec.close()
+    assert list(tmp_path.iterdir()) == []
+    rec.close()  # closed: nothing more to do, no second error
+
+
+def test_recordings_get_the_users_umask(tmp_path, grid):
+    import os
+
+    old = os.umask(0o022)
+    try:
+        _start(grid, tmp_path / "ep.rrd").close()
+    finally:
+        os.umask(old)
+    assert (tmp_path / "ep.rrd").stat().st_mode & 0o777 == 0o644
 
 
 def test_render_mode_rerun_writes_nothing_for_an_episode_without_steps(tmp_path):
