@@ -4,7 +4,7 @@
 >>> p = plan("opp_task2", "supermarket_regions", planner="exact",
 ...          starts={"r1": "dock.n"})
 >>> p.makespan, p.done_step["t1"]
-(98, 98)
+(110, 110)
 
 ``planner="exact"``: A* on makespan (optimal on the regions map, see ``exact``);
 ``planner="fast"``: hierarchical dispatch with timing repair (see ``fast``). Both return only

@@ -5,7 +5,9 @@ The lead wires it into ``hltl_env/cli.py``::
     from hltl_env.planning.command import add_plan_command
     add_plan_command(subparsers)        # sets func=run_plan on the "plan" sub-parser
 
-Prints a table (robot, binding, timeline of regions entered) and the per-node completion steps.
+``hltl_env.cli`` adds ``--semantics`` and runs its own wrapper; ``run_plan`` reads
+``args.semantics`` when it is there. Prints a table (robot, binding, timeline of regions
+entered) and the per-node completion steps.
 """
 
 from __future__ import annotations
@@ -45,7 +47,8 @@ def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.Argumen
 def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
     console = console or Console()
     try:
-        result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget)
+        result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget,
+                      semantics=getattr(args, "semantics", "activation"))
     except HLTLError as e:
         console.print(f"[red]no plan:[/red] {e}")
         return 1
@@ -58,7 +61,8 @@ def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
 
 def print_plan(p: Plan, console: Console) -> None:
     title = (f"{p.spec.name} on {p.world.name if p.world else p.spec.map}: {p.planner} planner, "
-             f"makespan {p.makespan}, travel {p.total_travel}, {p.runtime_s:.3f} s")
+             f"{p.semantics} semantics, makespan {p.makespan}, travel {p.total_travel}, "
+             f"{p.runtime_s:.3f} s")
     t = Table(title=title)
     t.add_column("robot")
     if p.binding:

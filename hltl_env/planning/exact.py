@@ -1,15 +1,22 @@
 """Exact planner: A* on makespan over (hierarchy state, abstract robot positions).
 
-Each robot is either *at* a key node or *in transit* to one on neutral nodes with ``r`` steps to
-go (see ``abstraction``). From a search state either (a) one step is taken in which at least one
-robot changes its label (departs or arrives; robots in transit advance, loiterers may wait), or
-(b) time jumps to the next moment a robot in transit can arrive (nobody's label changes). With
-stutter-insensitive node formulas (no ``X``; all shipped and generated specs) every plan can be
-shifted left into this normal form without getting longer, so the first goal popped is a
-makespan-optimal plan on the abstraction. The heuristic is admissible: per required node with
-atoms and per robot it involves, the time that robot alone needs to drive the node's automaton
-to acceptance when every other robot and child event may do anything (a backward Dijkstra over
-automaton state x abstract position, computed once).
+The hierarchy state is ``Model``'s: per node its DFA state or status, activity included (under
+activation an inactive node is part of the state), so the search plans under the semantics the
+model was built for. Each robot is either *at* a key node or *in transit* to one on neutral
+nodes with ``r`` steps to go (see ``abstraction``). From a search state either (a) one step is
+taken in which at least one robot changes its label (departs or arrives; robots in transit
+advance, loiterers may wait), or nobody's label changes but the repeated letter moves the
+hierarchy (under activation a child activated by the last letter reads from the next one, so a
+robot may have to stay where it is one more step), or (b) time jumps to the next moment a robot
+in transit can arrive (nobody's label changes; the hierarchy takes the repeated letter until it
+stops moving). With stutter-insensitive leaf formulas (``X`` only in entry patterns such as
+``F(!R & X R)``; all shipped and generated specs) every plan can be shifted left into this
+normal form without getting longer, so the first goal popped is a makespan-optimal plan on the
+abstraction. The heuristic is admissible: per required node with atoms and per robot it
+involves, the time that robot alone needs to drive the node's automaton to acceptance when
+every other robot and child event may do anything (a backward Dijkstra over automaton state x
+abstract position, computed once); an inactive node counts with one step more than its best
+time from the initial state, wherever the robot is (it starts a letter after its activation).
 """
 
 from __future__ import annotations
@@ -21,7 +28,7 @@ from collections.abc import Sequence
 
 from hltl_env.errors import PlanError
 from hltl_env.planning.abstraction import AgentGraph, agent_graph
-from hltl_env.planning.model import INF, Model, State
+from hltl_env.planning.model import DONE, FAILED, INF, Model, State
 
 Pos = tuple[int, int]  # (key node, r): r == 0 at the node, r >= 1 in transit with r steps to go
 
@@ -43,17 +50,25 @@ def _options(g: AgentGraph, p: Pos) -> list[tuple[Pos, bool]]:
 
 
 class _Relaxed:
-    """Admissible per-(node, robot) time-to-acceptance tables."""
+    """Admissible per-(node, robot) time-to-acceptance tables.
+
+    A pending node needs at least its table entry (its run has to finish, unless it may be
+    reset, ``Model.resettable``); an inactive one starts reading one letter after it is
+    activated at the earliest, so it needs more than the best entry of its initial state.
+    """
 
     def __init__(self, model: Model, graphs: dict[int, AgentGraph]):
         self.model, self.graphs = model, graphs
-        self.pairs: list[tuple[int, int, dict]] = []
+        self.pairs: list[tuple[int, int, dict, float, bool]] = []
         for k in range(model.K):
             if not model.required[k] or not model.node_atoms[k]:
                 continue
             for i, g in graphs.items():
                 if any(b & model.node_atoms[k] for b in set(g.bits)):
-                    self.pairs.append((k, i, self._table(k, i)))
+                    tab = self._table(k, i)
+                    fresh = 1 + min((v for (q, _), v in tab.items() if q == 0), default=INF)
+                    self.pairs.append((k, i, tab, fresh, model.resettable[k],
+                                       _left_closed(model.tables[k], model.accepting[k])))
 
     def _table(self, k: int, i: int) -> dict:
         m, g = self.model, self.graphs[i]
@@ -104,16 +119,52 @@ class _Relaxed:
 
     def __call__(self, s: State, rho: dict[int, Pos]) -> float:
         h = 0.0
-        for k, i, tab in self.pairs:
+        for k, i, tab, fresh, resettable, closed in self.pairs:
             q = s[k]
             if q < 0:
-                if q == -2:
+                if q == FAILED:
                     return INF
-                continue
-            v = tab.get((q, rho[i]), INF)
+                if q == DONE:
+                    continue
+                v = fresh  # inactive
+                if closed:  # whatever the robot does until then cannot make it faster
+                    v = max(v, tab.get((0, rho[i]), INF))
+            else:
+                v = tab.get((q, rho[i]), INF)
+                if resettable:
+                    f = max(fresh, tab.get((0, rho[i]), INF)) if closed else fresh
+                    v = min(v, f)
             if v > h:
                 h = v
         return h
+
+
+def _left_closed(table: list[list[int]], accepting: list[bool]) -> bool:
+    """Is the language of state 0 closed under prefixing (``u w`` accepted whenever ``w`` is,
+    as for ``F phi``)? Then the time to acceptance of a fresh run started now is a lower bound
+    for one started later: the letters read in between could only have been skipped. Checked
+    as ``L(0) <= L(q)`` for every state ``q`` reachable from 0 (a search over state pairs)."""
+    reach, todo = {0}, [0]
+    while todo:
+        q = todo.pop()
+        for q2 in table[q]:
+            if q2 not in reach:
+                reach.add(q2)
+                todo.append(q2)
+    for q in reach:
+        seen, todo = {(0, q)}, [(0, q)]
+        while todo:
+            x, y = todo.pop()
+            if accepting[x] and not accepting[y]:
+                return False
+            if accepting[x]:
+                continue
+            for a in range(len(table[x])):
+                pair = (table[x][a], table[y][a])
+                if pair not in seen:
+                    seen.add(pair)
+                    todo.append(pair)
+    return True
 
 
 def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
@@ -183,10 +234,12 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
         succ = []
         opts = [_options(graphs[i], p) for i, p in zip(active, rho, strict=True)]
         for combo in itertools.product(*opts):
-            if not any(c for _, c in combo):
-                continue
             nrho = tuple(p for p, _ in combo)
             ns = model.step(s, label(nrho))
+            # nobody's label changes: worth a step only when the repeated letter moves the
+            # hierarchy (a child activated by the last letter reads this one)
+            if ns == s and not any(c for _, c in combo):
+                continue
             succ.append((ns, nrho, 1))
         jumps = [r - 1 for _, r in rho if r > 1]
         if jumps:
@@ -232,7 +285,8 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
 def _unreachable_node(model: Model, h: _Relaxed, s: State, rho: dict[int, Pos]) -> str:
     """The deepest node whose automaton the robots cannot drive to acceptance at all."""
     level = model.compiled.spec.level
-    bad = [k for k, i, tab in h.pairs if s[k] >= 0 and tab.get((s[k], rho[i]), INF) == INF]
+    bad = [k for k, i, tab, *_ in h.pairs
+           if s[k] >= 0 and tab.get((s[k], rho[i]), INF) == INF]
     if not bad:
         return model.node_ids[model.root]
     return model.node_ids[max(bad, key=lambda k: level[model.node_ids[k]])]
@@ -267,15 +321,15 @@ def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list
 
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int,
-               restrict: bool | None = None, upper_bound: int | None = None
-               ) -> dict[str, list[int]]:
+               restrict: bool | None = None, upper_bound: int | None = None,
+               semantics: str = "activation") -> dict[str, list[int]]:
     """Exact plan for a bound spec: independent root parts are solved separately, then joined."""
     from hltl_env.planning.decompose import agent_of_atom, join, split
 
     parts = split(spec, world, agent_of_atom(spec))
     results = []
     for part in parts:
-        model = Model(part, world)
+        model = Model(part, world, semantics)
         st = [starts[a] for a in part.agent_ids]
         left = max(0.5, deadline - time.perf_counter())
         _, paths = solve(model, st, restrict=restrict, max_expansions=max_expansions,

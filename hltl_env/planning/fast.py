@@ -2,12 +2,18 @@
 
 1. *Decompose*: independent root parts are planned separately (``decompose``).
 2. *Which nodes matter* (top-down, every step): a child of a pending wanted node is wanted when
-   firing it now brings its parent closer to acceptance, or the parent cannot do without it.
+   it is active (pending: under activation an inactive node's region is no goal, visits before
+   its activation do not count) and firing it now brings its parent closer to acceptance, or
+   the parent cannot do without it.
 3. *What each robot does next*: for every wanted node with atoms, the next letter on a shortest
    path of its automaton over letters the robots can produce; a robot's goal is its share of
-   that letter (be in region R / be outside). Goals that would complete a node its ancestors
-   do not allow yet rank last (the robot pre-positions); cooperative letters make the first
-   robot hold until its partners arrive. A robot keeps its goal until it is met or void.
+   that letter (be in region R / be outside; when the letter already holds -- a node activated
+   by the last letter reads the next one -- the robot holds). Goals that would complete a node
+   its ancestors do not allow yet rank last (the robot pre-positions); cooperative letters make
+   the first robot hold until its partners arrive. A robot with no goal on an active node
+   pre-positions for an upcoming inactive one (the soonest to be activated first, then the
+   nearest): it waits where that node's first letter needs it, which counts from the letter
+   after the activation. A robot keeps its goal until it is met or void.
 4. *Route* along distance fields that avoid every region the robot's atoms mention except the
    goal, and *repair timing* on the fly: each step's joint move is run through the hierarchy
    state first; robots whose move would make a node regress or fail hold still (they wait
@@ -28,7 +34,7 @@ from collections import deque
 import numpy as np
 
 from hltl_env.errors import PlanError
-from hltl_env.planning.model import DONE, FAILED, INF, Model, State
+from hltl_env.planning.model import DONE, FAILED, INACTIVE, INF, Model, State
 
 _OFF = 1 << 20
 POLISH_EXPANSIONS = 25_000  # fixed, so plans do not depend on the machine's speed
@@ -46,6 +52,7 @@ class _Dispatch:
         self.nbr = w.neighbors
         self.deg = w.degree
         self.fields: dict = {}
+        self.activation = model.activation
         # per node: agent masks of its local atom bits and realizable-letter distances
         self.atom_nodes = [k for k in range(m.K) if m.node_atoms[k]]
         self.share_mask = {}
@@ -189,15 +196,63 @@ class _Dispatch:
                 seen.add((share, q2))
                 partners = any((L & self.share_mask[(j, k)]) != cur[j]
                                for j in range(self.A) if j != i)
-                if share == cur[i]:
-                    if not partners:
-                        continue
-                    cost = 0
-                else:
-                    cost = int(self.field(i, k, share)[pos[i]])
+                # share == cur[i]: the letter holds already; if nobody moves the node reads it
+                # next (a node activated by the last letter reads from the next one): hold
+                cost = 0 if share == cur[i] else int(self.field(i, k, share)[pos[i]])
                 gated = m.accepting[k][q2] and not self.allowed(s, k)
                 # "just leave" goals come last: leaving happens on the way to anything else
-                out.append((gated, share == 0 and not partners, cost, k, share))
+                out.append((gated, share == 0 and not partners and cost > 0, cost, k, share))
+        out.sort()
+        return out
+
+    def upcoming(self, s: State, want: list[bool]) -> list[tuple[int, int]]:
+        """Inactive nodes with atoms that the hierarchy will need, as (rank, node): the
+        inactive children of wanted pending nodes without which their parent gets farther from
+        acceptance, and, recursively, the children those need. The rank counts the activations
+        still to come before the node starts (1 for a child its pending parent activates next)."""
+        m = self.m
+        out = []
+        todo = []
+        for k in range(m.K):
+            if not want[k] or s[k] < 0:
+                continue
+            q, fm = s[k], m.frozen_mask(s, k)
+            d_now = m.dist[k][fm][q]
+            for bit, ch in m.child_bits[k]:
+                if s[ch] == INACTIVE and m.dist[k][fm | bit][q] > d_now:
+                    todo.append((1, ch))
+        while todo:
+            r, u = todo.pop()
+            if m.node_atoms[u]:
+                out.append((r, u))
+            rel, d0 = m.relevant[u][0], m.dist[u][0][0]
+            for bit, ch in m.child_bits[u]:
+                if m.dist[u][bit][0] > d0:
+                    todo.append((r if rel & bit else r + 1, ch))
+        return out
+
+    def prepositions(self, s: State, want: list[bool], pos: list[int], i: int):
+        """Goals for an idle robot (no option on an active node): stand where an upcoming
+        node's first letter needs it, the soonest to start first, then the nearest. What it
+        does there does not count before the node is active (and does not harm it); the node
+        reads it from the letter after its activation."""
+        m = self.m
+        out = []
+        for rank, k in self.upcoming(s, want):
+            mk = self.share_mask.get((i, k), 0)
+            if not mk:
+                continue
+            rd = self.rdist[k]
+            d0 = rd[0]
+            if d0 == INF or d0 == 0:
+                continue
+            row = m.tables[k][0]
+            for L in self.next_letters[k]:
+                share = L & mk
+                if not share or rd[row[L]] != d0 - 1:
+                    continue
+                cost = int(self.field(i, k, share)[pos[i]])
+                out.append((True, rank, cost, k, share))
         out.sort()
         return out
 
@@ -208,7 +263,8 @@ class _Dispatch:
         if s2[m.root] == FAILED:
             return True
         for k in range(m.K):
-            if s[k] < 0 or s2[k] < 0 and s2[k] == DONE:
+            # done is progress; inactive again is its parent's doing (judged at the parent)
+            if s[k] < 0 or s2[k] in (DONE, INACTIVE):
                 continue
             p = m.parent[k]
             if p >= 0 and s2[p] < 0:
@@ -244,13 +300,19 @@ class _Dispatch:
                     continue
                 if g is not None and changed:
                     _, _, _, k, share = g
-                    valid = (s[k] >= 0 and want[k]
-                             and any(o[3] == k and o[4] == share
-                                     for o in self.options(s, want, pos, i)))
+                    if s[k] >= 0:
+                        valid = want[k] and any(o[3] == k and o[4] == share
+                                                for o in self.options(s, want, pos, i))
+                    else:  # a pre-position goal stands while the robot has nothing active
+                        valid = (s[k] == INACTIVE and not self.options(s, want, pos, i)
+                                 and any(o[3] == k and o[4] == share
+                                         for o in self.prepositions(s, want, pos, i)))
                     if not valid:
                         goal[i] = g = None
                 if g is None:
                     opts = self.options(s, want, pos, i)
+                    if not opts and self.activation:
+                        opts = self.prepositions(s, want, pos, i)
                     if not opts:
                         continue
                     choice = forced.get(decision, 0) if len(opts) > 1 else 0
@@ -342,14 +404,15 @@ def solve_model(model: Model, starts: list[int], *, deadline: float,
 
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int = 0,
-               restrict: bool | None = None, pilot: bool = True) -> dict[str, list[int]]:
+               restrict: bool | None = None, pilot: bool = True,
+               semantics: str = "activation") -> dict[str, list[int]]:
     """Fast plan for a bound spec (independent root parts are planned separately)."""
     from hltl_env.planning.decompose import agent_of_atom, join, split
 
     parts = split(spec, world, agent_of_atom(spec))
     results = []
     for n, part in enumerate(parts):
-        model = Model(part, world)
+        model = Model(part, world, semantics)
         st = [starts[a] for a in part.agent_ids]
         now = time.perf_counter()
         share = now + (deadline - now) / (len(parts) - n) if pilot else now

@@ -1,7 +1,8 @@
 """``plan(spec, world) -> Plan``: the one entry point of both planners.
 
-Every returned plan has been replayed through ``hltl_env.spec.Monitor`` (the design's
-completion-event semantics) and accepted; a plan the monitor rejects is never returned.
+Every returned plan has been replayed through ``hltl_env.spec.Monitor`` under the semantics it
+was planned for (``semantics="activation"``, the default, or ``"event"``; DESIGN.md section 5)
+and accepted; a plan the monitor rejects is never returned.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ class Plan:
     planner: str = "fast"
     runtime_s: float = 0.0
     world: WorldMap | None = field(default=None, repr=False)
+    semantics: str = "activation"
 
     def positions(self, t: int) -> list[int]:
         """Node of every agent (``spec.agent_ids`` order) at step ``t`` (clamped to the end)."""
@@ -61,6 +63,7 @@ class Plan:
             "spec": self.spec.name,
             "map": self.world.name if self.world is not None else self.spec.map,
             "planner": self.planner,
+            "semantics": self.semantics,
             "makespan": self.makespan,
             "total_travel": self.total_travel,
             "runtime_s": round(self.runtime_s, 6),
@@ -78,8 +81,10 @@ class Plan:
         return p
 
 
-def verify(spec: Spec, world: WorldMap, paths: Mapping[str, list[int]]) -> Monitor:
-    """Replay ``paths`` through the monitor; returns it (``.success``, ``.done_step``)."""
+def verify(spec: Spec, world: WorldMap, paths: Mapping[str, list[int]],
+           semantics: str = "activation") -> Monitor:
+    """Replay ``paths`` through the monitor (under ``semantics``); returns it (``.success``,
+    ``.done_step``)."""
     agents = spec.agent_ids
     T = max(len(paths[a]) for a in agents) - 1
     for a in agents:
@@ -89,7 +94,7 @@ def verify(spec: Spec, world: WorldMap, paths: Mapping[str, list[int]]) -> Monit
             if u != v and not world.graph.has_edge(u, v):
                 raise PlanError(f"internal error: plan moves {a} from {u} to {v} at step {t}, "
                                 "which is not an edge")
-    m = Monitor(spec, world, reward="sparse")
+    m = Monitor(spec, world, reward="sparse", semantics=semantics)
     m.reset([paths[a][0] for a in agents])
     for t in range(1, T + 1):
         if m.terminated:
@@ -127,7 +132,7 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
          budget: float = 30.0, improve: float = 2.0, max_expansions: int = 400_000,
-         restrict: bool | None = None) -> Plan:
+         restrict: bool | None = None, semantics: str = "activation") -> Plan:
     """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
 
     ``planner``: ``"fast"`` (hierarchical dispatch, for big maps and many robots) or ``"exact"``
@@ -136,10 +141,15 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     the exact search, which never runs longer; ``improve``: cap in seconds on the fast planner's
     improvement rounds (otherwise bounded by counts, so plans do not depend on machine speed).
     Specs with ``roles`` are bound to robots (``Plan.binding``, ``Plan.spec`` is the bound spec).
+    ``semantics``: ``"activation"`` (default: a child starts when its parent needs it, so "a,
+    then b" means b's visits count only after a is done) or ``"event"`` (every node runs from
+    the start); both planners plan under it and the monitor replay checks it.
     """
     from hltl_env.planning import allocate, exact, fast
+    from hltl_env.spec.monitor import check_semantics
 
     t0 = time.perf_counter()
+    check_semantics(semantics)
     if planner not in PLANNERS:
         raise HLTLError(f"unknown planner {planner!r} (allowed: {', '.join(PLANNERS)})")
     if world is None or isinstance(world, str | Path):
@@ -159,9 +169,11 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     def run(solve, until: float):
         if spec.roles:
             return allocate.solve_roles(spec, world, start_nodes, solve, deadline=until,
-                                        max_expansions=max_expansions, restrict=restrict)
+                                        max_expansions=max_expansions, restrict=restrict,
+                                        semantics=semantics)
         return None, spec, solve(spec, world, start_nodes, deadline=until,
-                                 max_expansions=max_expansions, restrict=restrict)
+                                 max_expansions=max_expansions, restrict=restrict,
+                                 semantics=semantics)
 
     try:
         binding, bound, paths = run(solver, deadline)
@@ -181,8 +193,9 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
         if first is not None:
             if isinstance(first, exact.Budget):
                 raise first from None
-            raise _diagnose(spec, world, start_nodes, first, t0 + budget) from None
-    m = verify(bound, world, paths)
+            raise _diagnose(spec, world, start_nodes, first, t0 + budget,
+                            semantics) from None
+    m = verify(bound, world, paths, semantics)
     if not m.success:
         raise PlanError(f"internal error: the {planner} planner produced a plan the monitor "
                         f"rejects (pending: {sorted(n for n in bound.node_ids if n not in m.done_step)})",
@@ -193,11 +206,11 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     travel = sum(sum(1 for t in range(1, len(p)) if p[t] != p[t - 1]) for p in paths.values())
     return Plan(paths=paths, makespan=T, total_travel=travel, done_step=dict(m.done_step),
                 binding=binding, spec=bound, planner=used,
-                runtime_s=time.perf_counter() - t0, world=world)
+                runtime_s=time.perf_counter() - t0, world=world, semantics=semantics)
 
 
 def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanError,
-              deadline: float) -> PlanError:
+              deadline: float, semantics: str = "activation") -> PlanError:
     """Name the deepest node whose own subtree has no plan (the node that cannot be met).
 
     Each subtree, deepest first, is planned alone by the exact search within what is left of
@@ -226,7 +239,7 @@ def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanEr
                        world)
         try:
             exact.solve_spec(sub, world, starts, deadline=min(deadline, time.perf_counter() + 2),
-                             max_expansions=50_000)
+                             max_expansions=50_000, semantics=semantics)
         except exact.Budget:
             continue
         except PlanError as e:

@@ -36,3 +36,19 @@ def test_plan_command_reports_no_plan_with_node(tmp_path):
     rc, text = run(["plan", str(bad), "--planner", "exact"])
     assert rc == 1
     assert "node t1" in text
+
+
+def test_plan_command_plans_under_the_semantics_given(tmp_path):
+    spec = tmp_path / "ev.yaml"
+    spec.write_text("name: ev\nmap: supermarket_regions\nagents: {r1: {start: dock}}\n"
+                    "root: t\nnodes:\n  t: \"F(t1 & F t2)\"\n  t1: \"F grocery_r1\"\n"
+                    "  t2: \"F(!dock_r1 & F dock_r1)\"\n")
+    out = tmp_path / "p.json"
+    ap = argparse.ArgumentParser()
+    add_plan_command(ap.add_subparsers())
+    args = ap.parse_args(["plan", str(spec), "--json", str(out)])
+    args.semantics = "event"  # the CLI adds --semantics to this parser
+    console = Console(record=True, width=200)
+    assert args.func(args, console) == 0
+    assert "event" in console.export_text()
+    assert json.loads(out.read_text())["semantics"] == "event"

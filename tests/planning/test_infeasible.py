@@ -6,8 +6,9 @@ import time
 
 import pytest
 
-from hltl_env.errors import PlanError
+from hltl_env.errors import PlanError, SpecError
 from hltl_env.planning import plan
+from hltl_env.spec import SpecWarning
 
 
 def spec(nodes: dict[str, str], agents=("r1",), **extra) -> dict:
@@ -19,8 +20,6 @@ def spec(nodes: dict[str, str], agents=("r1",), **extra) -> dict:
 CASES = {
     "contradictory order": (spec({"t": "F(t1 & F t2) & F(t2 & F t1)", "t1": "F furniture_r1",
                                   "t2": "F pet_r1"}), {"t"}),
-    "two places at once": (spec({"t": "F(t1 & t2)", "t1": "F furniture_r1",
-                                 "t2": "F outdoor_r1"}), {"t"}),
     "leaf in two places at once": (spec({"t": "F t1", "t1": "F(furniture_r1 & outdoor_r1)"}),
                                    {"t1"}),
 }
@@ -36,6 +35,30 @@ def test_infeasible_spec_raises_plan_error_naming_node(case, planner, regions):
     assert time.perf_counter() - t0 < 30
     assert e.value.node in nodes
     assert f"node {e.value.node}" in str(e.value)
+
+
+TWO_AT_ONCE = spec({"t": "F(t1 & t2)", "t1": "F furniture_r1", "t2": "F outdoor_r1"})
+
+
+@pytest.mark.parametrize("planner", ["fast", "exact"])
+def test_two_children_at_once_is_a_spec_error_under_activation(planner, regions):
+    # a child starts only when its parent needs it, so two never finish together on purpose:
+    # the compiler says so (naming the node) before any search
+    with pytest.warns(SpecWarning), pytest.raises(SpecError) as e:
+        plan(TWO_AT_ONCE, regions, planner, starts={"r1": "dock.n"}, budget=10)
+    assert e.value.node == "t"
+    assert "node t" in str(e.value)
+
+
+@pytest.mark.parametrize("planner", ["fast", "exact"])
+def test_two_places_at_once_has_no_plan_under_event(planner, regions):
+    t0 = time.perf_counter()
+    with pytest.warns(SpecWarning), pytest.raises(PlanError) as e:
+        plan(TWO_AT_ONCE, regions, planner, starts={"r1": "dock.n"}, budget=10,
+             semantics="event")
+    assert time.perf_counter() - t0 < 30
+    assert e.value.node == "t"
+    assert "node t" in str(e.value)
 
 
 @pytest.mark.parametrize("planner", ["fast", "exact"])
