@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env.errors import HLTLError, PlanError
+from hltl_env.files import write_text_atomic
 from hltl_env.spec import Monitor, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
 
@@ -76,9 +77,8 @@ class Plan:
         }
 
     def save(self, path: str | Path) -> Path:
-        p = Path(path)
-        p.write_text(json.dumps(self.to_json(), indent=1) + "\n")
-        return p
+        """Write the plan as JSON, whole or not at all (``hltl_env.files``)."""
+        return write_text_atomic(path, json.dumps(self.to_json(), indent=1) + "\n")
 
 
 def verify(spec: Spec, world: WorldMap, paths: Mapping[str, list[int]],
