@@ -11,6 +11,7 @@ Targets (issue 3): the parallel and joint envs keep >= 75% of their baseline's s
 env reaches 5 million env-steps/s at N = 4096 on one core (BLAS is pinned to one thread).
 
     python scripts/bench_env.py [--spec opp_task1] [--map supermarket] [--rounds 3]
+                                [--semantics activation event]
 """
 
 from __future__ import annotations
@@ -203,12 +204,26 @@ def main(argv: list[str] | None = None) -> int:
                     help="env-steps per vector-env measurement (N copies x at most 2000 steps)")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 256, 4096])
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--semantics", nargs="+", default=["activation"],
+                    choices=["activation", "event"], help="one table per semantics")
     ap.add_argument("--no-recording", action="store_true",
                     help="skip the recording-overhead table (scripts/bench_recording.py)")
     args = ap.parse_args(argv)
 
     console = Console()
-    core = MarketCore(args.spec, map=args.map)
+    ok = True
+    for semantics in args.semantics:
+        ok &= bench(args, console, semantics)
+    if not args.no_recording:  # steps/s with and without the Rerun recorder and rgb frames
+        import bench_recording
+
+        bench_recording.main(["--spec", args.spec, "--map", args.map])
+    return 0 if ok else 1
+
+
+def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
+    """One table: the envs under ``semantics`` beside their bare baselines; True if it passes."""
+    core = MarketCore(args.spec, map=args.map, semantics=semantics)
     rng = np.random.default_rng(0)
     A, n = core.num_agents, core.num_actions
     rows = []
@@ -236,9 +251,8 @@ def main(argv: list[str] | None = None) -> int:
         rows.append((f"vector env N={N}", N * steps / te, N * steps / tb, N * steps / eps,
                      "absolute" if N == 4096 else None))
 
-    table = Table(title=f"env steps/s on {args.spec} / {core.world.name} "
-                        "(uniform random actions, best of "
-                        f"{args.rounds} rounds)")
+    table = Table(title=f"env steps/s on {args.spec} / {core.world.name}, semantics="
+                        f"{semantics} (uniform random actions, best of {args.rounds} rounds)")
     for col in ("env", "steps/s", "bare baseline", "ratio", "mean episode", "target", "result"):
         table.add_column(col, justify="left" if col == "env" else "right")
     ok = True
@@ -254,11 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         table.add_row(name, f"{se:,.0f}", f"{sb:,.0f}", f"{se / sb:.0%}", f"{ep_len:.0f}",
                       target, result)
     console.print(table)
-    if not args.no_recording:  # steps/s with and without the Rerun recorder and rgb frames
-        import bench_recording
-
-        bench_recording.main(["--spec", args.spec, "--map", args.map])
-    return 0 if ok else 1
+    return ok
 
 
 if __name__ == "__main__":

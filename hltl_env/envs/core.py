@@ -5,9 +5,9 @@ into plain numpy tables once, so a step is table look-ups plus one monitor step:
 
 - ``move[node, action] -> node`` and ``mask[node, action] -> int8`` for the chosen action mode;
 - ``xy[node] -> (x, y)`` normalised to [0, 1];
-- the global state vector: every agent's (x, y), then ``(done, failed, progress)`` per spec node,
-  then the elapsed-time fraction. An agent's observation is the same vector with its own (x, y)
-  moved to the front (``agent_index[i]`` gathers it).
+- the global state vector: every agent's (x, y), then ``(active, done, failed, progress)`` per
+  spec node, then the elapsed-time fraction. An agent's observation is the same vector with its
+  own (x, y) moved to the front (``agent_index[i]`` gathers it).
 
 Start positions come from a counter-based draw from a key the env's seeded ``np_random`` gives:
 ``sample_one`` in plain Python for the single envs (``StartStream``), and the compiled
@@ -23,12 +23,13 @@ import numpy as np
 
 from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
-from hltl_env.spec import REWARDS, CompiledSpec, Spec, load_spec
+from hltl_env.spec import PENDING, REWARDS, CompiledSpec, Spec, load_spec
+from hltl_env.spec.monitor import check_semantics
 from hltl_env.world import WorldMap, load_map
 
 ACTION_MODES = ("neighbor", "region")
 DEFAULT_MAX_STEPS = 500
-NODE_FEATURES = ("done", "failed", "progress")
+NODE_FEATURES = ("active", "done", "failed", "progress")  # per spec node, in this order
 
 
 class InvalidActionError(HLTLError, ValueError):
@@ -58,7 +59,7 @@ class MarketCore:
 
     def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
-                 start: Mapping[str, Any] | None = None):
+                 start: Mapping[str, Any] | None = None, semantics: str = "activation"):
         if reward not in REWARDS:
             raise HLTLError(f"unknown reward {reward!r} (allowed: {', '.join(REWARDS)})")
         if action_mode not in ACTION_MODES:
@@ -67,8 +68,9 @@ class MarketCore:
         if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) \
                 or max_steps < 1:
             raise HLTLError(f"max_steps must be a positive int, got {max_steps!r}")
+        self.semantics = check_semantics(semantics)
         self.spec, self.world = resolve_spec_and_world(spec, map)
-        self.compiled = CompiledSpec(self.spec, self.world)
+        self.compiled = CompiledSpec(self.spec, self.world, self.semantics)
         self.reward, self.gamma = reward, float(gamma)
         self.max_steps, self.action_mode = int(max_steps), action_mode
         self.agent_ids: tuple[str, ...] = self.spec.agent_ids
@@ -178,7 +180,8 @@ class MarketCore:
         base = self.pos_size
         for k, n in enumerate(self.node_ids):
             for f, name in enumerate(NODE_FEATURES):
-                rows.append((str(base + 3 * k + f), f"{name} of node {n}", 0.0, 1.0))
+                rows.append((str(base + len(NODE_FEATURES) * k + f), f"{name} of node {n}",
+                             0.0, 1.0))
         rows.append((str(self.obs_size - 1), "steps elapsed / max_steps", 0.0, 1.0))
         return rows
 
@@ -380,7 +383,7 @@ class Episode:
     def _template_of(self, hs: Any) -> np.ndarray:
         """The observation of a configuration with positions and time still zero."""
         feats = [f for s, p in zip(hs.status, hs.progress, strict=True)
-                 for f in (s == 1, s == 2, p)]
+                 for f in (s == PENDING, s == 1, s == 2, p)]
         return np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
 
     def global_obs(self) -> np.ndarray:

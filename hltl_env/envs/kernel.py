@@ -6,7 +6,7 @@ the letters; ``finish_rows`` writes rewards, episode ends, observations and mask
 temporaries: at N = 4096 a step costs about 10% more than the bare movement.
 
 Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
-``(done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
+``(active, done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
 """
 
 from __future__ import annotations
@@ -135,7 +135,8 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
         base = 2 * A
         for k in range(K):
             s = status[i, k]
-            obs[i, base + 3 * k] = 1.0 if s == 1 else 0.0
-            obs[i, base + 3 * k + 1] = 1.0 if s == 2 else 0.0
-            obs[i, base + 3 * k + 2] = progress[i, k]
-        obs[i, base + 3 * K] = min(t[i] * inv_max_steps, 1.0)
+            obs[i, base + 4 * k] = 1.0 if s == 0 else 0.0
+            obs[i, base + 4 * k + 1] = 1.0 if s == 1 else 0.0
+            obs[i, base + 4 * k + 2] = 1.0 if s == 2 else 0.0
+            obs[i, base + 4 * k + 3] = progress[i, k]
+        obs[i, base + 4 * K] = min(t[i] * inv_max_steps, 1.0)

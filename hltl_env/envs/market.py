@@ -40,12 +40,13 @@ from hltl_env.spec import BatchMonitor
 
 
 def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
-          max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None) -> MarketCore:
+          max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None,
+          semantics: str = "activation") -> MarketCore:
     if core is not None:
         return core
     return MarketCore(spec, map=map, reward=reward, gamma=gamma,
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
-                      action_mode=action_mode, start=start)
+                      action_mode=action_mode, start=start, semantics=semantics)
 
 
 def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
@@ -102,16 +103,22 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     ## Observation Space
 
-    ``Dict(observation=Box(0, 1, (2 A + 3 K + 1,), float32), action_mask=Box(0, 1, (A n,), int8))``
-    for ``A`` robots, ``K`` spec nodes and ``n`` actions per robot (opp_task1: 61 and 15):
+    ``Dict(observation=Box(0, 1, (2 A + 4 K + 1,), float32), action_mask=Box(0, 1, (A n,), int8))``
+    for ``A`` robots, ``K`` spec nodes and ``n`` actions per robot (``core.obs_size``,
+    ``core.num_actions``; opp_task1 on the grid: 3 robots, 15 actions each):
 
     | index               | observation                                            | min | max |
     |---------------------|--------------------------------------------------------|-----|-----|
     | 2i, 2i+1            | x, y of robot i (map coordinates scaled to [0, 1])     | 0   | 1   |
-    | 2A + 3k             | node k (``spec.node_ids`` order) is done               | 0   | 1   |
-    | 2A + 3k + 1         | node k has failed                                      | 0   | 1   |
-    | 2A + 3k + 2         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
-    | 2A + 3K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+    | 2A + 4k             | node k (``spec.node_ids`` order) is active (pending)   | 0   | 1   |
+    | 2A + 4k + 1         | node k is done                                         | 0   | 1   |
+    | 2A + 4k + 2         | node k has failed                                      | 0   | 1   |
+    | 2A + 4k + 3         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
+    | 2A + 4K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+
+    A node with none of active, done, failed set is inactive: under ``semantics="activation"``
+    (default) a node runs only while its parent needs it (DESIGN.md section 5); under
+    ``"event"`` every node is active from the first step until it is done or failed.
 
     ``action_mask`` is the concatenation of every robot's mask (1 = the action moves or stays as
     intended; staying is always allowed), the flat form ``MaskablePPO`` wants; ``action_masks()``
@@ -141,7 +148,8 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     ``info`` (every step and at reset): ``node_ids``; per node, as tuples in that order,
     ``node_state`` (DFA state), ``node_distance`` (effective distance to acceptance, whole
-    numbers, ``inf`` once failed), ``node_status`` (0 pending, 1 done, 2 failed) and
+    numbers, ``inf`` once failed), ``node_status`` (0 pending, 1 done, 2 failed, 3 inactive:
+    ``hltl_env.spec.STATUS_NAMES``), ``node_active`` (1 while pending, else 0) and
     ``node_progress`` (0 to 1); ``events`` (``((node, "done" | "failed"), ...)`` this step);
     ``success``; ``violation``; ``invalid_move`` (bool array, per robot); ``step``. The tuples
     are immutable and shared by every step in the same configuration: kept infos never change.
@@ -157,6 +165,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | ``max_steps`` | 500            | truncation length                                        |
     | ``action_mode``| ``"neighbor"``| ``neighbor`` or ``region``                               |
     | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
+    | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (DESIGN.md section 5)       |
     | ``render_mode``| None          | ``"ansi"`` (text); more modes register from ``hltl_env.viz`` |
     | ``renderer``  | None           | an object with ``render(frame)`` used for non-ansi modes |
 
@@ -164,8 +173,10 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     >>> import hltl_env
     >>> env = gym.make("HLTLMarket-v0", spec="opp_task1", map="supermarket_regions")
     >>> obs, info = env.reset(seed=0)
-    >>> obs["observation"].shape, obs["action_mask"].shape, env.action_space
-    ((61,), (12,), MultiDiscrete([4 4 4]))
+    >>> obs["observation"].shape == (env.unwrapped.core.obs_size,), obs["action_mask"].shape
+    (True, (12,))
+    >>> env.action_space, env.unwrapped.core.semantics
+    (MultiDiscrete([4 4 4]), 'activation')
 
     ## Vectorized environment
 
@@ -185,8 +196,9 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
-                 core: MarketCore | None = None):
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+                 core: MarketCore | None = None, semantics: str = "activation"):
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+                              semantics)
         self.hltl_spec, self.world = c.spec, c.world
         self.agent_ids = c.agent_ids
         self.observation_space, self.action_space = _spaces(c)
@@ -283,15 +295,16 @@ class HLTLMarketVectorEnv(VectorEnv):
     ``info`` holds ``(num_envs, ...)`` arrays of the single env's keys (``node_ids`` is the
     attribute ``self.node_ids``), each with its ``_key`` mask as Gymnasium's vector infos have;
     the events are ``node_event`` (int8 per node: 0, 1 done now, 2 failed now), as a list
-    cannot batch. ``copy=False`` skips copying the per-node arrays
-    (then they are valid until the next step).
+    cannot batch; ``node_active`` is an int8 ``(num_envs, K)`` array (always fresh).
+    ``copy=False`` skips copying the other per-node arrays (then they are valid until the next
+    step).
 
     >>> import gymnasium as gym
     >>> import hltl_env
     >>> envs = gym.make_vec("HLTLMarket-v0", num_envs=8, vectorization_mode="vector_entry_point")
     >>> obs, info = envs.reset(seed=0)
-    >>> obs["observation"].shape, info["node_status"].shape
-    ((8, 61), (8, 18))
+    >>> obs["observation"].shape == (8, envs.unwrapped.core.obs_size), info["node_active"].dtype
+    (True, dtype('int8'))
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4,
@@ -302,13 +315,14 @@ class HLTLMarketVectorEnv(VectorEnv):
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
                  max_episode_steps: int | None = None, copy: bool = True,
-                 core: MarketCore | None = None):
+                 core: MarketCore | None = None, semantics: str = "activation"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
                 or num_envs < 1:
             raise HLTLError(f"num_envs must be a positive int, got {num_envs!r}")
         if max_steps is None:
             max_steps = max_episode_steps
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+                              semantics)
         self.hltl_spec, self.world = c.spec, c.world
         self.agent_ids, self.node_ids = c.agent_ids, c.node_ids
         self.num_envs = N = int(num_envs)
@@ -418,6 +432,7 @@ class HLTLMarketVectorEnv(VectorEnv):
             "node_state": mon.state.copy() if cp else mon.state,
             "node_distance": mon.distance.copy() if cp else mon.distance,
             "node_status": mon.status.copy() if cp else mon.status,
+            "node_active": mon.active,
             "node_progress": mon.progress.copy() if cp else mon.progress,
             "node_event": mon.event.copy(),
             "success": mon.success.copy(),

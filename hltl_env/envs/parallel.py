@@ -45,7 +45,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     ## Observation Space
 
-    Per agent ``Dict(observation=Box(0, 1, (2 A + 3 K + 1,), float32),
+    Per agent ``Dict(observation=Box(0, 1, (2 A + 4 K + 1,), float32),
     action_mask=Box(0, 1, (n,), int8))``; the vector is the joint env's with the agent's own
     position first:
 
@@ -53,10 +53,14 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     |---------------------|--------------------------------------------------------|-----|-----|
     | 0, 1                | own x, y (map coordinates scaled to [0, 1])            | 0   | 1   |
     | 2j, 2j+1 (j >= 1)   | x, y of the j-th other robot (``possible_agents`` order)| 0   | 1   |
-    | 2A + 3k             | node k (``spec.node_ids`` order) is done               | 0   | 1   |
-    | 2A + 3k + 1         | node k has failed                                      | 0   | 1   |
-    | 2A + 3k + 2         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
-    | 2A + 3K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+    | 2A + 4k             | node k (``spec.node_ids`` order) is active (pending)   | 0   | 1   |
+    | 2A + 4k + 1         | node k is done                                         | 0   | 1   |
+    | 2A + 4k + 2         | node k has failed                                      | 0   | 1   |
+    | 2A + 4k + 3         | progress of node k (1 - distance / reset distance)     | 0   | 1   |
+    | 2A + 4K             | steps elapsed / ``max_steps``                          | 0   | 1   |
+
+    None of active, done, failed: the node is inactive (``semantics="activation"``, the
+    default: it has not started, or its parent no longer needs it; DESIGN.md section 5).
 
     ``state()`` is the global vector (every robot in ``possible_agents`` order), as
     ``state_space`` describes.
@@ -72,14 +76,14 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     ## Arguments
 
     ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
-    action_mode="neighbor", start=None, render_mode=None, renderer=None)``; see
-    ``HLTLMarketEnv``.
+    action_mode="neighbor", start=None, render_mode=None, renderer=None,
+    semantics="activation")``; see ``HLTLMarketEnv``.
 
     >>> from hltl_env.envs import parallel_env
     >>> env = parallel_env(spec="opp_task1", map="supermarket_regions")
     >>> obs, infos = env.reset(seed=0)
-    >>> env.agents, obs["r1"]["observation"].shape, env.action_space("r1")
-    (['r1', 'r2', 'r3'], (61,), Discrete(4))
+    >>> env.agents, obs["r1"]["observation"].shape == (env.core.obs_size,), env.action_space("r1")
+    (['r1', 'r2', 'r3'], True, Discrete(4))
 
     ## Version History
 
@@ -93,8 +97,9 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
-                 core: MarketCore | None = None):
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start)
+                 core: MarketCore | None = None, semantics: str = "activation"):
+        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+                              semantics)
         self.hltl_spec, self.world = c.spec, c.world
         self.possible_agents = list(c.agent_ids)
         self.agents: list[str] = []

@@ -21,10 +21,11 @@ from typing import Any, Protocol
 import numpy as np
 
 from hltl_env.errors import HLTLError
+from hltl_env.spec.monitor import STATUS_NAMES
 
 RENDER_MODES: list[str] = ["ansi"]
 _FACTORIES: dict[str, Callable[[Any], Any]] = {}
-STATUS = ("pending", "done", "failed")
+STATUS = STATUS_NAMES  # by status code: pending, done, failed, inactive
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,42 @@ from typing import Any
 import numpy as np
 
 from hltl_env.errors import HLTLError, SpecError
-from hltl_env.spec.kernel import RESET, ROW_ARRAYS, SKIP, STEP, TABLES, advance_rows
+from hltl_env.spec.kernel import (
+    ACTIVITY_FIELDS,
+    RESET,
+    ROW_ARRAYS,
+    SKIP,
+    STEP,
+    TABLES,
+    advance_rows,
+)
 from hltl_env.spec.model import Spec, load_spec
-from hltl_env.spec.monitor import INF, REWARDS, CompiledSpec, check_reward_mode
+from hltl_env.spec.monitor import (
+    INF,
+    PENDING,
+    REWARDS,
+    CompiledSpec,
+    check_reward_mode,
+    check_semantics,
+)
 
 MAX_BATCH_CHILDREN = 12
 START_CACHE_SIZE = 64  # letters 0 whose reset rows are kept
+
+
+def _pack_activity(on: int, subtree: list[tuple[int, ...]], **parts: list[int]) -> np.ndarray:
+    """The kernel's ``activity`` array (see ``kernel.ACTIVITY_FIELDS``): header, parts, then
+    the subtrees as ``K + 1`` start indices followed by the node lists."""
+    header = len(ACTIVITY_FIELDS)
+    out: list[int] = [on] + [0] * (header - 1)
+    for f, name in enumerate(ACTIVITY_FIELDS[1:-1], 1):
+        out[f] = len(out)
+        out += parts[name]
+    out[-1 + header] = len(out)
+    nodes = len(out) + len(subtree) + 1
+    starts = np.cumsum([0] + [len(x) for x in subtree]) + nodes
+    out += starts.tolist() + [x for xs in subtree for x in xs]
+    return np.array(out, dtype=np.int64)
 
 
 class BatchMonitor:
@@ -24,7 +54,9 @@ class BatchMonitor:
     the arithmetic is done in float64 as ``Monitor`` does it). ``reset(positions, rows)``
     restarts the given rows (all by default); ``step(positions)`` advances every row that has
     not terminated and returns the rewards (N,); ``advance(what, positions)`` does either, per
-    row. ``event`` marks this letter's events (1 done, 2 failed).
+    row. ``event`` marks this letter's events (1 done, 2 failed). ``status`` is ``PENDING``,
+    ``DONE``, ``FAILED`` or ``INACTIVE`` (``semantics="activation"``, the default, DESIGN.md
+    section 5; ``"event"`` runs every node from letter 0); ``active`` is ``status == PENDING``.
 
     The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables`` and ``start_cache``
     are the arrays in the order it takes them.
@@ -32,11 +64,19 @@ class BatchMonitor:
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
                  reward: str = "progress", gamma: float = 0.99,
-                 compiled: CompiledSpec | None = None):
-        c = compiled or CompiledSpec(load_spec(spec, world), world)
+                 compiled: CompiledSpec | None = None, semantics: str | None = None):
+        if compiled is None:
+            c = CompiledSpec(load_spec(spec, world), world,
+                             check_semantics("activation" if semantics is None else semantics))
+        else:
+            c = compiled
+            if semantics is not None and check_semantics(semantics) != c.semantics:
+                raise HLTLError(f"semantics={semantics!r} but the compiled spec was built for "
+                                f"{c.semantics!r}")
         if c.agent_bits is None:
             raise HLTLError("BatchMonitor needs a map")
         self.compiled, self.spec, self.node_ids = c, c.spec, c.node_ids
+        self.semantics = c.semantics
         self.num_envs, self.gamma = num_envs, float(gamma)
         self.reward_mode = check_reward_mode(reward)
         self._reward_code = REWARDS.index(self.reward_mode)  # the kernel's PROGRESS, ...
@@ -68,9 +108,29 @@ class BatchMonitor:
             for _, g in c.atom_bits[k]:
                 readers[g, j // 64] |= np.int64(1) << np.int64(j % 64)
         kids = c.child_bits
+        walk_position = np.argsort(c.order).astype(np.int64)
+        has_children = np.zeros(W, dtype=np.int64)  # walk positions of the nodes with children
+        for k in range(K):
+            if kids[k]:
+                j = int(walk_position[k])
+                has_children[j // 64] |= np.int64(1) << np.int64(j % 64)
+        # per node: itself, then its descendants in CompiledSpec.subtree order (a reset's order)
+        sub = [(k, *c.subtree[k]) for k in range(K)]
+        # the activation before letter 0 (rule 2): top-down from the root, every state 0
+        start_status = c.initial_status()
+        for k, cb, relevant, _ in c.activity_plan():
+            if start_status[k] == PENDING:
+                for b, ch in cb:
+                    if relevant[0] & b:
+                        start_status[ch] = PENDING
+        start_pending = np.zeros(W, dtype=np.int64)
+        for k in range(K):
+            if start_status[k] == PENDING:
+                j = int(walk_position[k])
+                start_pending[j // 64] |= np.int64(1) << np.int64(j % 64)
         tables = dict(
             agent_bits=c.agent_bits,
-            readers=readers, walk_position=np.argsort(c.order).astype(np.int64),
+            readers=readers, walk_position=walk_position,
             node_letters=np.ascontiguousarray(c.node_letters, dtype=np.int32),
             order=np.array(c.order, dtype=np.int64),
             child_ptr=np.cumsum([0] + [len(cb) for cb in kids]).astype(np.int64),
@@ -83,7 +143,12 @@ class BatchMonitor:
             accepting=np.concatenate(c.accepting),
             aoff=np.concatenate([[0], np.cumsum(S)[:-1]]).astype(np.int64),
             distance=np.concatenate(dist_tables), doff=doff, num_states=S,
-            initial_distance=np.array([c.distances[k][0][0] for k in range(K)]), root=c.root)
+            initial_distance=np.array([c.distances[k][0][0] for k in range(K)]), root=c.root,
+            activity=_pack_activity(
+                on=int(c.activation),
+                relevant=[r for k in range(K) for r in c.relevant[k]],
+                has_children=has_children.tolist(), start_pending=start_pending.tolist(),
+                start_status=start_status, subtree=sub))
         self.tables = tuple(tables[name] for name in TABLES)
         shape = (num_envs, K)
         self.state = np.zeros(shape, dtype=np.int32)
@@ -113,6 +178,12 @@ class BatchMonitor:
                 self.state, self.status, self.frozen, self.distance, self.progress, self.event,
                 self.pending, self.moved, self.phi, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
+
+    @property
+    def active(self) -> np.ndarray:
+        """(N, K) int8: 1 where the node's automaton runs (``status == PENDING``), else 0; a
+        fresh array (``info["node_active"]`` of the envs)."""
+        return (self.status == PENDING).view(np.int8)
 
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).

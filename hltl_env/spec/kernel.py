@@ -1,15 +1,20 @@
 """The compiled inner loop of ``BatchMonitor``: one letter for many episodes, row by row.
 
-``advance_rows`` is ``advance_nodes`` plus ``Monitor._advance`` (DESIGN.md section 5, rules 1-4)
+``advance_rows`` is ``advance_nodes`` plus ``Monitor._advance`` (DESIGN.md section 5, rules 1-7)
 on the rows of numpy arrays, compiled with numba, with the same float operations in the same
-order, so that rewards and progress equal the plain-Python monitor's bit for bit.
+order, so that rewards and progress equal the plain-Python monitor's bit for bit. Under
+activation semantics (the ``activity`` table) a letter is read bottom-up and then activity is
+recomputed top-down (rule 6) over the parents whose state or status changed at this letter (the
+others' children keep their activity); a node activated now is marked ``moved``, so it reads the
+next letter whatever its atoms do, and a reset subtree leaves ``pending``.
 
 It reads only the nodes that can move, all skips exact (the same letter on the same state
 changes nothing again):
 
 - a row whose atoms are those of its last letter, after a letter that changed nothing;
-- a node that neither moved nor read a child's event at the last letter, none of whose own atoms
-  flipped since, and none of whose children froze now. Per row, bitmasks over the walk order
+- a node that neither moved, nor read a child's event, nor became active at the last letter,
+  none of whose own atoms flipped since, and none of whose children froze now (an inactive node
+  is never read). Per row, bitmasks over the walk order
   (``pending``, ``moved``) and per atom the nodes that read it (``readers``) find the others
   without visiting every node;
 - a reset from a letter 0 met before copies the row that reset produced (``START_CACHE``).
@@ -22,9 +27,10 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from numba.cpython.unsafe.numbers import trailing_zeros
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 PROGRESS, POTENTIAL, SPARSE = 0, 1, 2
+PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3  # as hltl_env.spec.monitor
 SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 
 # per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, (N, W) bitmasks over
@@ -38,7 +44,26 @@ START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progre
 # compiled-spec arrays, in the order of the ``tables`` tuple
 TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr",
           "child_idx", "child_bit", "parent", "bit_in_parent", "table", "toff", "width",
-          "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root")
+          "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root",
+          "activity")
+# ``activity`` packs the activation tables into one int64 array (each array argument costs the
+# compiled call's dispatch about 0.2 us): a header of ACTIVITY_FIELDS, then the parts. ``on`` is
+# 1 under activation semantics; the others are offsets into ``activity`` of: per (node, DFA
+# state) at ``aoff`` the relevant children's local bits; W words of walk positions of nodes
+# with children; W words of walk positions pending after the activation before letter 0, and
+# per node its status then; per node + 1 the start (an index into ``activity``) of the node
+# and its descendants, the order in which a reset walks them
+ACTIVITY_FIELDS = ("on", "relevant", "has_children", "start_pending", "start_status",
+                   "subtree")
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _gain(before, d, rd):  # pragma: no cover - compiled
+    """The progress reward of a distance change (``monitor._set_distance``)."""
+    if d == before or not np.isfinite(rd):
+        return 0.0
+    norm = rd if rd > 0.0 else 1.0
+    return ((rd if np.isinf(before) else before) - (rd if np.isinf(d) else d)) / norm
 
 
 @njit(cache=True, nogil=True)
@@ -54,12 +79,16 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
      phi, reward, atoms, quiet, terminated, success, failed, t) = rows
     (agent_bits, readers, walk_position, node_letters, order, child_ptr, child_idx, child_bit,
      parent, bit_in_parent, table, toff, width, accepting, aoff, dist_table, doff, num_states,
-     initial_distance, root) = tables
+     initial_distance, root, activity) = tables
+    activation = activity[0] != 0
+    relevant, has_children, start_pending = activity[1], activity[2], activity[3]
+    start_status, subtree = activity[4], activity[5]
     (keys, count, c_state, c_status, c_frozen, c_distance, c_progress, c_event, c_pending,
      c_moved, c_phi, c_quiet) = starts
     N, A = positions.shape
     K, W = order.shape[0], pending.shape[1]
     todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
+    parents = np.zeros(W, dtype=np.int64)  # walk positions whose children's activity may change
     for i in range(N):
         op = what[i]
         if op == SKIP:
@@ -93,14 +122,15 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
             for k in range(K):
                 event[i, k] = 0
         if first:
+            # the statuses after the activation that precedes letter 0 (rule 2): all states 0,
+            # so they are the spec's (``start_status``); every node at its initial distance
             for k in range(K):
                 state[i, k] = 0
-                status[i, k] = 0
+                status[i, k] = activity[start_status + k]
                 frozen[i, k] = 0
-                distance[i, k] = initial_distance[k]
+                distance[i, k] = reset_distance[i, k] = initial_distance[k]
             for w in range(W):
-                bits = min(64, K - 64 * w)
-                pending[i, w] = -1 if bits == 64 else (1 << bits) - 1
+                pending[i, w] = activity[start_pending + w]
             quiet[i] = terminated[i] = success[i] = failed[i] = False
             t[i] = 0
         elif terminated[i]:
@@ -115,9 +145,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
             # (the formula below with nothing changed: 0.0 + gamma * phi - phi, bit for bit)
             reward[i] = gamma * phi[i] - phi[i] if mode == POTENTIAL else 0.0
             continue
-        # the nodes to read: every pending one at letter 0; later those that moved at the last
-        # letter or read an atom that flipped since (the others would stay where they are), and
-        # the parents of nodes that freeze now (added as the walk goes up)
+        # the nodes to read: every pending one at letter 0; later those that moved (or became
+        # active) at the last letter or read an atom that flipped since (the others would stay
+        # where they are), and the parents of nodes that freeze now (added as the walk goes up)
         flipped = g ^ atoms[i]
         atoms[i] = g
         for w in range(W):
@@ -165,8 +195,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 if status[i, k] != 0:
                     pending[i, w] &= ~(np.int64(1) << b)
                     up = parent[k]
-                    if up >= 0 and status[i, up] == 0:  # it reads this event, now
+                    if up >= 0:
                         frozen[i, up] |= bit_in_parent[k]
+                    if up >= 0 and status[i, up] == 0:  # it reads this event, now
                         pw = walk_position[up]
                         if pw >> 6 == w:
                             word |= np.int64(1) << (pw & 63)
@@ -184,6 +215,53 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 progress[i, k] = 1.0 if s == 1 else (
                     0.0 if s == 2 or not np.isfinite(rd) or rd == 0.0
                     else min(max(1.0 - d / rd, 0.0), 1.0))
+        # rule 6, top-down (walk positions downwards), from the parents that moved: an inactive
+        # child relevant in its pending parent's state starts; a pending child no longer
+        # relevant, or whose parent froze, is reset with its subtree (``monitor._activate``)
+        shift = 0.0  # the progress reward of those distance changes, summed apart as there
+        if activation and changed:
+            for w in range(W):
+                parents[w] = moved[i, w] & activity[has_children + w]
+            for w in range(W - 1, -1, -1):
+                while parents[w]:
+                    b = 63 - leading_zeros(parents[w])
+                    parents[w] &= ~(np.int64(1) << b)
+                    k = order[64 * w + b]
+                    s = status[i, k]
+                    if s == INACTIVE:
+                        continue
+                    live = activity[relevant + aoff[k] + state[i, k]] if s == PENDING else 0
+                    for e in range(child_ptr[k], child_ptr[k + 1]):
+                        ch = child_idx[e]
+                        sc = status[i, ch]
+                        if sc == INACTIVE:
+                            if live & child_bit[e]:
+                                status[i, ch] = PENDING
+                                pc = walk_position[ch]
+                                bit = np.int64(1) << (pc & 63)
+                                pending[i, pc >> 6] |= bit
+                                moved[i, pc >> 6] |= bit  # it reads from the next letter on
+                                parents[pc >> 6] |= bit & activity[has_children + (pc >> 6)]
+                                before = np.float64(distance[i, ch])
+                                rd = np.float64(reset_distance[i, ch])
+                                d = initial_distance[ch]
+                                distance[i, ch] = d
+                                shift += _gain(before, d, rd)
+                                progress[i, ch] = (
+                                    0.0 if not np.isfinite(rd) or rd == 0.0
+                                    else min(max(1.0 - d / rd, 0.0), 1.0))
+                        elif sc == PENDING and not live & child_bit[e]:
+                            # ch, then its subtree
+                            for j in range(activity[subtree + ch], activity[subtree + ch + 1]):
+                                x = activity[j]
+                                state[i, x], status[i, x], frozen[i, x] = 0, INACTIVE, 0
+                                px = walk_position[x]
+                                pending[i, px >> 6] &= ~(np.int64(1) << (px & 63))
+                                before = np.float64(distance[i, x])
+                                rd = np.float64(reset_distance[i, x])
+                                distance[i, x] = rd
+                                shift += _gain(before, rd, rd)
+                                progress[i, x] = 0.0
         quiet[i] = not changed
         end = status[i, root]
         if end != 0:
@@ -216,7 +294,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     c_pending[c, w], c_moved[c, w] = pending[i, w], moved[i, w]
                 c_phi[c], c_quiet[c] = phi[i], quiet[i]
         elif mode == PROGRESS:
-            reward[i] = gain + terminal
+            reward[i] = (gain + shift) + terminal
         elif mode == SPARSE:
             reward[i] = terminal
         else:

@@ -14,12 +14,29 @@ from hltl_env.envs import MarketCore
 SPECS = ("opp_task1", "opp_task2", "opp_task3")
 MAPS = ("supermarket", "supermarket_regions")
 COMBOS = [(s, m) for s in SPECS for m in MAPS]
+SEMANTICS = ("activation", "event")
+
+# small specs written here, so that tests of the env's semantics do not follow the shipped
+# specs' formulas: a sequence, an alternative with a sub-sequence, and a veto
+INLINE = {
+    "seq": {"name": "seq", "map": "supermarket",
+            "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}}, "root": "t1",
+            "nodes": {"t1": "F(t1_1 & F t1_2) & F t1_3",
+                      "t1_1": "F grocery_r1", "t1_2": "F(pet_r1 & F packing_r1)",
+                      "t1_3": "F t1_3_1 | F t1_3_2", "t1_3_1": "F outdoor_r2",
+                      "t1_3_2": "F(health_r2 & X F electronics_r2)"}},
+    "veto": {"name": "veto", "map": "supermarket",
+             "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}}, "root": "t1",
+             "nodes": {"t1": "F t1_1 | F t1_2", "t1_1": "!pet_r1 U packing_r1",
+                       "t1_2": "!pet_r2 U packing_r2"}},
+}
 
 
 @cache
 def core(spec: str = "opp_task1", map: str = "supermarket", **kwargs: Any) -> MarketCore:
-    """One shared (immutable) core per configuration: building one compiles the spec."""
-    return MarketCore(spec, map=map, **kwargs)
+    """One shared (immutable) core per configuration: building one compiles the spec
+    (a shipped spec name, or a key of ``INLINE``)."""
+    return MarketCore(INLINE.get(spec, spec), map=map, **kwargs)
 
 
 def path_to_region(world, src: int, region: str) -> list[int]:

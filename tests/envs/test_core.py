@@ -7,7 +7,7 @@ import pytest
 
 from hltl_env.envs import InvalidActionError, MarketCore
 from hltl_env.errors import HLTLError
-from hltl_env.spec import load_spec
+from hltl_env.spec import DONE, FAILED, PENDING, load_spec
 from tests.envs.scripted import MAPS, core
 
 
@@ -41,15 +41,18 @@ def test_region_actions_walk_a_shortest_path_into_the_region(map):
             assert c.move[u, r + 1] == u  # inside: acts as stay
 
 
-def test_observation_layout_has_positions_then_three_features_per_node_then_time():
+def test_observation_layout_has_positions_then_four_features_per_node_then_time():
     c = core("opp_task1")
     A, K = c.num_agents, c.num_tree_nodes
-    assert (A, K) == (3, 18)
-    assert c.obs_size == 2 * A + 3 * K + 1
+    assert A == 3 and len(c.node_ids) == K
+    assert c.obs_size == 2 * A + 4 * K + 1
     rows = c.observation_table("r2")
     assert len(rows) == c.obs_size
     assert rows[0][1] == "x of r2" and rows[2][1] == "x of r1"
-    assert rows[2 * A][1] == "done of node t1" and rows[-1][1] == "steps elapsed / max_steps"
+    assert [r[1] for r in rows[2 * A:2 * A + 5]] == [
+        "active of node t1", "done of node t1", "failed of node t1", "progress of node t1",
+        f"active of node {c.node_ids[1]}"]
+    assert rows[-1][1] == "steps elapsed / max_steps"
     # agent r2's observation gathers its own position first
     g = np.arange(c.obs_size, dtype=np.float32)
     assert list(g[c.agent_index[1]][:6]) == [2, 3, 0, 1, 4, 5]
@@ -152,17 +155,19 @@ def test_actions_outside_the_space_raise_invalid_action_error():
     assert isinstance(InvalidActionError("x"), ValueError)
 
 
+@pytest.mark.parametrize("semantics", ["activation", "event"])
 @pytest.mark.parametrize("reward", ["progress", "potential"])
-def test_episode_info_and_observation_follow_the_monitor(reward):
+def test_episode_info_and_observation_follow_the_monitor(reward, semantics):
     """Random play across resets, with a monitor small enough to clear its tables often: info
     shows the monitor's current values as immutable tuples, and the observation (built from a
     per-configuration template) is a fresh writable array that shares no memory between calls."""
     from hltl_env.envs.core import NODE_FEATURES, Episode
 
-    c = core("opp_task1", reward=reward)
+    c = core("seq", reward=reward, semantics=semantics)
     ep = Episode(c)
+    assert ep.monitor.semantics == semantics
     m = ep.monitor
-    m.cache_limit = 30
+    m.cache_limit = 8
     rng = np.random.default_rng(2)
     prev = None
     clears = 0
@@ -175,13 +180,15 @@ def test_episode_info_and_observation_follow_the_monitor(reward):
             clears += m._size < size
         info, obs = ep.info(), ep.global_obs()
         for key, value in (("node_state", m.state), ("node_distance", m.distance),
-                           ("node_status", m.status), ("node_progress", m.progress),
+                           ("node_status", m.status), ("node_active", m.active),
+                           ("node_progress", m.progress),
                            ("events", m.events)):
             assert isinstance(info[key], tuple) and list(info[key]) == value, key
         assert info["success"] == m.success and info["violation"] == m.failed
         assert info["step"] == ep.t and ep.terminated == m.terminated
         feats = [f for s, p in zip(m.status, m.progress, strict=True)
-                 for f in (s == 1, s == 2, p)]
+                 for f in (s == PENDING, s == DONE, s == FAILED, p)]
+        assert info["node_active"] == tuple(int(s == PENDING) for s in m.status)
         expect = np.array([v for p in ep.positions for v in c.xy[p]]
                           + feats + [min(ep.t / c.max_steps, 1.0)], dtype=np.float32)
         assert obs.dtype == np.float32 and obs.tolist() == expect.tolist()

@@ -19,21 +19,23 @@ from hltl_env.envs import (
     MarketCore,
     register_envs,
 )
+from hltl_env.envs.core import NODE_FEATURES
 from hltl_env.errors import HLTLError
-from tests.envs.scripted import COMBOS, action_to, assert_same, core, run_phases, stay
+from hltl_env.spec import INACTIVE, PENDING
+from tests.envs.scripted import (
+    COMBOS,
+    SEMANTICS,
+    action_to,
+    assert_same,
+    core,
+    run_phases,
+    stay,
+)
 
 register_envs()  # until hltl_env/__init__.py calls it
 
-NODE_KEYS = ("node_state", "node_distance", "node_status", "node_progress")
+NODE_KEYS = ("node_state", "node_distance", "node_status", "node_active", "node_progress")
 INFO_KEYS = (*NODE_KEYS, "success", "violation", "invalid_move", "step")
-OPP1 = [  # opp_task1 by shortest paths: rendezvous at furniture, then each robot's errands
-    {"r1": "furniture", "r2": "health"},
-    {"r3": "furniture", "r2": "grocery"},
-    {"r1": "outdoor", "r3": "packing", "r2": "packing"},
-    {"r1": "pet", "r3": "dock", "r2": "dock"},
-    {"r1": "packing"},
-    {"r1": "dock"},
-]
 
 
 def events_by_step(steps):
@@ -44,19 +46,21 @@ def events_by_step(steps):
 # -- conformance -------------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("semantics", SEMANTICS)
 @pytest.mark.parametrize("spec, map", COMBOS)
-def test_passes_gymnasium_check_env(spec, map):
-    env = gym.make(ENV_ID, spec=spec, map=map, render_mode="ansi")
+def test_passes_gymnasium_check_env(spec, map, semantics):
+    env = gym.make(ENV_ID, spec=spec, map=map, render_mode="ansi", semantics=semantics)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checker's warnings are failures here
         check_env(env.unwrapped)
     env.close()
 
 
-@pytest.mark.parametrize("spec, map", COMBOS)
-def test_same_seed_and_actions_give_identical_trajectories(spec, map):
+@pytest.mark.parametrize("semantics", SEMANTICS)
+@pytest.mark.parametrize("spec, map", [*COMBOS, ("seq", "supermarket")])
+def test_same_seed_and_actions_give_identical_trajectories(spec, map, semantics):
     def rollout():
-        env = HLTLMarketEnv(spec=spec, map=map, max_steps=60)
+        env = HLTLMarketEnv(core=core(spec, map, max_steps=60, semantics=semantics))
         env.action_space.seed(3)
         out = [env.reset(seed=11)]
         for _ in range(150):
@@ -80,9 +84,35 @@ def test_make_by_id_and_by_module_prefix_and_make_vec_by_vector_entry_point():
                         spec="opp_task2", map="supermarket_regions")
     assert isinstance(envs.unwrapped, HLTLMarketVectorEnv) and envs.num_envs == 3
     obs, info = envs.reset(seed=0)
-    assert obs["observation"].shape == (3, 2 + 3 * 13 + 1)
+    K = len(envs.unwrapped.node_ids)
+    assert obs["observation"].shape == (3, 2 + 4 * K + 1)
+    assert info["node_active"].shape == (3, K) and info["node_active"].dtype == np.int8
     assert envs.observation_space.contains(obs)
     envs.close()
+
+
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_semantics_reaches_the_monitor_of_every_env(semantics):
+    from hltl_env.envs import parallel_env
+
+    kw = {"spec": "opp_task2", "map": "supermarket_regions", "semantics": semantics}
+    env = gym.make(ENV_ID, **kw)
+    assert env.unwrapped.core.semantics == env.unwrapped.monitor.semantics == semantics
+    envs = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", **kw)
+    assert envs.unwrapped.monitor.semantics == semantics
+    assert parallel_env(**kw).monitor.semantics == semantics
+    assert HLTLMarketEnv().core.semantics == "activation"  # the default
+
+
+def test_unknown_semantics_is_a_clear_error_in_every_env():
+    from hltl_env.envs import parallel_env
+
+    for make in (lambda: gym.make(ENV_ID, semantics="strict"),
+                 lambda: gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                                      semantics="strict"),
+                 lambda: parallel_env(semantics="strict")):
+        with pytest.raises(HLTLError, match="unknown semantics 'strict' .*activation, event"):
+            make()
 
 
 def test_reset_info_and_step_info_carry_the_per_node_breakdown():
@@ -91,8 +121,10 @@ def test_reset_info_and_step_info_carry_the_per_node_breakdown():
     assert info["node_ids"] == env.hltl_spec.node_ids
     for key in INFO_KEYS:
         assert key in info
+    K = len(env.hltl_spec.node_ids)
     for key in NODE_KEYS:
-        assert isinstance(info[key], tuple) and len(info[key]) == 18, key
+        assert isinstance(info[key], tuple) and len(info[key]) == K, key
+    assert info["node_active"] == tuple(int(s == PENDING) for s in info["node_status"])
     assert info["invalid_move"].shape == (3,)
     assert not info["success"] and not info["violation"] and info["events"] == ()
     _, _, _, _, info = env.step(np.zeros(3, dtype=int))
@@ -150,118 +182,133 @@ def test_region_actions_reach_the_region():
     assert "furniture" in env.world.regions_of(env.positions[0])
 
 
-# -- semantics end to end ----------------------------------------------------------------------
+# -- semantics end to end (specs written here: tests.envs.scripted.INLINE) ----------------------
 
 
-@pytest.mark.parametrize("map", ["supermarket", "supermarket_regions"])
-def test_scripted_opp_task1_succeeds_with_every_node_done_in_order(map):
-    env = HLTLMarketEnv(core=core("opp_task1", map))
-    env.reset(seed=3)
-    steps = run_phases(env, OPP1)
-    r, term, trunc, info = steps[-1]
-    assert term and not trunc and info["success"] and not info["violation"]
-    assert ("t1", "done") in info["events"]
-    ev = events_by_step(steps)
-    assert {n for n, what in ev if what == "done"} == set(env.hltl_spec.node_ids)
-    assert not [k for k in ev if k[1] == "failed"]
-    done = {n: t for (n, _), t in ev.items()}
-    # the rendezvous completes 1.1.1 (r1 waited), 1.1.2 and 1.1.3 and so t1_1 in one step
-    assert done["t1_1_1"] == done["t1_1_2"] == done["t1_1_3"] == done["t1_1"]
-    assert done["t1_4_1"] < done["t1_4_2"] < done["t1_4_3"] < done["t1_4_4"] == done["t1_4"]
-    assert done["t1_1"] < done["t1_2_1"] < done["t1_2_2"] == done["t1_2"]
-    assert done["t1_3_1"] < done["t1_3_2"] < done["t1_3_3"] < done["t1_3_4"] == done["t1_3"]
-    assert done["t1"] == len(steps) == max(done.values())
-    # progress reward telescopes: 1 per node plus 1 for success
-    assert sum(s[0] for s in steps) == pytest.approx(len(env.hltl_spec.node_ids) + 1)
-    assert set(info["node_status"]) == {1} and set(info["node_progress"]) == {1.0}
+def node_view(env, info, obs):
+    """Per node id: (status, active flag of info, active flag of the observation, progress)."""
+    c = env.unwrapped.core
+    base, f = c.pos_size, len(NODE_FEATURES)
+    o = obs["observation"]
+    return {n: (info["node_status"][k], info["node_active"][k], float(o[base + f * k]),
+                float(o[base + f * k + 3])) for k, n in enumerate(c.node_ids)}
 
 
-def test_order_violation_r3_packing_then_dock_before_the_rendezvous_fails_the_root():
-    env = HLTLMarketEnv(core=core("opp_task1"))
-    env.reset(seed=3)
-    steps = run_phases(env, [{"r3": "packing"}, {"r3": "dock"}])
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_a_sequence_counts_its_second_step_only_after_the_first_under_activation(semantics):
+    # t1 = F(t1_1 & F t1_2) & F t1_3: r1 does t1_2's errand (pet, then packing) first
+    env = HLTLMarketEnv(core=core("seq", semantics=semantics))
+    obs, info = env.reset(seed=0)
+    view = node_view(env, info, obs)
+    if semantics == "activation":
+        assert view["t1_2"] == (INACTIVE, 0, 0.0, 0.0) and view["t1_1"][:3] == (PENDING, 1, 1.0)
+    else:
+        assert all(v[:3] == (PENDING, 1, 1.0) for v in view.values())
+    steps = run_phases(env, [{"r1": "pet"}, {"r1": "packing"}])
+    if semantics == "event":  # t1_2 done before t1_1: the root can no longer hold
+        r, term, _, info = steps[-1]
+        assert term and info["violation"] and ("t1_2", "done") in info["events"]
+        assert sum(s[0] for s in steps) <= 0.0
+        return
+    assert not events_by_step(steps) and not any(s[0] for s in steps)  # neither counts nor harms
+    steps = run_phases(env, [{"r1": "grocery"}])
+    assert events_by_step(steps) == {("t1_1", "done"): len(steps)}
+    assert steps[-1][3]["node_active"][env.hltl_spec.node_ids.index("t1_2")] == 1
+    steps += run_phases(env, [{"r1": "pet"}, {"r1": "packing"}, {"r2": "outdoor"}])
     r, term, _, info = steps[-1]
-    assert term and info["violation"] and not info["success"]
-    # t1_2 (packing, then dock) is done before t1_1, so F(t1_1 & F t1_2) can no longer hold
-    assert ("t1_2", "done") in info["events"] and ("t1", "failed") in info["events"]
-    assert r == pytest.approx(0.5 + 1.0 - 1.0)  # t1_2_2's last half, t1_2, the failure
+    assert term and info["success"]
+    done = {n for (n, what) in events_by_step(steps) if what == "done"}
+    assert done == {"t1", "t1_1", "t1_2", "t1_3", "t1_3_1"}
+    # progress telescopes: 1 per node done, +1 success; t1_3_2 was reset and nets 0
+    assert sum(s[0] for s in steps) == pytest.approx(len(done) + 1)
+    k = env.hltl_spec.node_ids.index("t1_3_2")
+    assert info["node_status"][k] == INACTIVE and info["node_progress"][k] == 0.0
 
 
-def test_until_r1_leaving_furniture_before_r3_arrives_restarts_t1_1_1_without_failing():
-    # t1_1_1 = F(furniture_r1 & (furniture_r1 U furniture_r3)): leaving breaks this attempt,
-    # but F lets r1 try again, so the node falls back to its initial state -- no failure.
-    env = HLTLMarketEnv(core=core("opp_task1"))
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_an_alternative_done_resets_the_other_branch_and_pays_its_progress_back(semantics):
+    env = HLTLMarketEnv(core=core("seq", semantics=semantics))
+    env.reset(seed=0)
+    steps = run_phases(env, [{"r2": "health"}])  # half of t1_3_2
+    ids = env.hltl_spec.node_ids
+    k = ids.index("t1_3_2")
+    assert steps[-1][3]["node_progress"][k] == 0.5
+    steps += run_phases(env, [{"r2": "outdoor"}])  # t1_3_1, so t1_3, done
+    obs, info = env._obs(), steps[-1][3]
+    assert {("t1_3_1", "done"), ("t1_3", "done")} <= set(info["events"])
+    view = node_view(env, info, obs)
+    if semantics == "activation":
+        assert view["t1_3_2"] == (INACTIVE, 0, 0.0, 0.0)
+        assert sum(s[0] for s in steps) == pytest.approx(2.0)  # t1_3_1 and t1_3; t1_3_2 nets 0
+    else:
+        assert view["t1_3_2"] == (PENDING, 1, 1.0, 0.5)
+
+
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_one_alternative_failing_is_not_the_end_and_both_failing_is(semantics):
+    # t1 = F t1_1 | F t1_2 with t1_i = !pet_ri U packing_ri: both active at once as vetoes
+    env = HLTLMarketEnv(core=core("veto", semantics=semantics))
+    env.reset(seed=0)
+    steps = run_phases(env, [{"r1": "pet"}])
+    assert events_by_step(steps) == {("t1_1", "failed"): len(steps)} and not steps[-1][1]
+    steps = run_phases(env, [{"r2": "packing"}])
+    r, term, _, info = steps[-1]
+    assert term and info["success"] and ("t1_2", "done") in info["events"]
+    env.reset(seed=0)
+    steps = run_phases(env, [{"r1": "pet"}, {"r2": "pet"}])
+    r, term, _, info = steps[-1]
+    assert term and info["violation"] and ("t1", "failed") in info["events"]
+    assert sum(s[0] for s in steps) <= 0.0  # a failed episode earns at most 0
+
+
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_leaving_a_waiting_region_restarts_the_attempt_without_failing(semantics):
+    # F(furniture_r1 & (furniture_r1 U furniture_r2)): r1 leaving breaks this attempt only
+    spec = {"name": "wait", "map": "supermarket",
+            "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}}, "root": "t1",
+            "nodes": {"t1": "F(furniture_r1 & (furniture_r1 U furniture_r2))"}}
+    env = HLTLMarketEnv(spec=spec, semantics=semantics)
     env.reset(seed=3)
-    k = env.hltl_spec.node_ids.index("t1_1_1")
     steps = run_phases(env, [{"r1": "furniture"}])
-    waiting = steps[-1][3]["node_state"][k]
-    assert waiting != 0
+    assert steps[-1][3]["node_state"][0] != 0
     w, v = env.world, env.positions[0]
     out = next(u for u in w.neighbors[v] if u >= 0 and not w.regions_of(u))
-    _, r, term, _, info = env.step(np.array([action_to(w, v, out), 0, 0]))
+    _, r, term, _, info = env.step(np.array([action_to(w, v, out), 0]))
     assert r == 0.0  # waiting and not-yet-started are equally far from acceptance
-    assert info["node_state"][k] == 0 and info["node_status"][k] == 0
-    assert not info["violation"] and not term
-    # r3 arriving while r1 is away completes t1_1_2 but not t1_1_1
-    steps = run_phases(env, [{"r3": "furniture"}])
-    ev = events_by_step(steps)
-    assert ("t1_1_2", "done") in ev and ("t1_1_1", "done") not in ev
-    # r1 back while r3 waits: t1_1_1 and t1_1_3 complete, and so t1_1
-    steps = run_phases(env, [{"r1": "furniture"}])
-    ev = events_by_step(steps)
-    assert {("t1_1_1", "done"), ("t1_1_3", "done"), ("t1_1", "done")} <= set(ev)
+    assert info["node_state"][0] == 0 and info["node_status"][0] == PENDING and not term
+    steps = run_phases(env, [{"r2": "furniture"}, {"r1": "furniture"}])
+    assert steps[-1][3]["success"]
 
 
-OPP3_R1 = [{"r1": "health"}, {"r1": "grocery"}, {"r1": "pet"}, {"r1": "electronics"},
-           {"r1": "packing"}, {"r1": "dock"}]
-
-
-def test_task3_one_of_r2_r3_finishing_is_enough():
-    env = HLTLMarketEnv(core=core("opp_task3"))
-    env.reset(seed=0)
-    # r3 attempts (outdoor) but goes home without packing: t1_3 fails; r2 finishes t1_2
-    steps = run_phases(env, [{"r2": "outdoor", "r3": "outdoor"}, {"r3": "dock"}])
-    ev = events_by_step(steps)
-    assert ("t1_3", "failed") in ev and not steps[-1][1]
-    steps += run_phases(env, [{"r2": "packing"}, {"r2": "dock"}] + OPP3_R1)
-    r, term, _, info = steps[-1]
-    assert term and info["success"] and ("t1", "done") in info["events"]
-
-
-def test_task3_both_r2_and_r3_failing_fails_the_root_at_the_second_failure():
-    env = HLTLMarketEnv(core=core("opp_task3"))
-    env.reset(seed=0)
-    steps = run_phases(env, [{"r2": "outdoor", "r3": "outdoor"}, {"r2": "dock"}])
-    ev = events_by_step(steps)
-    assert ("t1_2", "failed") in ev and not steps[-1][1]  # one alternative left
-    steps = run_phases(env, [{"r3": "dock"}])
-    r, term, _, info = steps[-1]
-    assert term and info["violation"]
-    assert ("t1_3", "failed") in info["events"] and ("t1", "failed") in info["events"]
-
-
-def test_regions_map_walking_out_of_the_dock_does_not_count_as_returning_to_it():
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_regions_map_walking_out_of_the_dock_does_not_count_as_returning_to_it(semantics):
     # "F(!dock_r1 & F dock_r1)" must not fire on the way out: every dock node of the region
     # map is joined inside the dock (a corridor node between dock.s and dock.n would be a trap)
-    env = HLTLMarketEnv(core=core("opp_task2", "supermarket_regions"))
+    spec = {"name": "back", "map": "supermarket_regions", "agents": {"r1": {"start": "dock"}},
+            "root": "t1", "nodes": {"t1": "F t1_1 & F t1_2", "t1_1": "F(!dock_r1 & F dock_r1)",
+                                    "t1_2": "F grocery_r1"}}
+    env = HLTLMarketEnv(spec=spec, semantics=semantics)
     env.reset(seed=0, options={"start": {"r1": "dock.s"}})
     steps = run_phases(env, [{"r1": "grocery"}])
-    ev = events_by_step(steps)
-    assert ev == {("t1_1_2_2", "done"): len(steps)}
+    assert events_by_step(steps) == {("t1_2", "done"): len(steps)}
+    steps = run_phases(env, [{"r1": "dock"}])
+    assert steps[-1][3]["success"]
 
 
 @pytest.mark.parametrize("reward", ["sparse", "potential"])
-def test_sparse_and_potential_rewards_on_the_scripted_success(reward):
-    env = HLTLMarketEnv(core=core("opp_task1", reward=reward, gamma=0.9))
-    env.reset(seed=3)
-    steps = run_phases(env, OPP1)
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_sparse_and_potential_rewards_on_a_scripted_success(reward, semantics):
+    env = HLTLMarketEnv(core=core("seq", reward=reward, gamma=0.9, semantics=semantics))
+    _, info0 = env.reset(seed=3)
+    steps = run_phases(env, [{"r1": "grocery"}, {"r1": "pet"}, {"r1": "packing"},
+                             {"r2": "health"}, {"r2": "outdoor"}])
     assert steps[-1][3]["success"]
     rewards = [s[0] for s in steps]
     if reward == "sparse":
         assert rewards[-1] == 1.0 and not any(rewards[:-1])
         return
     # r = gamma * Phi(s') - Phi(s) (+1 at success, Phi = 0 there), Phi = -sum of distances
-    _, info0 = env.reset(seed=3)
+    # (inactive nodes count with their reset distance, which info shows)
     phis = [-sum(info0["node_distance"])] + [-sum(s[3]["node_distance"]) for s in steps]
     phis[-1] = 0.0
     expected = [0.9 * b - a for a, b in zip(phis, phis[1:], strict=False)]
@@ -272,10 +319,13 @@ def test_sparse_and_potential_rewards_on_the_scripted_success(reward):
 # -- the vector env ----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("spec, map", COMBOS)
+@pytest.mark.parametrize("spec, map", [*COMBOS, ("seq", "supermarket"),
+                                       ("veto", "supermarket_regions")])
 @pytest.mark.parametrize("reward", ["progress", "potential"])
-def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, map, reward):
-    c = core(spec, map, max_steps=30, reward=reward)
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, map, reward,
+                                                                          semantics):
+    c = core(spec, map, max_steps=30, reward=reward, semantics=semantics)
     N = 5
     vec = HLTLMarketVectorEnv(num_envs=N, core=c)
     singles = [HLTLMarketEnv(core=c) for _ in range(N)]

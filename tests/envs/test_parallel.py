@@ -12,31 +12,37 @@ from pettingzoo.utils.conversions import parallel_to_aec
 
 from hltl_env.envs import HLTLMarketEnv, InvalidActionError, MarketParallelEnv, env, parallel_env
 from hltl_env.errors import HLTLError
-from tests.envs.scripted import COMBOS, assert_same, core
+from tests.envs.scripted import COMBOS, SEMANTICS, assert_same, core
 
 
+@pytest.mark.parametrize("semantics", SEMANTICS)
 @pytest.mark.parametrize("spec, map", COMBOS)
-def test_passes_parallel_api_test(spec, map):
-    parallel_api_test(parallel_env(spec=spec, map=map), num_cycles=300)
+def test_passes_parallel_api_test(spec, map, semantics):
+    parallel_api_test(parallel_env(spec=spec, map=map, semantics=semantics), num_cycles=300)
 
 
+@pytest.mark.parametrize("semantics", SEMANTICS)
 @pytest.mark.parametrize("spec, map", COMBOS)
-def test_passes_api_test_of_the_aec_conversion(spec, map):
+def test_passes_api_test_of_the_aec_conversion(spec, map, semantics):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # Dict observations, agent names
-        api_test(parallel_to_aec(parallel_env(spec=spec, map=map)), num_cycles=100)
-        api_test(env(spec=spec, map=map), num_cycles=20)
+        api_test(parallel_to_aec(parallel_env(spec=spec, map=map, semantics=semantics)),
+                 num_cycles=100)
+        api_test(env(spec=spec, map=map, semantics=semantics), num_cycles=20)
 
 
+@pytest.mark.parametrize("semantics", SEMANTICS)
 @pytest.mark.parametrize("spec, map", COMBOS)
-def test_passes_parallel_seed_test(spec, map):
-    parallel_seed_test(lambda: parallel_env(core=core(spec, map)), num_cycles=100)
+def test_passes_parallel_seed_test(spec, map, semantics):
+    parallel_seed_test(lambda: parallel_env(core=core(spec, map, semantics=semantics)),
+                       num_cycles=100)
 
 
-@pytest.mark.parametrize("spec, map", COMBOS)
-def test_same_seed_and_actions_give_identical_trajectories(spec, map):
+@pytest.mark.parametrize("semantics", SEMANTICS)
+@pytest.mark.parametrize("spec, map", [*COMBOS, ("seq", "supermarket")])
+def test_same_seed_and_actions_give_identical_trajectories(spec, map, semantics):
     def rollout():
-        e = parallel_env(core=core(spec, map, max_steps=50))
+        e = parallel_env(core=core(spec, map, max_steps=50, semantics=semantics))
         out = [e.reset(seed=9)]
         for a in e.possible_agents:
             e.action_space(a).seed(4)
@@ -91,6 +97,7 @@ def test_agent_observation_is_the_joint_vector_with_its_own_position_first():
     assert rew["r2"] == jr and term["r2"] == jterm
     assert [infos[a]["invalid_move"] for a in p.possible_agents] == list(jinfo["invalid_move"])
     assert all(infos[a]["node_state"] == jinfo["node_state"] for a in p.possible_agents)
+    assert all(infos[a]["node_active"] == jinfo["node_active"] for a in p.possible_agents)
 
 
 def test_invalid_and_missing_actions():

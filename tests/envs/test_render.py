@@ -21,10 +21,19 @@ def test_ansi_shows_the_grid_the_robots_and_the_node_table():
     assert all(len(row) == 40 for row in grid)
     assert grid[14 - 2][3] == "*" and grid[14 - 2][4] == "2"  # y grows upward
     assert grid[14 - 10][6] == "#"  # a shelf
-    assert "t1_1_1" in text and "pending" in text
-    run_phases(env, [{"r2": "health"}])
-    text = env.render()
-    assert "t1_4_1" in text and "done" in text
+    assert all(n in text for n in env.hltl_spec.node_ids) and "pending" in text
+
+
+def test_ansi_names_every_status_inactive_included():
+    env = HLTLMarketEnv(core=core("seq"), render_mode="ansi")
+    env.reset(seed=0)
+    row = {line.split()[0]: line.split()[1] for line in env.render().splitlines()
+           if line.strip().startswith("t1")}
+    assert row["t1_1"] == "pending" and row["t1_2"] == "inactive"
+    run_phases(env, [{"r1": "grocery"}])
+    row = {line.split()[0]: line.split()[1] for line in env.render().splitlines()
+           if line.strip().startswith("t1")}
+    assert row["t1_1"] == "done" and row["t1_2"] == "pending"
 
 
 def test_ansi_on_a_graph_map_lists_the_robots():

@@ -221,99 +221,292 @@ def test_opp_task1_designed_plan_succeeds_in_region_order():
 
 # ------------------------------------------------------------------ Monitor vs BatchMonitor
 
+from hltl_env.spec import INACTIVE, CompiledSpec  # noqa: E402
+
+EVENT_CODE = {"done": 1, "failed": 2}
+
+
+def assert_batch_equals_monitors(batch, singles):
+    """Every per-node number of the compiled loop equals the plain-Python monitors' (floats bit
+    for bit: the same operations in the same order)."""
+    assert batch.status.tolist() == [m.status for m in singles]
+    assert batch.active.tolist() == [m.active for m in singles]
+    assert batch.state.tolist() == [m.state for m in singles]
+    assert batch.frozen.tolist() == [m.frozen for m in singles]
+    assert batch.distance.tolist() == [m.distance for m in singles]
+    assert batch.reset_distance.tolist() == [m.reset_distance for m in singles]
+    assert batch.progress.tolist() == np.float32([m.progress for m in singles]).tolist()
+    assert batch.event.tolist() == [[EVENT_CODE.get(dict(m.events).get(k), 0)
+                                     for k in m.node_ids] for m in singles]
+    assert batch.terminated.tolist() == [m.terminated for m in singles]
+    assert batch.success.tolist() == [m.success for m in singles]
+    assert batch.failed.tolist() == [m.failed for m in singles]
+
+
+def walk_batch_and_monitors(spec, world, semantics, reward, n, steps, seed, stay=0.3,
+                            reset_p=0.01, gamma=0.9, jump=False):
+    """``n`` rows of robots walking the map (or jumping to region cells and corridor cells),
+    staying with probability ``stay``, each row restarting when it ends and now and then at
+    random; checks after every step and reset.
+    Returns counts of what happened: episode ends, activations, deactivations (pending ->
+    inactive) and done nodes lost to a subtree reset."""
+    rng = np.random.default_rng(seed)
+    A = len(spec.agent_ids)
+    nbr = [list(world.graph.neighbors(v)) for v in range(world.num_nodes)]
+    if jump:
+        cells = [int(world.regions[r][0]) for r in world.region_names]
+        cells += [v for v in range(world.num_nodes) if not world.regions_of(v)][:4]
+        nbr = [cells] * world.num_nodes
+    dock = world.regions["dock"]
+    pos = np.array([[dock[(i + j) % len(dock)] for j in range(A)] for i in range(n)])
+    batch = BatchMonitor(spec, world, n, reward=reward, gamma=gamma, semantics=semantics)
+    singles = [Monitor(spec, world, reward=reward, gamma=gamma, semantics=semantics)
+               for _ in range(n)]
+    batch.reset(pos)
+    for i, m in enumerate(singles):
+        m.reset(pos[i].tolist())
+    assert_batch_equals_monitors(batch, singles)
+    seen = dict.fromkeys(("ends", "resets", "activated", "deactivated", "lost_done"), 0)
+    for _ in range(steps):
+        before = batch.status.copy()
+        pos = np.array([[p if rng.random() < stay else rng.choice(nbr[p]) for p in row]
+                        for row in pos])
+        rb = batch.step(pos)
+        assert rb.tolist() == [m.step(pos[i].tolist()) for i, m in enumerate(singles)]
+        assert_batch_equals_monitors(batch, singles)
+        now = batch.status
+        seen["activated"] += int(((before == INACTIVE) & (now == PENDING)).sum())
+        seen["deactivated"] += int(((before == PENDING) & (now == INACTIVE)).sum())
+        seen["lost_done"] += int(((before == DONE) & (now == INACTIVE)).sum())
+        seen["ends"] += int(batch.terminated.sum())
+        restart = batch.terminated | (rng.random(n) < reset_p)
+        if restart.any():
+            seen["resets"] += int(restart.sum())
+            batch.reset(pos, restart)
+            for i in np.flatnonzero(restart):
+                singles[i].reset(pos[i].tolist())
+            assert_batch_equals_monitors(batch, singles)
+    return seen
+
 
 @pytest.mark.parametrize("name", ["opp_task1", "opp_task2", "opp_task3"])
 @pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
-def test_batch_monitor_matches_single_monitors(name, reward):
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_matches_single_monitors(name, reward, semantics):
+    # robots jumping between region cells: many letters flip many atoms at once
     world = load_map("supermarket_regions")
     spec = load_spec(name)
     rng = np.random.default_rng(7)
     n, horizon = 64, 60
     interesting = np.concatenate([world.regions[r] for r in world.region_names])
     trace = rng.choice(interesting, size=(horizon, n, len(spec.agent_ids)))
-    batch = BatchMonitor(spec, world, n, reward=reward, gamma=0.9)
-    singles = [Monitor(spec, world, reward=reward, gamma=0.9) for _ in range(n)]
+    batch = BatchMonitor(spec, world, n, reward=reward, gamma=0.9, semantics=semantics)
+    singles = [Monitor(spec, world, reward=reward, gamma=0.9, semantics=semantics)
+               for _ in range(n)]
     batch.reset(trace[0])
     for i, m in enumerate(singles):
         m.reset(trace[0, i].tolist())
+    assert_batch_equals_monitors(batch, singles)
     for t in range(1, horizon):
         rb = batch.step(trace[t])
         rs = [m.step(trace[t, i].tolist()) for i, m in enumerate(singles)]
         assert rb.tolist() == rs  # the same float operations in the same order: bit for bit
-        assert batch.status.tolist() == [m.status for m in singles]
-        assert batch.state.tolist() == [m.state for m in singles]
-        np.testing.assert_array_equal(batch.distance, [m.distance for m in singles])
-        assert batch.progress.tolist() == np.float32([m.progress for m in singles]).tolist()
-        assert batch.terminated.tolist() == [m.terminated for m in singles]
-
-
-@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
-def test_batch_monitor_rereads_a_node_after_it_read_a_child_event():
-    # t1 reads (grocery, t1_1 done) at step 1 and stays; at step 2 the same atoms without the
-    # event accept it: a node that read an event must not be skipped at the next letter
-    world = load_map("supermarket_regions")
-    spec = load_spec({"name": "t", "map": "supermarket_regions", "agents": {"r1": {"start": "dock"}},
-                      "root": "t1", "nodes": {"t1": "F(grocery_r1 & !t1_1)",
-                                              "t1_1": "F grocery_r1"}})
-    dock, grocery = world.regions["dock"][0], world.regions["grocery"][0]
-    m, b = Monitor(spec, world), BatchMonitor(spec, world, 1)
-    m.reset([dock])
-    b.reset(np.array([[dock]]))
-    for _ in range(2):
-        m.step([grocery])
-        b.step(np.array([[grocery]]))
-        assert b.status[0].tolist() == m.status
-    assert m.success and b.success[0]
+        assert_batch_equals_monitors(batch, singles)
 
 
 @pytest.mark.parametrize("name", ["opp_task1", "opp_task2", "opp_task3"])
-@pytest.mark.parametrize("reward", ["progress", "potential"])
-def test_batch_monitor_matches_single_monitors_on_walks_across_resets(name, reward):
+@pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_matches_single_monitors_on_walks_across_resets(name, reward, semantics):
     """Robots walking the map (not jumping), rows restarting as they end: the skips of the
     compiled loop (quiet rows, unchanged nodes, cached resets) must change no number."""
+    seen = walk_batch_and_monitors(load_spec(name), load_map("supermarket_regions"), semantics,
+                                   reward, n=48, steps=300, seed=3, reset_p=0.02)
+    assert seen["resets"] > 48  # rows restarted mid-run (ended, or at random)
+    if semantics == "event":
+        assert seen["activated"] == seen["deactivated"] == 0 and seen["ends"] > 48
+    else:
+        assert seen["activated"] > 0  # nodes started after letter 0
+
+
+SECTIONS = ("grocery", "health", "outdoor", "pet", "furniture", "electronics", "dock",
+            "packing")
+# parent formulas over children a, b (, c) and an atom x; leaves over atoms x, y
+PARENTS = {2: ("F(a & F b)", "F a & F b", "!b U a", "F a | F b", "F(x & F a) & F b",
+               "F(a & x) | F b", "(!x U a) & F b", "F(a & F(x & F b))", "!a U (b | x)",
+               "F(a & X F b)", "(F a | F x) & F b"),
+           3: ("F(a & F(b & F c))", "F a & F b & F c", "(!c U a) & F b", "F a | (F b & F c)",
+               "F(a & F b) | F c", "F(x & F a) & (!b U c)", "F(a & F(b | c))")}
+LEAVES = ("F x", "F(x & F y)", "!y U x", "F x & F y", "F(x & X x)")
+
+
+def random_hierarchy(rng, agents, depth=3):
+    """A spec dict: a random tree (2-3 children per parent) of the formulas above."""
+    nodes = {}
+
+    def atom():
+        return f"{SECTIONS[rng.integers(len(SECTIONS))]}_{agents[rng.integers(len(agents))]}"
+
+    def fill(template, names):
+        # (the templates' only lower-case letters are the variables)
+        out = template.replace("x", "\0").replace("y", "\1")
+        for var, name in zip("abc", names, strict=False):
+            out = out.replace(var, name)
+        return out.replace("\0", atom()).replace("\1", atom())
+
+    def build(node, level):
+        kids = 0 if level == depth or (level > 1 and rng.random() < 0.35) else rng.integers(2, 4)
+        if not kids:
+            nodes[node] = fill(LEAVES[rng.integers(len(LEAVES))], ())
+            return
+        names = [f"{node}_{j + 1}" for j in range(kids)]
+        nodes[node] = fill(PARENTS[kids][rng.integers(len(PARENTS[kids]))], names)
+        for name in names:
+            build(name, level + 1)
+
+    build("t1", 1)
+    return {"name": "random", "map": "supermarket_regions",
+            "agents": {a: {"start": "dock"} for a in agents}, "root": "t1", "nodes": nodes}
+
+
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+@pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_matches_monitors_on_random_hierarchies(reward, semantics):
+    """Random trees of sequences, vetoes, alternatives and conjunctions under walking robots:
+    activations, deactivations with subtree resets (done nodes included) and episode ends all
+    happen, and the compiled loop agrees with ``Monitor`` on every number."""
     world = load_map("supermarket_regions")
-    spec = load_spec(name)
-    rng = np.random.default_rng(3)
-    n, A = 48, len(spec.agent_ids)
-    nbr = [list(world.graph.neighbors(v)) + [v] for v in range(world.num_nodes)]
-    pos = np.array([[world.regions["dock"][j % 3] for j in range(A)]] * n)
-    batch = BatchMonitor(spec, world, n, reward=reward)
-    singles = [Monitor(spec, world, reward=reward) for _ in range(n)]
-    batch.reset(pos)
-    for i, m in enumerate(singles):
-        m.reset(pos[i].tolist())
-    resets = 0
-    for _ in range(300):
-        pos = np.array([[rng.choice(nbr[p]) for p in row] for row in pos])
-        ended = batch.terminated.copy()
-        rb = batch.step(pos)
-        rs = [m.step(pos[i].tolist()) for i, m in enumerate(singles)]
-        assert rb.tolist() == rs
-        assert batch.state.tolist() == [m.state for m in singles]
-        assert batch.distance.tolist() == [m.distance for m in singles]
-        assert batch.progress.tolist() == np.float32([m.progress for m in singles]).tolist()
-        code = {"done": 1, "failed": 2}
-        assert batch.event.tolist() == [[code.get(dict(m.events).get(k), 0) for k in m.node_ids]
-                                        for m in singles]
-        resets += ended.sum()
-        if ended.any():
-            batch.reset(pos, ended)
-            for i in np.flatnonzero(ended):
-                singles[i].reset(pos[i].tolist())
-    assert resets > n  # episodes ended (success or failure) and restarted mid-run
+    rng = np.random.default_rng(11)
+    total = dict.fromkeys(("ends", "resets", "activated", "deactivated", "lost_done"), 0)
+    for j in range(12):
+        spec = load_spec(random_hierarchy(rng, ("r1",) if j % 2 else ("r1", "r2")), world)
+        seen = walk_batch_and_monitors(spec, world, semantics, reward, n=16, steps=100, seed=j,
+                                       stay=0.5, jump=True)
+        for key, v in seen.items():
+            total[key] += v
+    assert total["ends"] > 100
+    if semantics == "activation":
+        assert total["activated"] > 100 and total["deactivated"] > 100 and total["lost_done"] > 10
+    else:
+        assert total["activated"] == total["deactivated"] == total["lost_done"] == 0
 
 
-def test_batch_monitor_resets_only_the_given_rows():
+def _one_robot(nodes):
+    return load_spec({"name": "t", "map": "supermarket_regions",
+                      "agents": {"r1": {"start": "dock"}}, "root": "t1", "nodes": nodes})
+
+
+def _drive(spec, world, semantics, regions, rows=1):
+    """One robot through ``regions`` (a region's first cell, or a corridor cell for None) in
+    ``rows`` BatchMonitor rows (resets after the first row copy the cached start) and one
+    Monitor, compared at every letter; returns the Monitor and the statuses per letter."""
+    corridor = next(v for v in range(world.num_nodes) if not world.regions_of(v))
+    cells = [corridor if r is None else int(world.regions[r][0]) for r in regions]
+    m = Monitor(spec, world, semantics=semantics)
+    b = BatchMonitor(spec, world, rows, semantics=semantics)
+    m.reset(cells[:1])
+    b.reset(np.full((rows, 1), cells[0]))
+    statuses = [m.status]
+    assert_batch_equals_monitors(b, [m] * rows)
+    for c in cells[1:]:
+        r = m.step([c])
+        assert b.step(np.full((rows, 1), c)).tolist() == [r] * rows
+        assert_batch_equals_monitors(b, [m] * rows)
+        statuses.append(m.status)
+    return m, statuses
+
+
+@pytest.mark.parametrize("first", ["dock", "grocery"])
+def test_batch_monitor_reads_a_node_activated_late_from_the_next_letter(first):
+    # t1_2 starts when t1_1 is done and reads from the next letter: the robot stays at grocery,
+    # so no atom flips there; the compiled loop must read it all the same (also when it was
+    # activated by letter 0, and in a row whose reset copied the cached start)
+    world = load_map("supermarket_regions")
+    spec = _one_robot({"t1": "F(t1_1 & F t1_2)", "t1_1": "F grocery_r1",
+                       "t1_2": "F grocery_r1"})
+    trace = [first, "grocery", "grocery"] if first == "dock" else ["grocery", "grocery"]
+    m, statuses = _drive(spec, world, "activation", trace, rows=3)
+    # letter where t1_1 gets done: t1_2 becomes active, is not done yet
+    assert statuses[-2] == [PENDING, DONE, PENDING]
+    assert m.success and m.done_step["t1_2"] == len(trace) - 1
+    m, statuses = _drive(spec, world, "event", trace, rows=3)  # event: both done together
+    assert statuses[-2] == [DONE, DONE, DONE]
+
+
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_resets_a_subtree_that_is_no_longer_relevant(semantics):
+    # t1_1 is half done (t1_1_1) when outdoor makes it irrelevant: it and its subtree go back
+    # to inactive (paying back t1_1_1's progress), and grocery counts for nothing afterwards
+    world = load_map("supermarket_regions")
+    spec = _one_robot({"t1": "(F t1_1 | F outdoor_r1) & F t1_2",
+                       "t1_1": "F(t1_1_1 & F t1_1_2)", "t1_1_1": "F grocery_r1",
+                       "t1_1_2": "F pet_r1", "t1_2": "F packing_r1"})
+    trace = ["dock", "grocery", "outdoor", "grocery", None, "packing"]
+    m, statuses = _drive(spec, world, semantics, trace, rows=2)
+    assert m.success
+    assert m.node_ids == ("t1", "t1_1", "t1_1_1", "t1_1_2", "t1_2")
+    if semantics == "activation":
+        assert statuses[1] == [PENDING, PENDING, DONE, PENDING, PENDING]
+        assert statuses[2] == [PENDING, INACTIVE, INACTIVE, INACTIVE, PENDING]
+        assert statuses[3] == statuses[2]
+    else:
+        assert statuses[2] == [PENDING, PENDING, DONE, PENDING, PENDING]
+
+
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_resets_the_pending_children_of_a_frozen_parent(semantics):
+    # t1_1 done by t1_1_1 at furniture: its other child t1_1_2, half done, is reset, and the
+    # root goes on to t1_2
+    world = load_map("supermarket_regions")
+    spec = _one_robot({"t1": "F(t1_1 & F t1_2)", "t1_1": "F t1_1_1 | F t1_1_2",
+                       "t1_1_1": "F furniture_r1", "t1_1_2": "F(t1_1_2_1 & F t1_1_2_2)",
+                       "t1_1_2_1": "F grocery_r1", "t1_1_2_2": "F pet_r1",
+                       "t1_2": "F packing_r1"})
+    m, statuses = _drive(spec, world, semantics,
+                         ["dock", "grocery", "furniture", "grocery", "packing"], rows=2)
+    assert m.success
+    if semantics == "activation":
+        k = {n: i for i, n in enumerate(m.node_ids)}
+        at_furniture = statuses[2]
+        assert at_furniture[k["t1_1"]] == DONE and at_furniture[k["t1_2"]] == PENDING
+        assert {at_furniture[k[n]] for n in ("t1_1_2", "t1_1_2_1", "t1_1_2_2")} == {INACTIVE}
+
+
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_rereads_a_node_after_it_read_a_child_event(semantics):
+    # t1 reads (grocery, t1_1 done) at step 1 and stays; at step 2 the same atoms without the
+    # event accept it: a node that read an event must not be skipped at the next letter
+    world = load_map("supermarket_regions")
+    spec = _one_robot({"t1": "F(grocery_r1 & !t1_1)", "t1_1": "F grocery_r1"})
+    m, _ = _drive(spec, world, semantics, ["dock", "grocery", "grocery"])
+    assert m.success
+
+
+@pytest.mark.parametrize("semantics", ["activation", "event"])
+def test_batch_monitor_resets_only_the_given_rows(semantics):
     world = load_map("supermarket_regions")
     spec = load_spec("opp_task2")
-    b = BatchMonitor(spec, world, 3)
+    b = BatchMonitor(spec, world, 3, semantics=semantics)
     dock, furn = world.regions["dock"][0], world.regions["furniture"][0]
     b.reset(np.full((3, 1), dock))
+    fresh = b.status[0].copy()
     b.step(np.full((3, 1), furn))
     before = b.state.copy()
     b.reset(np.full((3, 1), dock), rows=np.array([False, True, False]))
     assert (b.state[[0, 2]] == before[[0, 2]]).all()
-    assert (b.status[1] == PENDING).all() and b.t[1] == 0
+    assert (b.status[1] == fresh).all() and b.t[1] == 0
+
+
+def test_batch_monitor_semantics_must_be_known_and_match_the_compiled_spec():
+    world = load_map("supermarket_regions")
+    with pytest.raises(HLTLError, match="unknown semantics 'strict'"):
+        BatchMonitor("opp_task1", world, 2, semantics="strict")
+    c = CompiledSpec(load_spec("opp_task1", world), world, "event")
+    assert BatchMonitor(None, world, 2, compiled=c).semantics == "event"
+    with pytest.raises(HLTLError, match="compiled spec was built for 'event'"):
+        BatchMonitor(None, world, 2, compiled=c, semantics="activation")
 
 
 @settings(max_examples=60, deadline=None)
