@@ -7,7 +7,8 @@
 #   "A after all of B1, B2"    F(B1 & F A) & F(B2 & F A)   A starts once B1 and B2 are done
 #   "go back to the dock"      F dock_rX       sequenced after packing: it starts away from the
 #                                              dock (robots start in the dock), so no F(!dock & ..)
-#   "X waits in R until Y arrives"  F(!R_Y & X(R_Y & R_X))   Y steps into R and finds X there
+#   "X waits in R until Y arrives"  F(R_X & !R_Y & (R_X U (R_X & R_Y)))   X is there first
+#                                              and stays until both are there
 # Composite propositions (child ids) are true at one letter only, the one at which the child is
 # done; no parent needs two of them at the same letter.
 name: opp_task1
@@ -40,9 +41,9 @@ nodes:
   # on", so the waiting lives in leaf t1_1_1.
   t1_1: "F t1_1_1 & F(t1_1_2 & F t1_1_3)"
   # Instruction: "Robot_1 is assigned to the furniture area, where they will remain until
-  # Robot_3 arrives": Robot_3 steps into furniture (it was not there the step before) and finds
-  # Robot_1 there, i.e. Robot_1 got there first (or at the same step) and stayed.
-  t1_1_1: "F(!furniture_r3 & X(furniture_r3 & furniture_r1))"
+  # Robot_3 arrives": Robot_1 is in furniture first, without Robot_3, and stays there until
+  # both are there.
+  t1_1_1: "F(furniture_r1 & !furniture_r3 & (furniture_r1 U (furniture_r1 & furniture_r3)))"
   t1_1_2: "F furniture_r3"                        # "Robot_3 arrives at the furniture area"
   t1_1_3: "F(furniture_r1 & furniture_r3)"        # "retrieve furniture together"
   # Table II: "Task_1.2.1 can be executed independently, after which Task_1.2.2 can be executed."

@@ -15,8 +15,8 @@ needs it, DESIGN.md section 5 "activation"):
   sequenced after the tasks it follows, so it starts once the robot has left
 - "Robot_i and Robot_j ... together"        ``F(R_ri & R_rj)``
 - "Robot_i remains in R until Robot_j arrives" (the leaf's or an ancestor's parenthesis), on the
-  leaf where Robot_i goes to R:             ``F(!R_rj & X(R_rj & R_ri))`` (Robot_j steps into R
-  and finds Robot_i there: Robot_i got there first, or at the same step, and stayed)
+  leaf where Robot_i goes to R:             ``F(R_ri & !R_rj & (R_ri U (R_ri & R_rj)))``
+  (Robot_i is there first, without Robot_j, and stays until both are there)
 
 Specs without a map ground onto their declared propositions (``plates_lower``): a proposition
 matches a leaf when every word of its name occurs in the leaf.
@@ -229,7 +229,7 @@ def ground_leaf(tree: TaskTree, number: str, lex: Lexicon) -> LeafGrounding:
     if remain is not None:
         waiter, comer, place = remain
         a, b = lex.atom(place, waiter), lex.atom(place, comer)
-        formula = f"F(!{b} & X({b} & {a}))"
+        formula = f"F({a} & !{b} & ({a} U ({a} & {b})))"
     elif together:
         formula = " & ".join(f"F({' & '.join(lex.atom(p, a) for a in agents)})" for p in targets)
     else:

@@ -101,8 +101,8 @@ F R1_rk | F R2_rk
 - going back to the place the robot starts in (S): F S_rk, like any place (a task starts only \
 when the tasks before it are done, so the robot has left S by then)
 - "Robot_i and Robot_j do X in R together": F(R_ri & R_rj)
-- "Robot_i goes to R and remains there until Robot_j arrives": F(!R_rj & X(R_rj & R_ri)) \
-(Robot_j steps into R and finds Robot_i there)
+- "Robot_i goes to R and remains there until Robot_j arrives": \
+F(R_ri & !R_rj & (R_ri U (R_ri & R_rj))) (Robot_i is there first and stays until both are there)
 Never use G, R or W, and never mention task ids.
 
 The task network (for context; the constraints in parentheses apply to the tasks under them):

@@ -32,7 +32,7 @@ root: t1
 nodes:
   t1: "F(t1_1 & F t1_2) & F(t1_1 & F t1_3) & F t1_4"
   t1_1: "F t1_1_1 & F(t1_1_2 & F t1_1_3)"
-  t1_1_1: "F(!furniture_c & X(furniture_c & furniture_a))"
+  t1_1_1: "F(furniture_a & !furniture_c & (furniture_a U (furniture_a & furniture_c)))"
   t1_1_2: "F furniture_c"
   t1_1_3: "F(furniture_a & furniture_c)"
   t1_2: "F(t1_2_1 & F t1_2_2)"

@@ -43,7 +43,7 @@ def test_robot_comes_from_the_leaf_or_its_ancestors():
         "F(furniture_r1 & furniture_r3)"
     assert leaf("Robot_1 goes to the furniture area",
                 cond="Robot_1 will remain in the furniture area until Robot_3 arrives") == \
-        "F(!furniture_r3 & X(furniture_r3 & furniture_r1))"
+        "F(furniture_r1 & !furniture_r3 & (furniture_r1 U (furniture_r1 & furniture_r3)))"
 
 
 @pytest.mark.parametrize("text, message", [

@@ -91,16 +91,18 @@ def test_role_plans_respect_every_sentence(task, map_name, seed):
 
 def test_exact_regions_optimum_from_the_north_dock():
     """The strict reading's optimum from dock.n: task 2 is 110 (an independent computation
-    agrees); task 1 is 85, one step above the independent 84, because the joint retrieval t1_1_3
-    starts only after Robot_3's arrival t1_1_2 (Table II "after which") and so is read one step
-    after the meeting, with both robots still in furniture."""
+    agrees); task 1 is 86, two steps above the independent 84: Robot_1 must be in furniture
+    before Robot_3 (both start at dock.n, at the same distance, so Robot_3 arrives a step after
+    Robot_1), and the joint retrieval t1_1_3 starts only after Robot_3's arrival t1_1_2 (Table
+    II "after which"), so it is read the step after the meeting. With the arrival allowed at the
+    same step and the retrieval at the arrival, the exact planner gives 84 too."""
     w = world("supermarket_regions")
     got = {}
     for task in ("opp_task1", "opp_task2"):
         p = plan(task, w, "exact", starts={a: "dock.n" for a in load_spec(task).agents})
         check(p, task)
         got[task] = p.makespan
-    assert got == {"opp_task1": 85, "opp_task2": 110}
+    assert got == {"opp_task1": 86, "opp_task2": 110}
 
 
 def test_early_visits_do_not_count_in_task2_plans():

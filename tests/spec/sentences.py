@@ -80,17 +80,25 @@ def then(trace: Trace, robot: str, regions: Sequence[str], after: int | None = -
 # -- task 1 (Table II) -----------------------------------------------------------------------
 
 def task1_meeting(trace: Trace) -> int | None:
-    """The first step at which Robot_3 steps into furniture and finds Robot_1 there."""
+    """The first step at which Robot_3 joins Robot_1 in furniture, Robot_1 having been there
+    first, without Robot_3, and stayed there since."""
     r1, r3 = trace["r1"], trace["r3"]
-    return next((t for t in range(1, len(r3))
-                 if r3[t] == "furniture" and r3[t - 1] != "furniture" and r1[t] == "furniture"),
-                None)
+    waiting = False  # Robot_1 has been in furniture without Robot_3, and has not left
+    for t in range(len(r1)):
+        if r1[t] != "furniture":
+            waiting = False
+        elif r3[t] == "furniture":
+            if waiting:
+                return t
+        else:
+            waiting = True
+    return None
 
 
 def check_task1_r1_waits_for_r3(trace: Trace) -> bool:
     """"Robot_1 is assigned to the furniture area, where they will remain until Robot_3 arrives
-    to assist in retrieving furniture together": Robot_1 is in furniture when Robot_3 arrives
-    (it got there first, or at the same step), so the two are there together."""
+    to assist in retrieving furniture together": Robot_1 is in furniture first, stays, and
+    Robot_3 joins it there."""
     return task1_meeting(trace) is not None
 
 

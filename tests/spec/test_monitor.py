@@ -208,15 +208,16 @@ def test_opp_task1_designed_plan_succeeds_in_region_order():
     m = Monitor(spec, world)
     node = {r: int(world.regions[r][0]) for r in world.region_names}
     corridor = next(n for n in range(world.num_nodes) if not world.regions_of(n))
-    r1 = ["dock", "furniture", "furniture", "outdoor", "pet", "packing", "x", "dock"]
-    r2 = ["dock", "health", "grocery", "packing", "x", "dock", "dock", "dock"]
-    r3 = ["dock", "x", "furniture", "packing", "x", "dock", "dock", "dock"]
+    # r1 waits in furniture for r3 (1-2), they retrieve (3); outdoor and pet count only after
+    r1 = ["dock", "furniture", "furniture", "furniture", "outdoor", "pet", "packing", "x", "dock"]
+    r2 = ["dock", "health", "grocery", "packing", "x", "dock", "dock", "dock", "dock"]
+    r3 = ["dock", "x", "furniture", "furniture", "packing", "x", "dock", "dock", "dock"]
     steps = [[node.get(r, corridor) for r in col] for col in zip(r1, r2, r3, strict=True)]
     m.reset(steps[0])
     for s in steps[1:]:
         m.step(s)
     assert m.success, m.summary()
-    assert m.done_step["t1_1"] == 2 and m.done_step["t1"] == 7
+    assert m.done_step["t1_1_1"] == 2 and m.done_step["t1_1"] == 3 and m.done_step["t1"] == 8
 
 
 # ------------------------------------------------------------------ Monitor vs BatchMonitor
@@ -656,7 +657,7 @@ def test_memoised_monitor_equals_list_stepping_on_long_walks(name, reward):
 def test_configurations_are_interned_and_tables_stay_bounded():
     world = load_map("supermarket_regions")
     spec = load_spec("opp_task1", world)
-    m = Monitor(spec, world, cache_limit=40)
+    m = Monitor(spec, world, cache_limit=12)
     big = Monitor(spec, world)
     rng = np.random.default_rng(5)
     nbr = [list(world.graph.neighbors(v)) for v in range(world.num_nodes)]

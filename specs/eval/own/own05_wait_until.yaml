@@ -12,7 +12,7 @@ root: t1
 nodes:
   t1: F(t1_1 & F t1_2)
   t1_1: F t1_1_1 & F(t1_1_2 & F t1_1_3)
-  t1_1_1: F(!electronics_r1 & X(electronics_r1 & electronics_r2))
+  t1_1_1: F(electronics_r2 & !electronics_r1 & (electronics_r2 U (electronics_r2 & electronics_r1)))
   t1_1_2: F electronics_r1
   t1_1_3: F(electronics_r1 & electronics_r2)
   t1_2: F packing_r1
