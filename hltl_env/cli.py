@@ -31,8 +31,9 @@ from rich.table import Table
 from rich.tree import Tree
 
 from hltl_env import __version__, data
+from hltl_env.argtypes import BUDGET, SEED, add_semantics, int_in
 from hltl_env.errors import HLTLError, SpecWarning
-from hltl_env.files import check_writable, ensure_dir, write_text_atomic
+from hltl_env.files import check_writable, ensure_dir
 
 
 class _Console(Console):
@@ -78,106 +79,24 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 # -- option values -------------------------------------------------------------------------------
 
-MAX_SEED = 2**64 - 1
 MAX_EPISODES = 100_000
 MAX_STEPS = 1_000_000
-MAX_BUDGET = 86_400.0  # seconds: one day
 
-
-def int_in(lo: int, hi: int) -> Any:
-    """An argparse ``type=``: an integer in ``[lo, hi]``, else a clear argparse error."""
-
-    def parse(text: str) -> int:
-        try:
-            v = int(text.strip())
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"{v} is out of range (allowed: {lo} to {hi})")
-        return v
-
-    parse.__name__ = "integer"
-    return parse
-
-
-def seconds(text: str) -> float:
-    """An argparse ``type=``: a finite number of seconds, > 0 and at most ``MAX_BUDGET``."""
-    import math
-
-    try:
-        v = float(text.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-    if not math.isfinite(v) or not 0 < v <= MAX_BUDGET:
-        raise argparse.ArgumentTypeError(f"{text} is out of range (allowed: more than 0, at "
-                                         f"most {MAX_BUDGET:g} seconds)")
-    return v
-
-
-seconds.__name__ = "seconds"
-SEED = int_in(0, MAX_SEED)
-
-
-SEMANTICS_HELP = ("activation (default: a child node starts when its parent needs it, so "
-                  "'a, then b' means b counts only after a is done) or event (every node runs "
-                  "from step 0; 'then' orders completions only, the Hierarchical-LTL-STAP "
-                  "reading); see DESIGN.md section 5")
-
-
-def _add_semantics(p: argparse.ArgumentParser, what: str) -> None:
-    p.add_argument("--semantics", default="activation", choices=("activation", "event"),
-                   help=f"hierarchy semantics {what}: {SEMANTICS_HELP}")
-
-
-def _semantics_kw(fn: Any, semantics: str, what: str) -> dict[str, Any]:
-    """``{"semantics": semantics}`` if ``fn`` takes it; nothing for the default when it does not
-    (activation is every layer's default), an error for ``event``."""
-    import inspect
-
-    try:
-        params = inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return {"semantics": semantics}
-    if "semantics" in params or any(q.kind is q.VAR_KEYWORD for q in params.values()):
-        return {"semantics": semantics}
-    if semantics == "activation":
-        return {}
-    raise HLTLError(f"{what} does not take semantics= in this version, so --semantics "
-                    f"{semantics} is not available for it")
-
-
-def _plan_function() -> Any:
-    try:
-        from hltl_env.planning import plan as plan_fn
-    except ImportError:
-        from hltl_env.planning.plan import plan as plan_fn
-    return plan_fn
 
 
 def active_children(spec, semantics: str = "activation") -> dict[str, list[list[str]]]:
     """Per node: for every state of its DFA, the children active (relevant) there, in the
     order of the DFA's propositions -- ``CompiledSpec.relevant`` (DESIGN.md section 5, rule 5).
     Under ``"event"`` every child, always. Leaves map to lists of empty lists."""
-    from hltl_env.errors import SpecError
-    from hltl_env.spec import CompiledSpec
+    from hltl_env.logic import translate
+    from hltl_env.spec.monitor import node_relevance
 
-    try:
-        c = CompiledSpec(spec, None, semantics)
-        relevant = c.relevant
-        kids = [[(b, c.node_ids[ch]) for b, ch in c.child_bits[k]]
-                for k in range(c.num_nodes)]
-    except SpecError:  # unbound roles, or invalid under this semantics: the same relevance
-        from hltl_env.logic import translate
-        from hltl_env.logic.relevance import relevant_events
-
-        relevant, kids = [], []
-        for n in spec.node_ids:
-            dfa = translate(spec.formulas[n])
-            ks = [(1 << i, ap) for i, ap in enumerate(dfa.aps) if ap in spec.nodes]
-            mask = sum(b for b, _ in ks)
-            relevant.append(relevant_events(dfa, mask) if semantics == "activation"
-                            else [mask] * dfa.num_states)
-            kids.append(ks)
+    relevant, kids = [], []
+    for n in spec.node_ids:  # (not CompiledSpec: it refuses unbound roles)
+        dfa = translate(spec.formulas[n])
+        ks = [(1 << i, ap) for i, ap in enumerate(dfa.aps) if ap in spec.nodes]
+        relevant.append(node_relevance(dfa, sum(b for b, _ in ks), semantics))
+        kids.append(ks)
     return {n: [[c for b, c in kids[k] if r & b] for r in relevant[k]]
             for k, n in enumerate(spec.node_ids)}
 
@@ -354,13 +273,11 @@ def automaton_table(spec, node: str, active: list[list[str]], semantics: str) ->
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Plan the OPP tasks offline, replay them through the monitor, record and plot."""
-    from hltl_env.world import load_map
-
-    plan_fn = _plan_function()
-    sem = _semantics_kw(plan_fn, args.semantics, "the planner")
+    from hltl_env.planning import plan
     from hltl_env.viz.plot import plot_progress, snapshot
     from hltl_env.viz.rerun import record_rollout
     from hltl_env.viz.rollout import replay
+    from hltl_env.world import load_map
 
     out = ensure_dir(args.out)
     for f in [*(f"{t}.rrd" for t in args.tasks), "progress.png", "store.png"]:
@@ -370,8 +287,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     with console.status("planning") as status:
         for task in args.tasks:
             status.update(f"planning {task} ({args.planner}, budget {args.budget:g} s)")
-            p = plan_fn(task, world, planner=args.planner, seed=args.seed, budget=args.budget,
-                        **sem)
+            p = plan(task, world, planner=args.planner, seed=args.seed, budget=args.budget,
+                     semantics=args.semantics)
             ro = replay(p.spec, world, p.paths, name=task, semantics=args.semantics)
             rrd = record_rollout(ro, out / f"{task}.rrd")
             rollouts.append(ro)
@@ -406,16 +323,16 @@ class _PlannerPolicy:
 
     def __init__(self, env: Any, planner: str, budget: float, seed: int | None,
                  semantics: str = "activation"):
-        plan_fn = _plan_function()
-        self.plan_fn, self.env, self.planner, self.budget = plan_fn, env, planner, budget
-        self.seed = seed
-        self.kw = _semantics_kw(plan_fn, semantics, "the planner")
+        self.env, self.planner, self.budget = env, planner, budget
+        self.seed, self.semantics = seed, semantics
 
     def reset(self) -> None:
         base = self.env.unwrapped
         starts = dict(zip(base.agent_ids, base.positions, strict=True))
-        p = self.plan_fn(base.hltl_spec, base.world, planner=self.planner, starts=starts,
-                         seed=self.seed, budget=self.budget, **self.kw)
+        from hltl_env.planning import plan
+
+        p = plan(base.hltl_spec, base.world, planner=self.planner, starts=starts,
+                 seed=self.seed, budget=self.budget, semantics=self.semantics)
         self.paths = [p.paths[a] for a in base.agent_ids]
         self.t = 0
         self.makespan = p.makespan
@@ -520,13 +437,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise HLTLError(f"--episodes must be >= 1, got {args.episodes}")
     rrd = _rrd_pattern(args.rrd, args.episodes) if args.rrd else None
-    kwargs: dict[str, Any] = {"spec": args.spec, "reward": args.reward}
+    kwargs: dict[str, Any] = {"spec": args.spec, "reward": args.reward,
+                              "semantics": args.semantics}
     if args.map:
         kwargs["map"] = args.map
     if args.max_steps is not None:
         kwargs["max_steps"] = args.max_steps
-    env_cls = gym.envs.registration.load_env_creator(gym.spec(envs.ENV_ID).entry_point)
-    kwargs |= _semantics_kw(env_cls, args.semantics, envs.ENV_ID)
     env = gym.make(envs.ENV_ID, **kwargs)
     if rrd:
         from hltl_env.viz.rerun import RerunRecorder
@@ -698,66 +614,19 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 # -- the parser ----------------------------------------------------------------------------------
 
-def cmd_plan(args: argparse.Namespace) -> int:
-    """``hltl plan`` with ``--semantics``: planning's own command, the semantics passed on."""
-    import json
+def _add_layer_commands(sub: Any) -> None:
+    """``plan`` and ``translate`` live with their layers; the planner is the translator's
+    semantic verifier (a spec with no plan is sent back to the LLM)."""
+    from hltl_env.nl.command import add_translate_command
+    from hltl_env.planning.command import add_plan_command
 
-    from hltl_env.planning.command import print_plan
+    def verify_plan(spec: Any) -> Any:
+        from hltl_env.planning import plan
 
-    plan_fn = _plan_function()
-    kw = _semantics_kw(plan_fn, args.semantics, "the planner")
-    if args.json_out:
-        check_writable(args.json_out)  # before planning, not after
-    result = plan_fn(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget, **kw)
-    print_plan(result, console)
-    if args.json_out:
-        write_text_atomic(args.json_out, json.dumps(result.to_json(), indent=1) + "\n")
-        console.print(f"plan written to {args.json_out}")
-    return 0
+        return plan(spec)
 
-
-def _check_plan_options(p: argparse.ArgumentParser) -> None:
-    """Planning's own parser declares ``--seed``/``--budget`` as plain int/float: give them
-    the range checks the other commands have (a negative seed, a NaN budget)."""
-    for opt, kind in (("--seed", SEED), ("--budget", seconds)):
-        action = p._option_string_actions.get(opt)
-        if action is not None and action.type in (int, float):
-            action.type = kind
-
-
-def _add_optional_commands(sub: Any) -> None:
-    """``plan`` and ``translate`` live with their layers; the CLI works without either."""
-    try:
-        from hltl_env.planning.command import add_plan_command
-    except ImportError:
-        add_plan_command = None
-    if add_plan_command is not None:
-        p = add_plan_command(sub)
-        if p is not None and "--semantics" not in p._option_string_actions:
-            _add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
-            p.set_defaults(func=cmd_plan)
-        if p is not None:
-            _check_plan_options(p)
-    try:
-        from hltl_env.nl.command import add_translate_command
-    except ImportError:
-        return
-
-    def verify_plan(spec: Any) -> Any:  # the semantic verifier: a plan exists
-        return _plan_function()(spec)
-
-    try:
-        p = add_translate_command(sub, verify_plan=verify_plan)
-    except TypeError:
-        p = add_translate_command(sub)
-    if p is not None and "examples" not in (p.epilog or ""):
-        p.formatter_class = _Formatter
-        p.epilog = ("examples:\n"
-                    "  hltl translate --replay opp_task2 --map supermarket --agents r1 "
-                    "-o out/task2.yaml   # offline\n"
-                    "  hltl translate -f instruction.txt --map supermarket --agents r1,r2,r3 "
-                    "--base-url http://localhost:8000/v1 --model qwen -o specs/mine.yaml\n"
-                    "  hltl translate --outline outline.txt --map supermarket --agents 2 --rules")
+    add_plan_command(sub)
+    add_translate_command(sub, verify_plan=verify_plan)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -791,7 +660,7 @@ def build_parser() -> argparse.ArgumentParser:
                "  hltl check-spec mine.yaml --semantics event",
         formatter_class=_Formatter)
     p.add_argument("specs", nargs="*", metavar="SPEC", help="spec name or file (default: all)")
-    _add_semantics(p, "to check under")
+    add_semantics(p, "to check under")
     p.set_defaults(func=cmd_check_spec)
 
     p = sub.add_parser(
@@ -815,7 +684,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", metavar="SPEC", help="spec name or file")
     p.add_argument("--node", "-n", action="append", metavar="ID",
                    help="only this node's automaton and active children (repeatable)")
-    _add_semantics(p, "for the active children")
+    add_semantics(p, "for the active children")
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument("--dot", action="store_true", help="Graphviz source (tree, or --node DFAs)")
     fmt.add_argument("--hoa", action="store_true", help="HOA v1 of the automata")
@@ -841,10 +710,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--map", default="supermarket", help="map (default: supermarket)")
     p.add_argument("--planner", default="fast", choices=("fast", "exact"),
                    help="planner (default: fast)")
-    p.add_argument("--budget", type=seconds, default=10.0, metavar="SECONDS",
+    p.add_argument("--budget", type=BUDGET, default=10.0, metavar="SECONDS",
                    help="planning time budget per task (default: 10)")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the start cells (default: 0)")
-    _add_semantics(p, "to plan and replay under")
+    add_semantics(p, "to plan and replay under")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -878,10 +747,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="reward mode (default: progress)")
     p.add_argument("--planner", default="fast", choices=("fast", "exact"),
                    help="planner for --policy planner (default: fast)")
-    p.add_argument("--budget", type=seconds, default=10.0, metavar="SECONDS",
+    p.add_argument("--budget", type=BUDGET, default=10.0, metavar="SECONDS",
                    help="planning budget per episode (default: 10)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-    _add_semantics(p, "of the env's monitor (and the planner's)")
+    add_semantics(p, "of the env's monitor (and the planner's)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser(
@@ -899,7 +768,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the viewer command instead of running it")
     p.set_defaults(func=cmd_view)
 
-    _add_optional_commands(sub)
+    _add_layer_commands(sub)
     return parser
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import io
+import json
 import os
 import re
 import sys
@@ -126,21 +127,6 @@ def test_semantics_option_is_documented(command, capsys):
         main([command, "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "--semantics {activation,event}" in out and "DESIGN.md section 5" in out
-
-
-def test_semantics_is_passed_on_only_where_it_is_taken():
-    from hltl_env.errors import HLTLError
-
-    def new(spec, *, semantics="activation"):
-        pass
-
-    def old(spec):
-        pass
-
-    assert cli._semantics_kw(new, "event", "x") == {"semantics": "event"}
-    assert cli._semantics_kw(old, "activation", "x") == {}
-    with pytest.raises(HLTLError, match="semantics"):
-        cli._semantics_kw(old, "event", "the planner")
 
 
 def test_show_spec_dot_is_graphviz(capsys):
@@ -297,25 +283,17 @@ def test_run_loads_a_maskable_ppo_checkpoint(tmp_path, capsys):
     assert "other spaces" in " ".join(capsys.readouterr().err.split())
 
 
-def test_plan_passes_the_semantics_to_the_planner(tmp_path, capsys, monkeypatch):
-    from hltl_env.errors import PlanError
-
-    seen = {}
-
-    def fake_plan(spec, world=None, planner="fast", *, seed=None, budget=30.0,
-                  semantics="activation"):
-        seen["semantics"] = semantics
-        raise PlanError("stop here")
-
-    import hltl_env.planning.command as command
-
-    monkeypatch.setattr(cli, "_plan_function", lambda: fake_plan)
-    monkeypatch.setattr(command, "plan", fake_plan)  # in case planning's own command runs
-    spec = write_spec(tmp_path / "seq.yaml", "seq", HAND_SPECS["seq"])
-    for semantics in ("event", "activation"):
-        assert main(["plan", str(spec), "--semantics", semantics]) == 1
-        out = capsys.readouterr()
-        assert seen["semantics"] == semantics and "stop here" in out.out + out.err
+def test_plan_plans_and_verifies_under_the_semantics_given(tmp_path, capsys):
+    # F(t1 & F t2) with t2 a visit of the start region: done at reset under event (so the
+    # parent fails), started after t1 under activation
+    spec = write_spec(tmp_path / "seq.yaml", "seq", {"t1": "F(t1_1 & F t1_2)",
+                                                    "t1_1": "F grocery_r1", "t1_2": "F dock_r1"})
+    out = tmp_path / "p.json"
+    assert main(["plan", str(spec), "--map", "supermarket_regions", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["semantics"] == "activation"
+    assert main(["plan", str(spec), "--map", "supermarket_regions", "--semantics",
+                 "event"]) == 1
+    assert "no plan" in capsys.readouterr().out
 
 
 def test_plan_of_a_hand_spec_under_activation(tmp_path, capsys):
@@ -335,7 +313,6 @@ WRITERS = {  # command -> argv writing to OUT
     "demo": ["demo", "--tasks", "opp_task2", "--map", "supermarket_regions", "--budget", "2",
              "-o", "OUT"],
 }
-ROOT = os.geteuid() == 0 if hasattr(os, "geteuid") else False
 
 
 def _argv(command: str, out: object) -> list[str]:
@@ -362,17 +339,11 @@ def _bad_output(kind: str, tmp_path, command: str):
         return tmp_path / "file" if command == "demo" else tmp_path  # demo's -o is a dir
     if kind == "under a file":
         return tmp_path / "file" / "x.out"
-    if kind == "read-only dir":
-        d = tmp_path / "ro"
-        d.mkdir()
-        d.chmod(0o555)
-        return d / "x.out"
     return kind  # a device
 
 
-BAD_OUTPUTS = ["proc", "directory", "under a file", "/dev/full",
-               pytest.param("read-only dir", marks=pytest.mark.skipif(
-                   ROOT, reason="root writes into read-only directories"))]
+# (a read-only directory is not among them: CI runs as root, which writes into one)
+BAD_OUTPUTS = ["proc", "directory", "under a file", "/dev/full"]
 
 
 @pytest.mark.parametrize("kind", BAD_OUTPUTS)
@@ -394,7 +365,11 @@ def test_outputs_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
     def no_work(*a, **k):
         raise AssertionError("planned before checking the output")
 
-    monkeypatch.setattr(cli, "_plan_function", lambda: no_work)
+    import hltl_env.planning as planning
+    import hltl_env.planning.command as command
+
+    monkeypatch.setattr(planning, "plan", no_work)
+    monkeypatch.setattr(command, "plan", no_work)
     (tmp_path / "file").write_text("")
     bad = tmp_path / "file" / "x.out"
     for argv in (_argv("plan", bad), _argv("demo", bad),
@@ -473,7 +448,9 @@ def test_ctrl_c_while_planning_exits_130_without_a_traceback(capsys, monkeypatch
     def plan_forever(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_plan_function", lambda: plan_forever)
+    import hltl_env.planning as planning
+
+    monkeypatch.setattr(planning, "plan", plan_forever)
     assert main(["run", "opp_task2", "--map", "supermarket_regions", "-q"]) == 130
     err = capsys.readouterr().err
     assert "interrupted" in err and "Traceback" not in err

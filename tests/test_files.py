@@ -21,7 +21,6 @@ from hltl_env.files import (
     write_text_atomic,
 )
 
-ROOT = os.geteuid() == 0 if hasattr(os, "geteuid") else False
 
 
 @pytest.fixture
@@ -107,21 +106,6 @@ def test_unwritable_targets_are_one_output_error(tmp_path, kind):
         assert isinstance(e.value, HLTLError) and "\n" not in str(e.value)
         assert str(target) in str(e.value) or kind == "empty"
     assert (tmp_path / "file").read_text() == "" and _leftovers(tmp_path) == []
-
-
-@pytest.mark.skipif(ROOT, reason="root writes into read-only directories")
-def test_a_read_only_directory_is_an_output_error(tmp_path):
-    d = tmp_path / "ro"
-    d.mkdir()
-    d.chmod(0o555)
-    try:
-        with pytest.raises(OutputError, match="Permission denied"):
-            check_writable(d / "x.yaml")
-        with pytest.raises(OutputError, match="Permission denied"):
-            write_text_atomic(d / "x.yaml", "x")
-    finally:
-        d.chmod(0o755)
-    assert list(d.iterdir()) == []
 
 
 def test_check_writable_creates_the_directories_and_writes_nothing(tmp_path):

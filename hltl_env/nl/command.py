@@ -20,6 +20,7 @@ from typing import Any
 
 import yaml
 
+from hltl_env.argtypes import int_in, seconds_up_to
 from hltl_env.errors import HLTLError, TranslationError
 
 VerifyPlan = Callable[[Any], Any]
@@ -31,35 +32,6 @@ MAX_ROUNDS = 50
 MAX_TIMEOUT = 3600.0
 
 
-def _int_in(lo: int, hi: int) -> Callable[[str], int]:
-    """An argparse ``type=``: an integer in ``[lo, hi]``."""
-
-    def parse(text: str) -> int:
-        try:
-            v = int(text.strip())
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"{v} is out of range (allowed: {lo} to {hi})")
-        return v
-
-    parse.__name__ = "integer"
-    return parse
-
-
-def _timeout(text: str) -> float:
-    import math
-
-    try:
-        v = float(text.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-    if not math.isfinite(v) or not 0 < v <= MAX_TIMEOUT:
-        raise argparse.ArgumentTypeError(f"{text} is out of range (allowed: more than 0, at "
-                                         f"most {MAX_TIMEOUT:g} seconds)")
-    return v
-
-
 def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
                           ) -> argparse.ArgumentParser:
     """Add ``translate`` to an argparse subparsers object. ``verify_plan(spec)`` is the semantic
@@ -67,7 +39,14 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     p = subparsers.add_parser(
         "translate", help="instructions -> hierarchical LTL spec (LLM or offline)",
         description="Translate multi-sentence instructions into a hierarchical LTL spec: "
-                    "decompose -> structure -> relations -> grounding -> verify.")
+                    "decompose -> structure -> relations -> grounding -> verify.",
+        epilog="examples:\n"
+               "  hltl translate --replay opp_task2 --map supermarket --agents r1 "
+               "-o out/task2.yaml   # offline\n"
+               "  hltl translate -f instruction.txt --map supermarket --agents r1,r2,r3 "
+               "--base-url http://localhost:8000/v1 --model qwen -o specs/mine.yaml\n"
+               "  hltl translate --outline outline.txt --map supermarket --agents 2 --rules",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("text", nargs="?", help="the instruction (or use --file / --outline)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--file", "-f", help="read the instruction from a file")
@@ -82,12 +61,12 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     p.add_argument("--model", help="model name at the endpoint (env HLTL_MODEL)")
     p.add_argument("--base-url", help="OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 "
                                       "(key from OPENAI_API_KEY)")
-    p.add_argument("--timeout", type=_timeout, default=120.0, help="seconds per request (120)")
-    p.add_argument("--max-retries", type=_int_in(0, MAX_RETRIES), default=3,
+    p.add_argument("--timeout", type=seconds_up_to(MAX_TIMEOUT), default=120.0, help="seconds per request (120)")
+    p.add_argument("--max-retries", type=int_in(0, MAX_RETRIES), default=3,
                    help=f"retries on 429/5xx, 0 to {MAX_RETRIES} (3)")
-    p.add_argument("--attempts", type=_int_in(1, MAX_RETRIES), default=3,
+    p.add_argument("--attempts", type=int_in(1, MAX_RETRIES), default=3,
                    help=f"answers per stage call, 1 to {MAX_RETRIES} (3)")
-    p.add_argument("--rounds", type=_int_in(1, MAX_ROUNDS), default=3,
+    p.add_argument("--rounds", type=int_in(1, MAX_ROUNDS), default=3,
                    help=f"verify/repair rounds, 1 to {MAX_ROUNDS} (3)")
     p.add_argument("--no-structured", action="store_true",
                    help="never send a JSON schema (for servers without structured output)")

@@ -5,9 +5,8 @@ The lead wires it into ``hltl_env/cli.py``::
     from hltl_env.planning.command import add_plan_command
     add_plan_command(subparsers)        # sets func=run_plan on the "plan" sub-parser
 
-``hltl_env.cli`` adds ``--semantics`` and runs its own wrapper; ``run_plan`` reads
-``args.semantics`` when it is there. Prints a table (robot, binding, timeline of regions
-entered) and the per-node completion steps.
+Prints a table (robot, binding, timeline of regions entered) and the per-node completion
+steps; ``--json`` is checked before planning and written atomically.
 """
 
 from __future__ import annotations
@@ -17,7 +16,9 @@ import argparse
 from rich.console import Console
 from rich.table import Table
 
+from hltl_env.argtypes import BUDGET, SEED, add_semantics
 from hltl_env.errors import HLTLError
+from hltl_env.files import check_writable
 from hltl_env.planning.plan import PLANNERS, Plan, plan
 
 
@@ -35,9 +36,10 @@ def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--map", dest="map", default=None,
                    help="map name or path (default: the spec's map)")
     p.add_argument("--planner", choices=PLANNERS, default="fast")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random start cells")
-    p.add_argument("--budget", type=float, default=30.0,
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the random start cells")
+    p.add_argument("--budget", type=BUDGET, default=30.0,
                    help="seconds the exact search may run (default 30)")
+    add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
     p.add_argument("--json", dest="json_out", default=None, metavar="OUT",
                    help="write the plan as JSON to OUT")
     p.set_defaults(func=run_plan)
@@ -46,9 +48,11 @@ def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.Argumen
 
 def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
     console = console or Console()
+    if args.json_out:
+        check_writable(args.json_out)  # before planning, not after
     try:
         result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget,
-                      semantics=getattr(args, "semantics", "activation"))
+                      semantics=args.semantics)
     except HLTLError as e:
         console.print(f"[red]no plan:[/red] {e}")
         return 1

@@ -88,6 +88,14 @@ class _DistanceLists(dict):
         return value
 
 
+def node_relevance(dfa: Any, children: int, semantics: str = "activation") -> list[int]:
+    """Per DFA state, the bits of ``children`` (a mask over ``dfa.aps``) active there: the
+    relevant ones under activation (rule 5), every one under event."""
+    if semantics == "activation":
+        return relevant_events(dfa, children)
+    return [children] * dfa.num_states
+
+
 class CompiledSpec:
     """A spec turned into tables: DFAs, child bits, distance tables, relevance, grounding.
 
@@ -144,11 +152,8 @@ class CompiledSpec:
         self.activation = semantics == "activation"
         if self.activation:
             self._check_one_event_per_letter()
-            self.relevant = [relevant_events(d, sum(b for b, _ in self.child_bits[k]))
-                             for k, d in enumerate(self.dfas)]
-        else:
-            self.relevant = [[sum(b for b, _ in self.child_bits[k])] * d.num_states
-                             for k, d in enumerate(self.dfas)]
+        self.relevant = [node_relevance(d, sum(b for b, _ in self.child_bits[k]), semantics)
+                         for k, d in enumerate(self.dfas)]
         self._ground(world)
 
     def _check_one_event_per_letter(self) -> None:

@@ -46,8 +46,7 @@ def test_plan_command_plans_under_the_semantics_given(tmp_path):
     out = tmp_path / "p.json"
     ap = argparse.ArgumentParser()
     add_plan_command(ap.add_subparsers())
-    args = ap.parse_args(["plan", str(spec), "--json", str(out)])
-    args.semantics = "event"  # the CLI adds --semantics to this parser
+    args = ap.parse_args(["plan", str(spec), "--json", str(out), "--semantics", "event"])
     console = Console(record=True, width=200)
     assert args.func(args, console) == 0
     assert "event" in console.export_text()
