@@ -22,7 +22,6 @@ from hltl_env.files import (
 )
 
 
-
 @pytest.fixture
 def umask():
     """Set the process umask for one test, restore it after."""
