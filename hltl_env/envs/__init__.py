@@ -16,7 +16,8 @@ _LAZY = {
     "ACTION_MODES": "core", "InvalidActionError": "core", "MarketCore": "core",
     "HLTLMarketEnv": "market", "HLTLMarketVectorEnv": "market",
     "MarketParallelEnv": "parallel", "env": "parallel", "parallel_env": "parallel",
-    "raw_env": "parallel",
+    "raw_env": "parallel", "MarketAECEnv": "parallel", "NotResetError": "parallel",
+    "UnknownArgumentError": "core",
     "RENDER_MODES": "render", "Frame": "render", "register_renderer": "render",
 }
 

@@ -16,7 +16,9 @@ Start positions come from a counter-based draw from a key the env's seeded ``np_
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -24,16 +26,82 @@ import numpy as np
 from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import PENDING, REWARDS, CompiledSpec, Spec, load_spec
-from hltl_env.spec.monitor import check_semantics
+from hltl_env.spec.monitor import SEMANTICS, check_semantics
 from hltl_env.world import WorldMap, load_map
 
 ACTION_MODES = ("neighbor", "region")
 DEFAULT_MAX_STEPS = 500
+MAX_STEPS_LIMIT = 10**9  # max_steps above this is refused (the vector env counts in int64)
+RESET_OPTIONS = ("start",)  # the keys reset(options=...) reads (the vector env adds reset_mask)
 NODE_FEATURES = ("active", "done", "failed", "progress")  # per spec node, in this order
 
 
 class InvalidActionError(HLTLError, ValueError):
     """An action outside the action space (not merely masked out: those keep the robot still)."""
+
+
+class UnknownArgumentError(HLTLError, TypeError):
+    """A keyword argument an env does not take (a ``TypeError`` too, as Python's own is)."""
+
+
+def reject_unknown(owner: str, unknown: Mapping[str, Any], known: Any) -> None:
+    """Raise ``UnknownArgumentError`` naming the first of ``unknown`` (a constructor's
+    ``**unknown``) with the closest known argument."""
+    if unknown:
+        bad = sorted(map(str, unknown))[0]
+        raise UnknownArgumentError(f"{owner}() got an unknown argument {bad!r} "
+                                   f"{did_you_mean(bad, known)}")
+
+
+def _name(value: Any) -> str:
+    """``int 5``: a value with its type, for messages."""
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 60 else text[:57] + '...'}"
+
+
+def check_choice(what: str, value: Any, allowed: tuple[str, ...]) -> str:
+    """``value`` if it is one of the strings ``allowed``, else an ``HLTLError`` listing them."""
+    if not isinstance(value, str) or value not in allowed:
+        shown = repr(value) if isinstance(value, str) else _name(value)
+        raise HLTLError(f"unknown {what} {shown} (allowed: {', '.join(allowed)})")
+    return value
+
+
+def check_positive_int(what: str, value: Any, limit: int = MAX_STEPS_LIMIT) -> int:
+    """``value`` as an int in ``1..limit`` (bools refused), else an ``HLTLError``."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) \
+            or not 1 <= value <= limit:
+        raise HLTLError(f"{what} must be an int from 1 to {limit}, got {_name(value)}")
+    return int(value)
+
+
+def check_gamma(gamma: Any) -> float:
+    """The discount as a float in (0, 1], else an ``HLTLError`` (NaN would poison rewards)."""
+    if isinstance(gamma, bool) or not isinstance(gamma, Real) \
+            or not math.isfinite(gamma) or not 0 < gamma <= 1:
+        raise HLTLError(f"gamma must be a number in (0, 1], got {_name(gamma)}")
+    return float(gamma)
+
+
+def check_seed(seed: Any) -> int | None:
+    """A reset seed: None or an int >= 0 (Gymnasium's rule), as a Python int."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise HLTLError(f"seed must be None or an int >= 0, got {_name(seed)}")
+    return int(seed)
+
+
+def check_options(options: Any, allowed: tuple[str, ...] = RESET_OPTIONS) -> Mapping[str, Any]:
+    """``reset(options=...)``: None or a mapping (keys other than ``allowed`` are ignored, as
+    PettingZoo's ``api_test`` passes its own); returned as a mapping."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise HLTLError(f"reset options must be None or a dict with the keys "
+                        f"{', '.join(allowed)} (e.g. {{'start': {{'r1': 'dock'}}}}), "
+                        f"got {_name(options)}")
+    return options
 
 
 def resolve_spec_and_world(spec: Any, map: Any = None) -> tuple[Spec, WorldMap]:
@@ -60,19 +128,18 @@ class MarketCore:
     def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
                  start: Mapping[str, Any] | None = None, semantics: str = "activation"):
-        if reward not in REWARDS:
-            raise HLTLError(f"unknown reward {reward!r} (allowed: {', '.join(REWARDS)})")
-        if action_mode not in ACTION_MODES:
-            raise HLTLError(f"unknown action_mode {action_mode!r} "
-                            f"(allowed: {', '.join(ACTION_MODES)})")
-        if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) \
-                or max_steps < 1:
-            raise HLTLError(f"max_steps must be a positive int, got {max_steps!r}")
-        self.semantics = check_semantics(semantics)
+        # every argument is checked before the (slow) spec compilation
+        check_choice("reward", reward, REWARDS)
+        check_choice("action_mode", action_mode, ACTION_MODES)
+        max_steps = check_positive_int("max_steps", max_steps)
+        gamma = check_gamma(gamma)
+        self.semantics = check_semantics(check_choice("semantics", semantics, SEMANTICS))
+        if start is not None and not isinstance(start, Mapping):
+            raise HLTLError(_START_HINT.format(got=_name(start)))
         self.spec, self.world = resolve_spec_and_world(spec, map)
         self.compiled = CompiledSpec(self.spec, self.world, self.semantics)
-        self.reward, self.gamma = reward, float(gamma)
-        self.max_steps, self.action_mode = int(max_steps), action_mode
+        self.reward, self.gamma = reward, gamma
+        self.max_steps, self.action_mode = max_steps, action_mode
         self.agent_ids: tuple[str, ...] = self.spec.agent_ids
         if not self.agent_ids:
             raise HLTLError(f"spec {self.spec.name!r} has no agents")
@@ -187,18 +254,23 @@ class MarketCore:
 
     # -- starts --------------------------------------------------------------------------------
 
-    def start_option(self, options: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]] | None:
-        """``reset(options={"start": ...})`` parsed; None (the default starts) when not given."""
-        return self.parse_start(options["start"]) if options and "start" in options else None
+    def start_option(self, options: Mapping[str, Any]) -> dict[str, tuple[str, Any]] | None:
+        """``reset(options={"start": ...})`` parsed (``options`` checked by ``check_options``);
+        None (the default starts) when not given."""
+        return self.parse_start(options["start"]) if "start" in options else None
 
     def parse_start(self, start: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]]:
         """Per agent: ``("node", index)`` or ``("region", name)``; the spec's start by default."""
         w, out = self.world, {}
+        if start is not None and not isinstance(start, Mapping):
+            raise HLTLError(_START_HINT.format(got=_name(start)))
         given = dict(start or {})
-        unknown = set(given) - set(self.agent_ids)
+        unknown = [a for a in given if not isinstance(a, str) or a not in self.agent_ids]
         if unknown:
-            bad = sorted(unknown)[0]
-            raise HLTLError(f"start: unknown agent {bad!r} {did_you_mean(bad, self.agent_ids)}")
+            bad = unknown[0]
+            shown = repr(bad) if isinstance(bad, str) else _name(bad)
+            raise HLTLError(f"start: unknown agent {shown} "
+                            f"{did_you_mean(str(bad), self.agent_ids)}")
         for a in self.agent_ids:
             ref = given.get(a, self.spec.agents[a].start)
             if ref is None:
@@ -296,6 +368,9 @@ class MarketCore:
                 out[agent] = cl[pick]
         return out
 
+
+_START_HINT = ("start must be None or a dict from agent name to a region name, a node name or a "
+               "node index (e.g. {{'r1': 'dock', 'r2': '3,2'}}), got {got}")
 
 _G, _MASK = 0x9E3779B97F4A7C15, (1 << 64) - 1
 

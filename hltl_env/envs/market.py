@@ -25,12 +25,17 @@ from hltl_env.envs.core import (
     InvalidActionError,
     MarketCore,
     StartStream,
+    check_options,
+    check_positive_int,
+    check_seed,
     draw_key,
+    reject_unknown,
 )
 from hltl_env.envs.kernel import finish_rows, move_rows
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
+    RendererState,
     close_renderer,
     make_renderer,
     render_frame,
@@ -38,15 +43,39 @@ from hltl_env.envs.render import (
 from hltl_env.errors import HLTLError
 from hltl_env.spec import BatchMonitor
 
+MAX_NUM_ENVS = 1 << 20  # sub-envs of one vector env (about 1 GB of state for opp_task1)
+ENV_ARGUMENTS = ("spec", "map", "reward", "gamma", "max_steps", "action_mode", "start",
+                 "render_mode", "renderer", "core", "semantics")
+
 
 def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
           max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None,
           semantics: str = "activation") -> MarketCore:
     if core is not None:
+        if not isinstance(core, MarketCore):
+            raise HLTLError(f"core must be a MarketCore (or None), got {type(core).__name__}")
+        given = {k: v for k, v, default in (
+            ("spec", spec, "opp_task1"), ("map", map, None), ("reward", reward, "progress"),
+            ("gamma", gamma, 0.99), ("max_steps", max_steps, DEFAULT_MAX_STEPS),
+            ("action_mode", action_mode, "neighbor"), ("start", start, None),
+            ("semantics", semantics, "activation")) if _differs(v, default)
+            and not (k == "max_steps" and v is None)}
+        if given:
+            shown = ", ".join(f"{k}={v!r:.40}" for k, v in given.items())
+            raise HLTLError(f"core= already fixes spec, map, reward, gamma, max_steps, "
+                            f"action_mode, start and semantics; also got {shown} (build "
+                            f"MarketCore(...) with them instead)")
         return core
     return MarketCore(spec, map=map, reward=reward, gamma=gamma,
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
                       action_mode=action_mode, start=start, semantics=semantics)
+
+
+def _differs(value: Any, default: Any) -> bool:
+    """``value`` is not the default (compared without trusting ``==`` on arbitrary objects)."""
+    if value is default:
+        return False
+    return not (type(value) is type(default) and value == default)
 
 
 def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
@@ -58,19 +87,30 @@ def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
     return obs, act
 
 
-class EpisodeViews:
-    """Read-only views of the running episode, shared by the joint and the parallel env."""
+class EpisodeViews(RendererState):
+    """Read-only views of the running episode, shared by the joint and the parallel env.
+
+    Before the first ``reset()`` there is no episode: ``state()``, ``positions``, ``frame()``
+    (so ``render()``) and ``action_masks()`` raise ``HLTLError``. Both envs pickle and
+    deep-copy, before and after ``reset()``; a copy steps exactly as the original.
+    """
 
     _episode: Episode
+    _started: bool
+
+    def _running(self, what: str) -> Episode:
+        if not self._started:
+            raise HLTLError(f"call reset() before {what}: no episode is running yet")
+        return self._episode
 
     def state(self) -> np.ndarray:
         """The global state: the ``observation`` vector."""
-        return self._episode.global_obs()
+        return self._running("state()").global_obs()
 
     @property
     def positions(self) -> list[int]:
         """Current map node of every robot, in ``agent_ids`` order."""
-        return list(self._episode.positions)
+        return list(self._running("positions").positions)
 
     @property
     def monitor(self):
@@ -79,7 +119,7 @@ class EpisodeViews:
 
     def frame(self) -> Frame:
         """A snapshot for renderers (see ``hltl_env.envs.render``)."""
-        return episode_frame(self._episode)
+        return episode_frame(self._running("frame() or render()"))
 
 
 class HLTLMarketEnv(EpisodeViews, gym.Env):
@@ -166,8 +206,17 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | ``action_mode``| ``"neighbor"``| ``neighbor`` or ``region``                               |
     | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
     | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (DESIGN.md section 5)       |
-    | ``render_mode``| None          | ``"ansi"`` (text); more modes register from ``hltl_env.viz`` |
-    | ``renderer``  | None           | an object with ``render(frame)`` used for non-ansi modes |
+    | ``render_mode``| None          | ``ansi``, ``human``; ``rgb_array``, ``rerun`` (``viz``)  |
+    | ``renderer``  | None           | an object with ``render(frame)`` used for other modes    |
+
+    ``render_mode="ansi"``: ``render()`` returns a text picture; ``"human"``: that picture is
+    printed to stdout at every ``reset`` and ``step`` (and ``render()`` returns None).
+
+    Every argument is checked when the env is built: a wrong type or value (``gamma=nan``,
+    ``gamma`` outside (0, 1], ``max_steps`` not an int from 1 to 10**9, ``spec=5``, a
+    ``start`` that is not a dict) and an unknown keyword raise ``HLTLError`` saying what is
+    allowed. ``reset(seed=..., options=...)`` takes a seed ``None`` or int >= 0 and options
+    ``None`` or a dict (key ``start``, as ``start=``; other keys are ignored).
 
     >>> import gymnasium as gym
     >>> import hltl_env
@@ -196,23 +245,30 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
-                 core: MarketCore | None = None, semantics: str = "activation"):
+                 core: MarketCore | None = None, semantics: str = "activation",
+                 **unknown: Any):
+        reject_unknown(type(self).__name__, unknown, ENV_ARGUMENTS)
+        self._renderer_given = renderer is not None
+        self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
+        self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics)
         self.hltl_spec, self.world = c.spec, c.world
         self.agent_ids = c.agent_ids
         self.observation_space, self.action_space = _spaces(c)
-        self.render_mode = render_mode
-        self._renderer = make_renderer(self, render_mode, renderer)
         self._episode = Episode(c)
         self._starts = StartStream(c)
         self._started = False
+        self._human = render_mode == "human"
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        seed = check_seed(seed)
+        start = self.core.start_option(check_options(options))
         super().reset(seed=seed)
-        start = self.core.start_option(options)
         self._episode.reset(self._starts.next(self.np_random, seed is not None, start))
         self._started = True
+        if self._human:
+            self.render()
         return self._obs(), self._info()
 
     def step(self, action: Any):
@@ -220,6 +276,8 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
             raise HLTLError("call reset() before step()")
         ep = self._episode
         reward = ep.step(self.core.check_joint_action(action))
+        if self._human:
+            self.render()
         return self._obs(), reward, ep.terminated, ep.truncated, self._info()
 
     def _obs(self) -> dict[str, np.ndarray]:
@@ -233,7 +291,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     def action_masks(self) -> np.ndarray:
         """The flat boolean mask over ``sum(nvec)`` actions (sb3-contrib ``MaskablePPO``)."""
-        return self.core.mask[self._episode.positions].ravel().astype(bool)
+        return self.core.mask[self._running("action_masks()").positions].ravel().astype(bool)
 
     def render(self):
         if self.render_mode is None:
@@ -278,7 +336,7 @@ def episode_frame(ep: Episode) -> Frame:
                  success=hs.success, violation=hs.failed)
 
 
-class HLTLMarketVectorEnv(VectorEnv):
+class HLTLMarketVectorEnv(RendererState, VectorEnv):
     """``num_envs`` copies of ``HLTLMarketEnv`` stepped at once.
 
     A step is three compiled passes over the sub-envs, with no numpy temporaries: move (or draw
@@ -299,6 +357,11 @@ class HLTLMarketVectorEnv(VectorEnv):
     ``copy=False`` skips copying the other per-node arrays (then they are valid until the next
     step).
 
+    Arguments are checked as the single env's; ``num_envs`` is an int from 1 to 2**20. ``reset``
+    takes ``seed`` None, an int >= 0 or a sequence of ``num_envs`` of them, and ``options`` None
+    or a dict (``start``, ``reset_mask``: a bool array of shape ``(num_envs,)``). It pickles and
+    deep-copies (the compiled kernels are module functions; the monitor's tables are arrays).
+
     >>> import gymnasium as gym
     >>> import hltl_env
     >>> envs = gym.make_vec("HLTLMarket-v0", num_envs=8, vectorization_mode="vector_entry_point")
@@ -315,23 +378,27 @@ class HLTLMarketVectorEnv(VectorEnv):
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
                  max_episode_steps: int | None = None, copy: bool = True,
-                 core: MarketCore | None = None, semantics: str = "activation"):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
-                or num_envs < 1:
-            raise HLTLError(f"num_envs must be a positive int, got {num_envs!r}")
+                 core: MarketCore | None = None, semantics: str = "activation",
+                 **unknown: Any):
+        reject_unknown(type(self).__name__, unknown,
+                       ("num_envs", "max_episode_steps", "copy", *ENV_ARGUMENTS))
+        N = check_positive_int("num_envs", num_envs, MAX_NUM_ENVS)
+        if not isinstance(copy, bool | np.bool_):
+            raise HLTLError(f"copy must be a bool, got {type(copy).__name__} {copy!r:.60}")
         if max_steps is None:
             max_steps = max_episode_steps
+        self._renderer_given = renderer is not None
+        self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
+        self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics)
         self.hltl_spec, self.world = c.spec, c.world
         self.agent_ids, self.node_ids = c.agent_ids, c.node_ids
-        self.num_envs = N = int(num_envs)
-        self.copy = copy
+        self.num_envs = N
+        self.copy = bool(copy)
         self.single_observation_space, self.single_action_space = _spaces(c)
         self.observation_space = batch_space(self.single_observation_space, N)
         self.action_space = batch_space(self.single_action_space, N)
-        self.render_mode = render_mode
-        self._renderer = make_renderer(self, render_mode, renderer)
         self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,
                                     compiled=c.compiled)
         _keep_freed_memory()
@@ -355,22 +422,17 @@ class HLTLMarketVectorEnv(VectorEnv):
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None):
         N = self.num_envs
-        super().reset(seed=seed if isinstance(seed, int | None) else None)
-        if seed is None:
-            seeds: list[int | None] = [None] * N
-        elif isinstance(seed, int | np.integer):
-            seeds = [int(seed) + i for i in range(N)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != N:
-                raise HLTLError(f"reset: {len(seeds)} seeds for {N} envs")
-        options = options or {}
+        seeds = self._check_seeds(seed)
+        options = check_options(options, ("start", "reset_mask"))
         rows = np.ones(N, dtype=bool)
         if options.get("reset_mask") is not None:
-            rows = np.asarray(options["reset_mask"], dtype=bool)
-            if rows.shape != (N,):
-                raise HLTLError(f"reset_mask must have shape ({N},), got {rows.shape}")
+            rows = np.asarray(options["reset_mask"])
+            if rows.shape != (N,) or rows.dtype != bool:
+                raise HLTLError(f"reset_mask must be a bool array of shape ({N},), got "
+                                f"{type(options['reset_mask']).__name__} of {rows.dtype} "
+                                f"{rows.shape}")
         start = self.core.start_option(options)
+        super().reset(seed=seeds[0] if isinstance(seed, int | np.integer) else None)
         # the start stream of each reset row: reseeded (as the single env), or its next episode
         self._episodes[rows] += 1
         if self._keys is None:
@@ -393,6 +455,22 @@ class HLTLMarketVectorEnv(VectorEnv):
         finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
                     obs, mask, None, None, None, None)
         return {"observation": obs, "action_mask": mask}, self._info()
+
+    def _check_seeds(self, seed: Any) -> list[int | None]:
+        """One seed (or None) per sub-env: ``seed + i`` for an int, the entries of a sequence."""
+        N = self.num_envs
+        if seed is None:
+            return [None] * N
+        if isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            first = check_seed(seed)
+            return [first + i for i in range(N)]
+        if isinstance(seed, str | bytes) or not isinstance(seed, Sequence | np.ndarray):
+            raise HLTLError(f"seed must be None, an int >= 0 or a list of {N} of them (None "
+                            f"for no reseeding), got {type(seed).__name__} {seed!r:.60}")
+        seeds = [check_seed(s) for s in seed]
+        if len(seeds) != N:
+            raise HLTLError(f"reset: {len(seeds)} seeds for {N} envs")
+        return seeds
 
     def _empty_obs(self) -> tuple[np.ndarray, np.ndarray]:
         N, c = self.num_envs, self.core
@@ -446,6 +524,8 @@ class HLTLMarketVectorEnv(VectorEnv):
 
     def action_masks(self) -> np.ndarray:
         """``(num_envs, sum(nvec))`` boolean masks of the current positions."""
+        if self._keys is None:
+            raise HLTLError("call reset() before action_masks(): no episode is running yet")
         N, A, K, n = self._dims
         return self.core.mask[self.positions].reshape(N, A * n).astype(bool)
 
@@ -453,6 +533,12 @@ class HLTLMarketVectorEnv(VectorEnv):
 
     def frame(self, i: int = 0) -> Frame:
         """A snapshot of sub-env ``i`` for renderers."""
+        if self._keys is None:
+            raise HLTLError("call reset() before frame() or render(): no episode is running yet")
+        if isinstance(i, bool) or not isinstance(i, int | np.integer) \
+                or not 0 <= i < self.num_envs:
+            raise HLTLError(f"frame(i): i must be an int from 0 to {self.num_envs - 1}, got "
+                            f"{type(i).__name__} {i!r:.60}")
         mon, c = self.monitor, self.core
         events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.event[i] == 1)) + \
             tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.event[i] == 2))

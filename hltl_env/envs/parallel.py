@@ -1,6 +1,7 @@
 """``hltl_market_v0``: the PettingZoo parallel env, one learner per robot.
 
-``parallel_env(**kwargs)`` builds it; ``env(**kwargs)`` is its AEC form (``parallel_to_aec``).
+``parallel_env(**kwargs)`` builds it; ``env(**kwargs)`` is its AEC form (PettingZoo's
+``parallel_to_aec`` conversion, with the order checks raising ``HLTLError``).
 """
 
 from __future__ import annotations
@@ -13,10 +14,20 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
+from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-from hltl_env.envs.core import DEFAULT_MAX_STEPS, Episode, MarketCore, StartStream
-from hltl_env.envs.market import EpisodeViews, _core
+from hltl_env.envs.core import (
+    DEFAULT_MAX_STEPS,
+    Episode,
+    MarketCore,
+    StartStream,
+    check_options,
+    check_positive_int,
+    check_seed,
+    reject_unknown,
+)
+from hltl_env.envs.market import ENV_ARGUMENTS, EpisodeViews, _core
 from hltl_env.envs.render import (
     RENDER_MODES,
     close_renderer,
@@ -77,7 +88,13 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
     action_mode="neighbor", start=None, render_mode=None, renderer=None,
-    semantics="activation")``; see ``HLTLMarketEnv``.
+    semantics="activation", max_cycles=None)``; see ``HLTLMarketEnv``. ``max_cycles`` is
+    PettingZoo's name for ``max_steps`` (give one of them); the same checks apply, and
+    ``step`` takes a dict ``{agent: action}`` (anything else is an ``HLTLError``).
+
+    Agent names are the spec's robot names (``r1``, ``r2``, ...), the names its propositions
+    carry (``grocery_r1``), so PettingZoo's ``api_test`` warns that it recommends names like
+    ``robot_0``; renaming would make the agents differ from the spec they serve.
 
     >>> from hltl_env.envs import parallel_env
     >>> env = parallel_env(spec="opp_task1", map="supermarket_regions")
@@ -97,9 +114,26 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
-                 core: MarketCore | None = None, semantics: str = "activation"):
+                 core: MarketCore | None = None, semantics: str = "activation",
+                 max_cycles: int | None = None, **unknown: Any):
+        reject_unknown(type(self).__name__, unknown, ("max_cycles", *ENV_ARGUMENTS))
+        if max_cycles is not None:
+            max_cycles = check_positive_int("max_cycles", max_cycles)
+            max_steps = check_positive_int("max_steps", max_steps)
+            if max_steps not in (DEFAULT_MAX_STEPS, max_cycles):
+                raise HLTLError(f"max_cycles={max_cycles} and max_steps={max_steps!r} disagree "
+                                "(max_cycles is PettingZoo's name for max_steps: give one)")
+            if core is None:
+                max_steps = max_cycles  # (with core=, the core is copied below)
+        self._renderer_given = renderer is not None
+        self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
+        self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics)
+        if core is not None and max_cycles is not None and c.max_steps != max_cycles:
+            c = copy.copy(c)
+            c.max_steps = max_cycles
+            self.core = c
         self.hltl_spec, self.world = c.spec, c.world
         self.possible_agents = list(c.agent_ids)
         self.agents: list[str] = []
@@ -110,8 +144,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
             for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(c.num_actions) for a in self.possible_agents}
         self.state_space = spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32)
-        self.render_mode = render_mode
-        self._renderer = make_renderer(self, render_mode, renderer)
+        self._human = render_mode == "human"
         self._episode = Episode(c)
         self._starts = StartStream(c)
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
@@ -131,8 +164,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     @max_cycles.setter
     def max_cycles(self, value: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise HLTLError(f"max_cycles must be a positive int, got {value!r}")
+        value = check_positive_int("max_cycles", value)
         if self.core.max_steps != value:
             self.core = copy.copy(self.core)
             self.core.max_steps = value
@@ -148,12 +180,15 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         return self._np_random
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        seed = check_seed(seed)
+        start = self.core.start_option(check_options(options))
         if seed is not None or self._np_random is None:
             self._np_random, _ = seeding.np_random(seed)
-        start = self.core.start_option(options)
         self._episode.reset(self._starts.next(self._np_random, seed is not None, start))
         self.agents = list(self.possible_agents)
         self._started = True
+        if self._human:
+            self.render()
         info = self._episode.info()
         return self._observations(), self._infos(info)
 
@@ -162,6 +197,10 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
             raise HLTLError("call reset() before step()")
         if not self.agents:
             raise HLTLError("the episode is over (every agent is done); call reset()")
+        if type(actions) is not dict and not isinstance(actions, Mapping):
+            raise HLTLError(f"step() takes a dict {{agent: action}} over "
+                            f"{', '.join(self.possible_agents)}, got {type(actions).__name__} "
+                            f"{actions!r:.60}")
         c = self.core
         if actions.keys() == self._index.keys():  # the usual case: one action per agent
             acts = [c.check_action(agent, actions[agent]) for agent in self.possible_agents]
@@ -175,6 +214,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
                 acts[i] = c.check_action(agent, a)
         ep = self._episode
         r = ep.step(acts)
+        if self._human:
+            self.render()
         term, trunc = ep.terminated, ep.truncated
         agents = self.agents
         obs = self._observations()
@@ -216,9 +257,64 @@ def parallel_env(**kwargs: Any) -> MarketParallelEnv:
     return MarketParallelEnv(**kwargs)
 
 
-def env(**kwargs: Any):
-    """The AEC form of the env, through PettingZoo's ``parallel_to_aec``."""
-    return parallel_to_aec(parallel_env(**kwargs))
+class NotResetError(HLTLError, AttributeError):
+    """An episode attribute of the AEC env read before ``reset()`` (an ``AttributeError`` too,
+    so ``hasattr`` keeps working)."""
+
+
+class MarketAECEnv(OrderEnforcingWrapper):
+    """PettingZoo's ``parallel_to_aec`` conversion of ``MarketParallelEnv`` (what ``env()``
+    returns): its order checks, raising ``HLTLError`` instead of ``AssertionError``, and each
+    agent's action checked when it is given (so a bad one is refused at once and nothing of it
+    is kept for the end of the cycle). A finished agent's only action is ``None``."""
+
+    _EPISODE_ATTRIBUTES = frozenset({"rewards", "terminations", "truncations", "infos",
+                                     "agent_selection", "num_agents", "agents"})
+
+    def __init__(self, par_env: MarketParallelEnv):
+        super().__init__(parallel_to_aec_wrapper(par_env))
+
+    def __getattr__(self, name: str) -> Any:
+        if name in MarketAECEnv._EPISODE_ATTRIBUTES and not self.__dict__.get("_has_reset"):
+            raise NotResetError(f"call reset() before reading {name}: no episode is running yet")
+        return super().__getattr__(name)
+
+    def _require_reset(self, what: str) -> None:
+        if not self._has_reset:
+            raise HLTLError(f"call reset() before {what}: no episode is running yet")
+
+    def step(self, action: Any) -> None:
+        self._require_reset("step()")
+        if self.agents:
+            agent = self.agent_selection
+            if self.terminations[agent] or self.truncations[agent]:
+                if action is not None:
+                    raise HLTLError(f"agent {agent} has finished: its only action is None, "
+                                    f"got {action!r:.60}")
+            else:
+                self.unwrapped.core.check_action(agent, action)
+        super().step(action)
+
+    def render(self) -> Any:
+        self._require_reset("render()")
+        return super().render()
+
+    def observe(self, agent: str) -> Any:
+        self._require_reset("observe()")
+        return super().observe(agent)
+
+    def state(self) -> np.ndarray:
+        self._require_reset("state()")
+        return super().state()
+
+    def agent_iter(self, max_iter: int = 2**63):
+        self._require_reset("agent_iter()")
+        return super().agent_iter(max_iter)
+
+
+def env(**kwargs: Any) -> MarketAECEnv:
+    """The AEC form of the env (PettingZoo's ``parallel_to_aec``; see ``MarketAECEnv``)."""
+    return MarketAECEnv(parallel_env(**kwargs))
 
 
 raw_env = MarketParallelEnv

@@ -1,4 +1,10 @@
-"""Rendering: ``"ansi"`` here; other modes plug in from above (``viz/``) through a registry.
+"""Rendering: ``"ansi"`` and ``"human"`` here; other modes plug in from above (``viz/``) through
+a registry.
+
+- ``"ansi"``: ``render()`` returns the text picture (``ansi(frame)``).
+- ``"human"``: the same picture printed to stdout; the joint and parallel envs print it at every
+  ``reset`` and ``step`` (Gymnasium's convention for ``"human"``), ``render()`` prints it again
+  and returns None. There is no window: the package draws images only through ``viz/``.
 
 Envs sit below ``viz/`` and must not import it, so the hook points up by registration instead:
 
@@ -14,6 +20,7 @@ Envs sit below ``viz/`` and must not import it, so the hook points up by registr
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -23,7 +30,8 @@ import numpy as np
 from hltl_env.errors import HLTLError
 from hltl_env.spec.monitor import STATUS_NAMES
 
-RENDER_MODES: list[str] = ["ansi"]
+BUILT_IN_MODES = ("ansi", "human")
+RENDER_MODES: list[str] = list(BUILT_IN_MODES)
 _FACTORIES: dict[str, Callable[[Any], Any]] = {}
 STATUS = STATUS_NAMES  # by status code: pending, done, failed, inactive
 
@@ -55,20 +63,25 @@ class Renderer(Protocol):
 
 def register_renderer(mode: str, factory: Callable[[Any], Renderer]) -> None:
     """Make ``render_mode=mode`` available on every market env (``factory(env)`` per env)."""
-    if mode == "ansi":
-        raise HLTLError("render mode 'ansi' is built in and cannot be replaced")
+    if mode in BUILT_IN_MODES:
+        raise HLTLError(f"render mode {mode!r} is built in and cannot be replaced")
     _FACTORIES[mode] = factory
     if mode not in RENDER_MODES:
         RENDER_MODES.append(mode)
 
 
 def make_renderer(env: Any, mode: str | None, renderer: Any = None) -> Any:
-    """The renderer an env uses for ``mode`` (``None`` for ``"ansi"`` and for no rendering)."""
-    if mode is None or (mode == "ansi" and renderer is None):
+    """The renderer an env uses for ``mode`` (``None`` for the built-in modes and for no
+    rendering); ``HLTLError`` for an unknown mode or a renderer without ``render(frame)``."""
+    if renderer is not None and not callable(getattr(renderer, "render", None)):
+        raise HLTLError(f"renderer {type(renderer).__name__} {renderer!r:.60} has no "
+                        "render(frame) method")
+    if mode is not None and not isinstance(mode, str):
+        raise HLTLError(f"render_mode must be None or a string (available: "
+                        f"{', '.join(RENDER_MODES)}), got {type(mode).__name__} {mode!r:.60}")
+    if mode is None or (mode in BUILT_IN_MODES and renderer is None):
         return None
     if renderer is not None:
-        if not callable(getattr(renderer, "render", None)):
-            raise HLTLError(f"renderer {renderer!r} has no render(frame) method")
         return renderer
     if mode not in _FACTORIES:
         raise HLTLError(f"unknown render_mode {mode!r} (available: {', '.join(RENDER_MODES)}; "
@@ -82,7 +95,36 @@ def render_frame(frame: Frame, mode: str | None, renderer: Any) -> Any:
         return renderer.render(frame)
     if mode == "ansi":
         return ansi(frame)
+    if mode == "human":
+        sys.stdout.write(ansi(frame))
+        sys.stdout.flush()
     return None
+
+
+class RendererState:
+    """Pickling and deep-copying of an env with a renderer.
+
+    A renderer built from a registered factory may hold what cannot be copied (a Rerun
+    recording stream, an open figure): the copy leaves it out and builds its own on load. A
+    ``renderer=`` object passed in by the user is copied with the env.
+    """
+
+    render_mode: str | None
+    _renderer: Any
+    _renderer_given: bool
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        if not state.get("_renderer_given", True) and state.get("_renderer") is not None:
+            state["_renderer"] = None
+            state["_rebuild_renderer"] = True
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        rebuild = state.pop("_rebuild_renderer", False)
+        self.__dict__.update(state)
+        if rebuild:
+            self._renderer = make_renderer(self, self.render_mode)
 
 
 def close_renderer(renderer: Any) -> None:

@@ -132,7 +132,7 @@ def test_spec_is_accepted_as_name_path_dict_or_spec_object():
 @pytest.mark.parametrize("kwargs, message", [
     ({"reward": "dense"}, "unknown reward 'dense'"),
     ({"action_mode": "teleport"}, "unknown action_mode 'teleport'"),
-    ({"max_steps": 0}, "max_steps must be a positive int"),
+    ({"max_steps": 0}, "max_steps must be an int from 1 to"),
     ({"spec": None}, "needs spec="),
     ({"map": "mall"}, "unknown map 'mall'"),
 ])
