@@ -19,7 +19,6 @@ import hashlib
 import json
 import os
 import re
-import tempfile
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from hltl_env.errors import TranslationError
+from hltl_env.files import write_text_atomic
 
 
 class LLMError(TranslationError):
@@ -208,23 +208,8 @@ class Cassette:
                 "exchanges": sorted(self.entries.values(), key=order)}
 
     def save(self, path: str | Path | None = None) -> Path:
-        p = Path(path or self.path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(p, json.dumps(self.to_json(), indent=2, ensure_ascii=False) + "\n")
-        return p
-
-
-def atomic_write(path: Path, text: str) -> None:
-    """Write through a temporary file in the same directory and rename: all or nothing."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        return write_text_atomic(path or self.path,
+                                 json.dumps(self.to_json(), indent=2, ensure_ascii=False) + "\n")
 
 
 class CassetteLLM:

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env.errors import HLTLError
+from hltl_env.files import write_bytes_atomic
 from hltl_env.rl.automata import AutomataStepper, Config
 from hltl_env.spec import REWARDS, CompiledSpec, load_spec
 from hltl_env.world import WorldMap, load_map
@@ -314,18 +315,12 @@ class CRMAgent:
 
     def save(self, path: str | Path) -> Path:
         """Pickle the Q-table and settings (load only files you wrote: pickle runs code)."""
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
         data = {"format": FORMAT, "kwargs": self.kwargs, "alpha": self.alpha,
                 "epsilon": self.epsilon, "counterfactual": self.counterfactual,
                 "replays": self.replays, "max_configs": self.max_configs, "q_init": self.q_init, "seed": self.seed,
                 "Q": self.Q, "registry": self.registry, "roots": sorted(self._roots), "stats": self.stats,
                 "rng": self.rng.bit_generator.state}
-        tmp = p.with_name(p.name + ".tmp")
-        with tmp.open("wb") as f:
-            pickle.dump(data, f, protocol=pickle.HIGHEST_PROTOCOL)
-        tmp.replace(p)
-        return p
+        return write_bytes_atomic(path, pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
 
     @classmethod
     def load(cls, path: str | Path) -> CRMAgent:

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.files import write_text_atomic
 from hltl_env.rl.adapters import FlatObsParallelEnv, flat_obs
 from hltl_env.rl.evaluate import EvalResult, Policy, agent_views, evaluate
 
@@ -73,7 +74,7 @@ def _torch_threads(threads: int) -> None:
 
 
 def _save_meta(path: Path, meta: dict[str, Any]) -> None:
-    path.with_suffix(".json").write_text(json.dumps(meta, indent=1, default=str) + "\n")
+    write_text_atomic(path.with_suffix(".json"), json.dumps(meta, indent=1, default=str) + "\n")
 
 
 # -- MaskablePPO, joint control ------------------------------------------------------------------
