@@ -195,6 +195,11 @@ def best_of(rounds: int, run_env, run_base):
     return te, tb, schedule
 
 
+def mean_episode(steps: int, ended: float) -> str:
+    """Steps per finished episode, or "> steps" when none finished in the timed run."""
+    return f"{steps / ended:.0f}" if ended else f"> {steps}"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", default="opp_task1")
@@ -238,8 +243,8 @@ def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
         te, tb, ends = best_of(args.rounds,
                                lambda e=env, p=parallel: time_single(e, actions, p),
                                lambda s, b=base, p=parallel: time_single(b, actions, p, s))
-        eps = max(1, sum(ends))
-        rows.append((name, args.steps / te, args.steps / tb, args.steps / eps, "ratio"))
+        rows.append((name, args.steps / te, args.steps / tb, mean_episode(args.steps, sum(ends)),
+                     "ratio"))
 
     for N in args.sizes:
         steps = max(20, min(2000, args.vec_env_steps // N))
@@ -247,8 +252,8 @@ def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
         env, base = HLTLMarketVectorEnv(num_envs=N, core=core), BareVector(core, N)
         te, tb, ends = best_of(args.rounds, lambda e=env, a=acts: time_vector(e, a),
                                lambda s, b=base, a=acts: time_vector(b, a, s))
-        eps = max(1, sum(len(e) for e in ends))
-        rows.append((f"vector env N={N}", N * steps / te, N * steps / tb, N * steps / eps,
+        rows.append((f"vector env N={N}", N * steps / te, N * steps / tb,
+                     mean_episode(steps, sum(len(e) for e in ends) / N),
                      "absolute" if N == 4096 else None))
 
     table = Table(title=f"env steps/s on {args.spec} / {core.world.name}, semantics="
@@ -265,7 +270,7 @@ def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
             target, passed = "-", None
         ok &= passed is not False
         result = "-" if passed is None else ("[green]PASS" if passed else "[red]FAIL")
-        table.add_row(name, f"{se:,.0f}", f"{sb:,.0f}", f"{se / sb:.0%}", f"{ep_len:.0f}",
+        table.add_row(name, f"{se:,.0f}", f"{sb:,.0f}", f"{se / sb:.0%}", ep_len,
                       target, result)
     console.print(table)
     return ok
