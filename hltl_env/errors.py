@@ -21,6 +21,10 @@ class ParseError(HLTLError):
         self.text, self.line, self.column = text, line, column
 
 
+class FormulaError(HLTLError, ValueError):
+    """A formula built wrongly in Python (a constructor given a non-formula) or over a limit."""
+
+
 class SpecError(HLTLError):
     """An invalid hierarchical spec.
 

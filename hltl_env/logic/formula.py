@@ -5,6 +5,10 @@ are identity-fast). Constructors apply only rewrites that are sound on *finite* 
 ``F F a = F a`` and ``X false = false``, but never ``X true = true`` (``X true`` means "a next
 position exists") nor ``WX false = false`` (that means "this is the last position").
 
+Every walk over a formula (printing, NNF, co-safety, substitution, evaluation, translation) is
+iterative, so formulas thousands of levels deep work as well as shallow ones; only the parser
+bounds a formula's size (see :mod:`hltl_env.logic.parser`).
+
 Printing uses Spot's syntax and precedences, so ``parse(str(f)) == f`` here and Spot reads the same
 formula: our strong ``X`` prints as ``X`` (the sc-LTL reading Spot uses for co-safe formulas) and
 weak next prints as ``!X !phi``. ``f.to_str(spot_ltlf=True)`` writes Spot's LTLf spelling instead
@@ -13,10 +17,13 @@ weak next prints as ``!X !phi``. ``f.to_str(spot_ltlf=True)`` writes Spot's LTLf
 
 from __future__ import annotations
 
+import functools
 import re
 import weakref
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Hashable, Iterable, Mapping
 from typing import Any
+
+from hltl_env.errors import FormulaError
 
 # Operator tags. Leaves: "ap", "true", "false".
 _UNARY = ("!", "X", "WX", "F", "G")
@@ -51,7 +58,7 @@ class Formula:
     ``name`` the proposition of an ``ap``. Instances are interned and immutable.
     """
 
-    __slots__ = ("op", "args", "name", "aps", "_key", "_str", "__weakref__")
+    __slots__ = ("op", "args", "name", "aps", "_key", "_str", "_neg", "__weakref__")
 
     op: str
     args: tuple[Formula, ...]
@@ -68,7 +75,11 @@ class Formula:
         raise AttributeError("Formula is immutable")
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
-        return (_make, (self.op, self.args, self.name))
+        # a flat node list, not nested (op, args): pickle would recurse once per level
+        nodes = _postorder(self)
+        index = {id(g): i for i, g in enumerate(nodes)}
+        flat = tuple((g.op, g.name, tuple(index[id(a)] for a in g.args)) for g in nodes)
+        return (_unflatten, (flat,))
 
     def __copy__(self) -> Formula:
         return self
@@ -108,9 +119,8 @@ class Formula:
 
     def is_propositional(self) -> bool:
         """No temporal operator: the formula only looks at the current letter."""
-        if self.op in _TEMPORAL_UNARY or self.op in _BINARY_TEMPORAL:
-            return False
-        return all(a.is_propositional() for a in self.args)
+        return not any(g.op in _TEMPORAL_UNARY or g.op in _BINARY_TEMPORAL
+                       for g in _postorder(self))
 
     def nnf(self) -> Formula:
         """Negation normal form: ``!`` only on atoms; ``->``, ``<->``, ``xor`` expanded.
@@ -118,7 +128,7 @@ class Formula:
         Uses the finite-trace dualities ``!X = WX !``, ``!F = G !``, ``!(a U b) = !a R !b``,
         ``!(a W b) = !a M !b``.
         """
-        return _nnf(self, False, {})
+        return _nnf(self)
 
     def is_cosafe(self) -> bool:
         """Syntactic guarantee (Spot's ``is_syntactic_guarantee``), judged after :meth:`nnf`.
@@ -130,43 +140,91 @@ class Formula:
 
     def substitute(self, mapping: Mapping[str, str | Formula]) -> Formula:
         """Replace atomic propositions: values are new proposition names or formulas."""
-        table = {k: (atom(v) if isinstance(v, str) else v) for k, v in mapping.items()}
+        if not isinstance(mapping, Mapping):
+            raise FormulaError(f"substitute() needs a mapping of proposition names, not "
+                               f"{type(mapping).__name__}")
+        table: dict[str, Formula] = {}
+        for k, v in mapping.items():
+            if not isinstance(k, str):
+                raise FormulaError(f"substitute(): key {k!r} is not a proposition name")
+            table[k] = atom(v) if isinstance(v, str) else _check(v, "substitute()")
         memo: dict[Formula, Formula] = {}
-
-        def go(f: Formula) -> Formula:
-            r = memo.get(f)
-            if r is None:
-                if f.op == "ap":
-                    r = table.get(f.name, f)  # type: ignore[arg-type]
-                elif not f.args:
-                    r = f
-                else:
-                    r = _build(f.op, [go(a) for a in f.args])
-                memo[f] = r
-            return r
-
-        return go(self)
+        for f in _postorder(self):
+            if f.op == "ap":
+                r = table.get(f.name, f)  # type: ignore[arg-type]
+            elif not f.args:
+                r = f
+            else:
+                r = _build(f.op, [memo[a] for a in f.args])
+            memo[f] = r
+        return memo[self]
 
     def subformulas(self) -> Iterable[Formula]:
         """Every distinct subformula, children before parents."""
-        seen: set[int] = set()
-        out: list[Formula] = []
-
-        def go(f: Formula) -> None:
-            if id(f) in seen:
-                return
-            seen.add(id(f))
-            for a in f.args:
-                go(a)
-            out.append(f)
-
-        go(self)
-        return out
+        return _postorder(self)
 
     @property
     def size(self) -> int:
         """Number of nodes of the formula tree (shared subtrees counted each time)."""
-        return 1 + sum(a.size for a in self.args)
+        sizes: dict[int, int] = {}
+        for g in _postorder(self):
+            sizes[id(g)] = 1 + sum(sizes[id(a)] for a in g.args)
+        return sizes[id(self)]
+
+    @property
+    def depth(self) -> int:
+        """Nesting depth: 1 for an atom or a constant."""
+        depths: dict[int, int] = {}
+        for g in _postorder(self):
+            depths[id(g)] = 1 + max((depths[id(a)] for a in g.args), default=0)
+        return depths[id(self)]
+
+
+def _postorder(f: Formula) -> list[Formula]:
+    """Every distinct subformula of ``f``, children (left to right) before parents; iterative."""
+    seen = {id(f)}
+    out: list[Formula] = []
+    stack: list[tuple[Formula, int]] = [(f, 0)]
+    while stack:
+        g, i = stack[-1]
+        if i < len(g.args):
+            stack[-1] = (g, i + 1)
+            a = g.args[i]
+            if id(a) not in seen:
+                seen.add(id(a))
+                stack.append((a, 0))
+        else:
+            stack.pop()
+            out.append(g)
+    return out
+
+
+def memo_postorder(root: Hashable, children: Callable[[Any], Iterable[Hashable]],
+                   combine: Callable[[Any], Any], memo: dict) -> Any:
+    """``memo[root]`` for a recursive definition, evaluated without recursion.
+
+    ``children(key)`` lists the keys ``combine(key)`` reads from ``memo``; they are computed
+    first, in the given order (so side effects happen in the order a recursive version would
+    have them), each once.
+    """
+    stack: list[tuple[Hashable, bool]] = [(root, False)]
+    while stack:
+        key, ready = stack.pop()
+        if key in memo:
+            continue
+        if ready:
+            memo[key] = combine(key)
+            continue
+        stack.append((key, True))
+        stack.extend((c, False) for c in reversed(list(children(key))) if c not in memo)
+    return memo[root]
+
+
+def _unflatten(flat: tuple[tuple[str, str | None, tuple[int, ...]], ...]) -> Formula:
+    built: list[Formula] = []
+    for op, name, kids in flat:
+        built.append(_make(op, tuple(built[i] for i in kids), name))
+    return built[-1]
 
 
 # ---- interning ------------------------------------------------------------------------------
@@ -189,15 +247,13 @@ def _make(op: str, args: tuple[Formula, ...] = (), name: str | None = None) -> F
         sa(f, "aps", frozenset((name,)))
         sa(f, "_key", (0, name, 0))
     else:
-        aps: frozenset[str] = frozenset()
-        for a in args:
-            aps = aps | a.aps
-        sa(f, "aps", aps)
+        sa(f, "aps", args[0].aps if len(args) == 1 else frozenset().union(*(a.aps for a in args)))
         if op == "!" and args[0].op == "ap":
             sa(f, "_key", (0, args[0].name, 1))  # !a sorts right after a
         else:
             sa(f, "_key", (1, _RANK[op], tuple(a._key for a in args)))
     sa(f, "_str", None)
+    sa(f, "_neg", None)
     _TABLE[key] = f
     return f
 
@@ -208,33 +264,100 @@ FALSE = _make("false")
 
 # ---- simplifying constructors ---------------------------------------------------------------
 
+def _check(f: Any, where: str) -> Formula:
+    if not isinstance(f, Formula):
+        raise FormulaError(f"{where}: expected a Formula (build one with parse() or the "
+                           f"constructors), got {type(f).__name__} {_short(f)}")
+    return f
+
+
+def _short(x: Any) -> str:
+    r = repr(x)
+    return r if len(r) <= 60 else r[:57] + "..."
+
+
 def atom(name: str) -> Formula:
     """The atomic proposition ``name`` (any non-empty string; printing quotes it when needed)."""
     if not isinstance(name, str) or not name:
-        raise ValueError("an atomic proposition needs a non-empty name")
+        raise FormulaError(f"an atomic proposition needs a non-empty string name, got "
+                           f"{_short(name)}")
     return _make("ap", (), name)
 
 
+def _link(f: Formula, g: Formula) -> Formula:
+    """Remember that ``g`` is ``Not(f)`` and ``f`` is ``Not(g)``; returns ``g``."""
+    object.__setattr__(f, "_neg", g)
+    object.__setattr__(g, "_neg", f)
+    return g
+
+
 def Not(f: Formula) -> Formula:  # noqa: N802 - operator constructors read like the logic
-    """``!f``; removes double negation and pushes through next: ``!X f = WX !f``."""
-    op = f.op
-    if op == "true":
-        return FALSE
-    if op == "false":
-        return TRUE
-    if op == "!":
-        return f.args[0]
-    if op == "X":
-        return WX(Not(f.args[0]))
-    if op == "WX":
-        return X(Not(f.args[0]))
-    return _make("!", (f,))
+    """``!f``; removes double negation and pushes through next: ``!X f = WX !f``.
+
+    Each formula remembers its negation, so negating a chain of nexts is linear overall.
+    """
+    r = f._neg if isinstance(f, Formula) else _check(f, "Not")
+    if r is not None:
+        return r
+    chain = []
+    g = f
+    while g.op in ("X", "WX") and g._neg is None:  # iterative: chains may be thousands deep
+        chain.append(g)
+        g = g.args[0]
+    if g._neg is not None:
+        r = g._neg
+    elif g.op == "true":
+        r = _link(g, FALSE)
+    elif g.op == "false":
+        r = _link(g, TRUE)
+    elif g.op == "!":
+        r = _link(g, g.args[0])
+    else:
+        r = _link(g, _make("!", (g,)))
+    for h in reversed(chain):
+        r = _link(h, WX(r) if h.op == "X" else X(r))
+    return r
+
+
+def _sort_key(g: Formula) -> Any:
+    return g._key
+
+
+def _cmp_keys(x: tuple, y: tuple) -> int:
+    """Compare two nested ``_key`` tuples like ``<`` does, without recursion."""
+    stack = [(x, y, 0)]
+    while stack:
+        a, b, i = stack[-1]
+        if i >= len(a) or i >= len(b):
+            stack.pop()
+            if len(a) != len(b):
+                return -1 if len(a) < len(b) else 1
+            continue
+        stack[-1] = (a, b, i + 1)
+        u, v = a[i], b[i]
+        if u is v:
+            continue
+        if isinstance(u, tuple) and isinstance(v, tuple):
+            stack.append((u, v, 0))
+        elif u != v:
+            return -1 if u < v else 1
+    return 0
+
+
+def _sorted_args(items: Iterable[Formula]) -> tuple[Formula, ...]:
+    try:
+        return tuple(sorted(items, key=_sort_key))
+    except RecursionError:  # keys of formulas deeper than the C recursion limit
+        return tuple(sorted(items, key=functools.cmp_to_key(
+            lambda f, g: _cmp_keys(f._key, g._key))))
 
 
 def _nary(op: str, fs: Iterable[Formula]) -> Formula:
     unit, zero = (TRUE, FALSE) if op == "&" else (FALSE, TRUE)
     items: dict[Formula, None] = {}
     for f in fs:
+        if not isinstance(f, Formula):
+            _check(f, "And" if op == "&" else "Or")
         if f.op == op:
             for g in f.args:
                 items[g] = None
@@ -249,7 +372,7 @@ def _nary(op: str, fs: Iterable[Formula]) -> Formula:
     for g in items:
         if g.op == "!" and g.args[0] in items:
             return zero  # a & !a = false, a | !a = true
-    return _make(op, tuple(sorted(items, key=lambda g: g._key)))
+    return _make(op, _sorted_args(items))
 
 
 def And(*fs: Formula) -> Formula:  # noqa: N802
@@ -264,6 +387,8 @@ def Or(*fs: Formula) -> Formula:  # noqa: N802
 
 def Implies(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """``a -> b``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "Implies")
     if a is TRUE:
         return b
     if a is FALSE or b is TRUE or a is b:
@@ -275,6 +400,8 @@ def Implies(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def Equiv(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """``a <-> b``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "Equiv")
     if a is b:
         return TRUE
     for x, y in ((a, b), (b, a)):
@@ -287,6 +414,8 @@ def Equiv(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def Xor(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """``a xor b``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "Xor")
     if a is b:
         return FALSE
     for x, y in ((a, b), (b, a)):
@@ -299,6 +428,8 @@ def Xor(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def X(f: Formula) -> Formula:  # noqa: N802
     """Strong next: a next position exists and ``f`` holds there. ``X false = false``."""
+    if not isinstance(f, Formula):
+        _check(f, "X")
     if f is FALSE:
         return FALSE
     return _make("X", (f,))
@@ -306,6 +437,8 @@ def X(f: Formula) -> Formula:  # noqa: N802
 
 def WX(f: Formula) -> Formula:  # noqa: N802
     """Weak next: no next position, or ``f`` holds there. ``WX true = true``."""
+    if not isinstance(f, Formula):
+        _check(f, "WX")
     if f is TRUE:
         return TRUE
     return _make("WX", (f,))
@@ -313,6 +446,8 @@ def WX(f: Formula) -> Formula:  # noqa: N802
 
 def F(f: Formula) -> Formula:  # noqa: N802
     """Eventually. ``F true = true``, ``F false = false``, ``F F f = F f``."""
+    if not isinstance(f, Formula):
+        _check(f, "F")
     if f.op in ("true", "false", "F"):
         return f
     return _make("F", (f,))
@@ -320,6 +455,8 @@ def F(f: Formula) -> Formula:  # noqa: N802
 
 def G(f: Formula) -> Formula:  # noqa: N802
     """Always (up to the end of the trace). ``G true = true``, ``G false = false``, ``G G = G``."""
+    if not isinstance(f, Formula):
+        _check(f, "G")
     if f.op in ("true", "false", "G"):
         return f
     return _make("G", (f,))
@@ -327,6 +464,8 @@ def G(f: Formula) -> Formula:  # noqa: N802
 
 def U(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """Strong until."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "U")
     if b.op in ("true", "false") or a is b or a is FALSE:
         return b
     if a is TRUE:
@@ -336,6 +475,8 @@ def U(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def R(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """Release (weak): ``!(!a U !b)``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "R")
     if b.op in ("true", "false") or a is b or a is TRUE:
         return b
     if a is FALSE:
@@ -345,6 +486,8 @@ def R(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def W(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """Weak until: ``(a U b) | G a``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "W")
     if b is TRUE or a is TRUE:
         return TRUE
     if a is b or a is FALSE:
@@ -356,6 +499,8 @@ def W(a: Formula, b: Formula) -> Formula:  # noqa: N802
 
 def M(a: Formula, b: Formula) -> Formula:  # noqa: N802
     """Strong release: ``b U (a & b)``."""
+    if not (isinstance(a, Formula) and isinstance(b, Formula)):
+        _check(b if isinstance(a, Formula) else a, "M")
     if b is FALSE or a is FALSE:
         return FALSE
     if a is TRUE or a is b:
@@ -375,47 +520,66 @@ def _build(op: str, args: list[Formula]) -> Formula:
     return _BUILDERS[op](*args)
 
 
+
 # ---- normal forms -------------------------------------------------------------------------
 
 _DUAL = {"&": "|", "|": "&", "X": "WX", "WX": "X", "F": "G", "G": "F",
          "U": "R", "R": "U", "W": "M", "M": "W"}
 
 
-def _nnf(f: Formula, neg: bool, memo: dict[tuple[Formula, bool], Formula]) -> Formula:
-    key = (f, neg)
-    r = memo.get(key)
-    if r is not None:
-        return r
-    op = f.op
-    if op in ("ap", "true", "false"):
-        r = Not(f) if neg else f
-    elif op == "!":
-        r = _nnf(f.args[0], not neg, memo)
-    elif op == "->":
-        a, b = f.args
-        r = _nnf(Or(Not(a), b), neg, memo)
-    elif op in ("<->", "xor"):
-        a, b = f.args
-        if (op == "<->") != neg:  # equivalence
-            r = Or(And(_nnf(a, False, memo), _nnf(b, False, memo)),
-                   And(_nnf(a, True, memo), _nnf(b, True, memo)))
-        else:
-            r = Or(And(_nnf(a, False, memo), _nnf(b, True, memo)),
-                   And(_nnf(a, True, memo), _nnf(b, False, memo)))
-    else:
-        op2 = _DUAL[op] if neg else op
-        r = _build(op2, [_nnf(a, neg, memo) for a in f.args])
-    memo[key] = r
-    return r
+def _nnf(f: Formula) -> Formula:
+    """NNF of ``f`` (iteratively, with the keys ``(subformula, negated)`` memoised)."""
+    derived: dict[tuple[Formula, bool], tuple[Any, ...]] = {}
+
+    def needs(key: tuple[Formula, bool]) -> tuple[Any, ...]:
+        d = derived.get(key)
+        if d is None:
+            g, neg = key
+            op = g.op
+            if op in ("ap", "true", "false"):
+                d = ()
+            elif op == "!":
+                d = ((g.args[0], not neg),)
+            elif op == "->":
+                d = ((Or(Not(g.args[0]), g.args[1]), neg),)
+            elif op in ("<->", "xor"):
+                a, b = g.args
+                d = ((a, False), (b, False), (a, True), (b, True))
+            else:
+                d = tuple((a, neg) for a in g.args)
+            derived[key] = d
+        return d
+
+    def combine(key: tuple[Formula, bool]) -> Formula:
+        g, neg = key
+        op = g.op
+        if op in ("ap", "true", "false"):
+            return Not(g) if neg else g
+        d = derived[key]
+        if op in ("!", "->"):
+            return memo[d[0]]
+        if op in ("<->", "xor"):
+            pa, pb, na, nb = (memo[k] for k in d)
+            if (op == "<->") != neg:  # equivalence
+                return Or(And(pa, pb), And(na, nb))
+            return Or(And(pa, nb), And(na, pb))
+        return _build(_DUAL[op] if neg else op, [memo[k] for k in d])
+
+    memo: dict[tuple[Formula, bool], Formula] = {}
+    return memo_postorder((f, False), needs, combine, memo)
 
 
 _COSAFE_OPS = frozenset({"ap", "true", "false", "&", "|", "X", "F", "U", "M"})
 
 
 def _cosafe(f: Formula) -> bool:
-    if f.op == "!":
-        return f.args[0].op == "ap"
-    return f.op in _COSAFE_OPS and all(_cosafe(a) for a in f.args)
+    for g in _postorder(f):
+        if g.op == "!":
+            if g.args[0].op != "ap":
+                return False
+        elif g.op not in _COSAFE_OPS:
+            return False
+    return True
 
 
 # ---- printer ------------------------------------------------------------------------------
@@ -430,35 +594,49 @@ def _prec(f: Formula, ltlf: bool) -> int:
     return _PREC.get(f.op, _TOP)
 
 
-def _wrap(f: Formula, need: int, ltlf: bool) -> str:
-    s = _to_str(f, ltlf)
-    return f"({s})" if _prec(f, ltlf) < need else s
-
-
-def _unary(opname: str, f: Formula, ltlf: bool) -> str:
-    s = _wrap(f, _TOP, ltlf)
-    if opname == "!" or s.startswith("("):
-        return opname + s
-    return f"{opname} {s}"
-
-
 def _to_str(f: Formula, ltlf: bool) -> str:
-    op = f.op
-    if op == "ap":
-        return quote_atom(f.name)  # type: ignore[arg-type]
-    if op in ("true", "false"):
-        return op
-    if op == "!":
-        return _unary("!", f.args[0], ltlf)
-    if op == "X":
-        return _unary("X[!]" if ltlf else "X", f.args[0], ltlf)
-    if op == "WX":
-        if ltlf:
-            return _unary("X", f.args[0], ltlf)
-        return "!" + _unary("X", Not(f.args[0]), ltlf)
-    if op in ("F", "G"):
-        return _unary(op, f.args[0], ltlf)
-    # Like Spot's printer: every operand that is itself a binary operation gets parentheses,
-    # so the text never depends on the reader knowing the precedence table.
-    sep = f" {op} "
-    return sep.join(_wrap(a, _TOP, ltlf) for a in f.args)
+    """Print iteratively: a work stack of formulas still to print and literal text."""
+    out: list[str] = []
+    stack: list[Formula | str] = [f]
+    while stack:
+        g = stack.pop()
+        if isinstance(g, str):
+            out.append(g)
+            continue
+        op = g.op
+        if op == "ap":
+            out.append(quote_atom(g.name))  # type: ignore[arg-type]
+            continue
+        if op in ("true", "false"):
+            out.append(op)
+            continue
+        if op in _UNARY:
+            child = g.args[0]
+            if op == "X":
+                name = "X[!]" if ltlf else "X"
+            elif op == "WX" and ltlf:
+                name = "X"
+            elif op == "WX":
+                name, child = "!X", Not(child)
+            else:
+                name = op
+            wrapped = _prec(child, ltlf) < _TOP
+            # like "!a", "X(a | b)", "F a": a space unless "!" or a parenthesis follows
+            out.append(name if op == "!" or wrapped else name + " ")
+            if wrapped:
+                stack.extend((")", child, "("))
+            else:
+                stack.append(child)
+            continue
+        # Like Spot's printer: every operand that is itself a binary operation gets parentheses,
+        # so the text never depends on the reader knowing the precedence table.
+        sep = f" {op} "
+        for i in range(len(g.args) - 1, -1, -1):
+            a = g.args[i]
+            if _prec(a, ltlf) < _TOP:
+                stack.extend((")", a, "("))
+            else:
+                stack.append(a)
+            if i:
+                stack.append(sep)
+    return "".join(out)

@@ -40,6 +40,9 @@ from hltl_env.errors import ParseError
 from hltl_env.logic import formula as fm
 from hltl_env.logic.formula import Formula
 
+#: Longest formula text ``parse`` accepts (characters); a 4000-term conjunction is ~40 000.
+MAX_FORMULA_LENGTH = 100_000
+
 _GRAMMAR = r"""
 ?start: impl
 
@@ -48,13 +51,13 @@ _GRAMMAR = r"""
      | orx _EQUIV impl        -> equiv
 
 ?orx: xorx
-    | orx _OR xorx            -> or_
+    | xorx (_OR xorx)+        -> or_
 
 ?xorx: andx
      | xorx _XOR andx         -> xor
 
 ?andx: binx
-     | andx _AND binx         -> and_
+     | binx (_AND binx)+      -> and_
 
 ?binx: unary
      | unary _UNTIL binx      -> until
@@ -156,13 +159,13 @@ class _ToFormula(Transformer):
         return fm.Equiv(c[0], c[1])
 
     def or_(self, c: list[Formula]) -> Formula:
-        return fm.Or(c[0], c[1])
+        return fm.Or(*c)  # a whole chain a | b | ... at once: linear, not quadratic
 
     def xor(self, c: list[Formula]) -> Formula:
         return fm.Xor(c[0], c[1])
 
     def and_(self, c: list[Formula]) -> Formula:
-        return fm.And(c[0], c[1])
+        return fm.And(*c)
 
     def until(self, c: list[Formula]) -> Formula:
         return fm.U(c[0], c[1])
@@ -304,18 +307,39 @@ def _convert(text: str, e: UnexpectedInput) -> ParseError:
     return _error(text, line, col, f"unexpected character {_show(ch)}", _expected(allowed))
 
 
-def _run(text: str, tree: bool) -> Any:
+def _tokens(tree: lark.Tree, types: tuple[str, ...]) -> list[Token]:
+    """The tokens of ``types`` in ``tree``, left to right (iterative: trees can be deep)."""
+    out: list[Token] = []
+    stack: list[Any] = [tree]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, lark.Tree):
+            stack.extend(reversed(t.children))
+        elif isinstance(t, Token) and t.type in types:
+            out.append(t)
+    return out
+
+
+def _check_text(text: Any) -> None:
     if not isinstance(text, str):
-        raise ParseError(f"a formula must be a string, not {type(text).__name__}", text=str(text))
+        shown = repr(text)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise ParseError(f"a formula must be a string, not {type(text).__name__} {shown}",
+                         text=shown)
+    if len(text) > MAX_FORMULA_LENGTH:
+        raise ParseError(f"formula too long: {len(text)} characters (at most "
+                         f"{MAX_FORMULA_LENGTH}); split it into several nodes", text=text[:80])
+
+
+def _run(text: str, tree: bool) -> Any:
+    _check_text(text)
     if not text.strip():
         raise _error(text, 1, 1, "empty formula", _FORMULA_START)
     try:
         result = _parser(tree).parse(text)
         if tree:
-            for tok in result.scan_values(lambda t: isinstance(t, Token) and t.type == "BADATOM"):
-                raise _BadAtom(tok)
-            for tok in result.scan_values(lambda t: isinstance(t, Token) and t.type == "QUOTED"):
-                if tok == '""':
+            for tok in _tokens(result, ("BADATOM", "QUOTED")):
+                if tok.type == "BADATOM" or tok == '""':
                     raise _BadAtom(tok)
         return result
     except _BadAtom as b:
@@ -335,9 +359,22 @@ def _run(text: str, tree: bool) -> Any:
 
 
 @functools.lru_cache(maxsize=4096)
-def parse(text: str) -> Formula:
-    """Parse an LTL formula written in Spot's syntax; raises ParseError with line and column."""
+def _parse_cached(text: str) -> Formula:
     return _run(text, False)
+
+
+def parse(text: str) -> Formula:
+    """Parse an LTL formula written in Spot's syntax; raises ParseError with line and column.
+
+    ``text`` must be a string of at most ``MAX_FORMULA_LENGTH`` characters. Nesting depth is
+    not limited (the parser and every walk over the result are iterative).
+    """
+    _check_text(text)
+    return _parse_cached(text)
+
+
+parse.cache_clear = _parse_cached.cache_clear  # type: ignore[attr-defined]
+parse.cache_info = _parse_cached.cache_info  # type: ignore[attr-defined]
 
 
 def atom_positions(text: str) -> dict[str, list[tuple[int, int]]]:
@@ -347,7 +384,7 @@ def atom_positions(text: str) -> dict[str, list[tuple[int, int]]]:
     """
     tree = _run(text, True)
     out: dict[str, list[tuple[int, int]]] = {}
-    for tok in tree.scan_values(lambda t: isinstance(t, Token) and t.type in ("NAME", "QUOTED")):
+    for tok in _tokens(tree, ("NAME", "QUOTED")):
         name = str(tok) if tok.type == "NAME" else _unquote(str(tok))
         out.setdefault(name, []).append((tok.line, tok.column))
     return out

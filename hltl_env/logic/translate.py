@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.errors import FormulaError
 from hltl_env.logic import formula as fm
 from hltl_env.logic.dfa import DFA, Cube, cube_letters
 from hltl_env.logic.formula import Formula
@@ -47,6 +48,26 @@ except ImportError:  # pragma: no cover - depends on the dd build
         return b
 
 BACKEND = _bddmod.__name__
+
+
+def _short(f: Formula) -> str:
+    text = str(f)
+    return repr(text) if len(text) <= 80 else repr(text[:77] + "...")
+
+
+def _expansion_children(g: Formula) -> tuple[Formula, ...]:
+    """The subformulas whose expansions ``B(g)`` uses, in the order it evaluates them."""
+    op = g.op
+    if op in ("X", "WX") or not g.args:
+        return ()
+    if op in ("U", "W", "R", "M"):
+        return (g.args[1], g.args[0])
+    return g.args
+#: Limits of one translation, so a huge formula fails fast with a clear message instead of
+#: running for minutes: temporal subformulas (BDD obligation variables) and DFA states.
+MAX_OBLIGATIONS = 500
+MAX_DFA_STATES = 5000
+MAX_EDGE_CUBES = 100_000  # disjoint cubes (edge guard terms) out of one state
 # Use the explicit table for minimisation when it has at most this many entries.
 _TABLE_MOORE_LIMIT = 1 << 24
 
@@ -77,6 +98,10 @@ class _Builder:
         key = (strong, g)
         name = self.obl.get(key)
         if name is None:
+            if len(self.obl) >= MAX_OBLIGATIONS:
+                raise FormulaError(
+                    f"formula {_short(self.f)} is too large to translate: more than "
+                    f"{MAX_OBLIGATIONS} temporal subformulas (the limit); split it into nodes")
             name = f"o{len(self.obl)}"
             self.bdd.declare(name)
             self.obl[key] = name
@@ -84,10 +109,17 @@ class _Builder:
         return self.bdd.var(name)
 
     def B(self, g: Formula) -> Any:  # noqa: N802 - the usual name of the expansion
+        """The expansion of ``g``: computed children first, iteratively (formulas can be deep),
+        in the order a recursive definition would visit them (so obligation variables are
+        declared in the same order)."""
         r = self.exp.get(g)
         if r is not None:
             return r
+        return fm.memo_postorder(g, _expansion_children, self._expand, self.exp)
+
+    def _expand(self, g: Formula) -> Any:
         b = self.bdd
+        e = self.exp
         op = g.op
         if op == "ap":
             r = self.apvar[g.name]
@@ -96,40 +128,39 @@ class _Builder:
         elif op == "false":
             r = b.false
         elif op == "!":
-            r = ~self.B(g.args[0])
+            r = ~e[g.args[0]]
         elif op == "&":
             r = b.true
             for a in g.args:
-                r = r & self.B(a)
+                r = r & e[a]
         elif op == "|":
             r = b.false
             for a in g.args:
-                r = r | self.B(a)
+                r = r | e[a]
         elif op == "->":
-            r = ~self.B(g.args[0]) | self.B(g.args[1])
+            r = ~e[g.args[0]] | e[g.args[1]]
         elif op == "<->":
-            r = ~b.apply("xor", self.B(g.args[0]), self.B(g.args[1]))
+            r = ~b.apply("xor", e[g.args[0]], e[g.args[1]])
         elif op == "xor":
-            r = b.apply("xor", self.B(g.args[0]), self.B(g.args[1]))
+            r = b.apply("xor", e[g.args[0]], e[g.args[1]])
         elif op == "X":
             r = self.ob(True, g.args[0])
         elif op == "WX":
             r = self.ob(False, g.args[0])
         elif op == "F":
-            r = self.B(g.args[0]) | self.ob(True, g)
+            r = e[g.args[0]] | self.ob(True, g)
         elif op == "G":
-            r = self.B(g.args[0]) & self.ob(False, g)
+            r = e[g.args[0]] & self.ob(False, g)
         elif op == "U":
-            r = self.B(g.args[1]) | (self.B(g.args[0]) & self.ob(True, g))
+            r = e[g.args[1]] | (e[g.args[0]] & self.ob(True, g))
         elif op == "W":
-            r = self.B(g.args[1]) | (self.B(g.args[0]) & self.ob(False, g))
+            r = e[g.args[1]] | (e[g.args[0]] & self.ob(False, g))
         elif op == "R":
-            r = self.B(g.args[1]) & (self.B(g.args[0]) | self.ob(False, g))
+            r = e[g.args[1]] & (e[g.args[0]] | self.ob(False, g))
         elif op == "M":
-            r = self.B(g.args[1]) & (self.B(g.args[0]) | self.ob(True, g))
+            r = e[g.args[1]] & (e[g.args[0]] | self.ob(True, g))
         else:  # pragma: no cover
             raise AssertionError(op)
-        self.exp[g] = r
         return r
 
     # -- states ----------------------------------------------------------------------------------
@@ -149,24 +180,42 @@ class _Builder:
         return b.let(val, s) == b.true
 
     def split(self, u: Any) -> dict[Any, list[Cube]]:
-        """Successor BDD -> disjoint cubes, for the paths through the proposition levels."""
+        """Successor BDD -> disjoint cubes, for the paths through the proposition levels.
+
+        Iterative over the proposition levels (a formula may have thousands of propositions).
+        """
         memo = self.split_memo.get(u)
         if memo is not None:
             return memo
         b = self.bdd
-        if u == b.true or u == b.false or u.level >= self.k:
-            res = {u: [(0, 0)]}
-        else:
-            i = u.level
-            bit = 1 << i
-            name = self.apnames[i]
+        k = self.k
+        cof: dict[Any, tuple[Any, Any]] = {}
+
+        def children(v: Any) -> tuple[Any, ...]:
+            if v == b.true or v == b.false or v.level >= k:
+                return ()
+            name = self.apnames[v.level]
+            pair = cof[v] = (b.let({name: False}, v), b.let({name: True}, v))
+            return pair
+
+        def combine(v: Any) -> dict[Any, list[Cube]]:
+            if v not in cof:
+                return {v: [(0, 0)]}
+            bit = 1 << v.level
             res: dict[Any, list[Cube]] = {}
-            for s, cubes in self.split(b.let({name: False}, u)).items():
-                res.setdefault(s, []).extend((c | bit, v) for c, v in cubes)
-            for s, cubes in self.split(b.let({name: True}, u)).items():
-                res.setdefault(s, []).extend((c | bit, v | bit) for c, v in cubes)
-        self.split_memo[u] = res
-        return res
+            low, high = cof.pop(v)
+            for s, cubes in self.split_memo[low].items():
+                res.setdefault(s, []).extend((c | bit, x) for c, x in cubes)
+            for s, cubes in self.split_memo[high].items():
+                res.setdefault(s, []).extend((c | bit, x | bit) for c, x in cubes)
+            if len(res) > MAX_DFA_STATES or sum(map(len, res.values())) > MAX_EDGE_CUBES:
+                raise FormulaError(
+                    f"formula {_short(self.f)} is too large to translate: one state has more "
+                    f"than {MAX_DFA_STATES} successors or {MAX_EDGE_CUBES} edge cubes (the "
+                    "limits); split it into smaller nodes")
+            return res
+
+        return fm.memo_postorder(u, children, combine, self.split_memo)
 
     def explore(self) -> tuple[list[bool], list[list[tuple[int, list[Cube]]]]]:
         init = self.ob(True, self.f)
@@ -179,6 +228,11 @@ class _Builder:
             for s, cubes in self.split(self.unfold(states[i])).items():
                 j = index.get(s)
                 if j is None:
+                    if len(states) >= MAX_DFA_STATES:
+                        raise FormulaError(
+                            f"formula {_short(self.f)} is too large to translate: its automaton "
+                            f"has more than {MAX_DFA_STATES} states (the limit); split it into "
+                            "smaller nodes")
                     j = index[s] = len(states)
                     states.append(s)
                 row.append((j, cubes))
@@ -360,7 +414,10 @@ def translate(f: Formula | str, *, minimize: bool = True) -> DFA:
     """
     if isinstance(f, str):
         f = parse(f)
-    return _translate_cached(f, minimize)
+    elif not isinstance(f, Formula):
+        raise FormulaError(f"translate() needs a Formula or a formula string, not "
+                           f"{type(f).__name__}")
+    return _translate_cached(f, bool(minimize))
 
 
 def _cache_clear() -> None:
@@ -374,10 +431,11 @@ translate.cache_info = _translate_cached.cache_info  # type: ignore[attr-defined
 
 def equivalent(f: Formula | str, g: Formula | str) -> bool:
     """Whether ``f`` and ``g`` accept the same finite traces (the DFA of ``f xor g`` is empty)."""
-    if isinstance(f, str):
-        f = parse(f)
-    if isinstance(g, str):
-        g = parse(g)
+    f, g = (parse(x) if isinstance(x, str) else x for x in (f, g))
+    for x in (f, g):
+        if not isinstance(x, Formula):
+            raise FormulaError(f"equivalent() needs Formulas or formula strings, not "
+                               f"{type(x).__name__}")
     if f is g:
         return True
     return not translate(fm.Xor(f, g)).accepting.any()

@@ -35,8 +35,14 @@ import yaml
 from hltl_env import data
 from hltl_env.errors import HLTLError, ParseError, SpecError, SpecWarning, did_you_mean
 from hltl_env.logic import Formula, atom_positions, parse
+from hltl_env.logic.dfa import MAX_TABLE_APS
+from hltl_env.world import yamlsafe
 
 ID = re.compile(r"[a-z][a-z0-9_]*\Z")
+#: Most nodes a spec may have, and most agents + roles (clear errors above; see README).
+MAX_SPEC_NODES = 10_000
+MAX_SPEC_AGENTS = 1_000
+MAX_SPEC_PROPOSITIONS = 10_000
 TOP_KEYS = ("name", "instruction", "description", "map", "agents", "roles", "propositions",
             "root", "nodes")
 
@@ -48,12 +54,19 @@ class Agent:
     start: str | None = None
     type: str | None = None
 
+    def __post_init__(self) -> None:
+        _optional_str(self.start, "Agent start")
+        _optional_str(self.type, "Agent type")
+
 
 @dataclass(frozen=True)
 class Role:
     """A robot slot the planner fills with an agent of ``type`` (one role is one robot)."""
 
     type: str | None = None
+
+    def __post_init__(self) -> None:
+        _optional_str(self.type, "Role type")
 
 
 @dataclass(frozen=True)
@@ -67,6 +80,26 @@ class Proposition:
     region: str | None = None
     agents: tuple[str, ...] | None = None
     description: str = ""
+
+    def __post_init__(self) -> None:
+        _optional_str(self.region, "Proposition region")
+        if self.agents is not None and not (
+                isinstance(self.agents, tuple) and all(isinstance(a, str) for a in self.agents)):
+            raise SpecError(f"Proposition agents must be a tuple of agent ids, got "
+                            f"{_short(self.agents)}")
+        if not isinstance(self.description, str):
+            raise SpecError(f"Proposition description must be a string, got "
+                            f"{_short(self.description)}")
+
+
+def _short(x: Any, limit: int = 60) -> str:
+    r = repr(x)
+    return r if len(r) <= limit else r[:limit - 3] + "..."
+
+
+def _optional_str(value: Any, what: str) -> None:
+    if value is not None and not isinstance(value, str):
+        raise SpecError(f"{what} must be a string, got {type(value).__name__} {_short(value)}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,6 +122,27 @@ class Spec:
     parent: Mapping[str, str | None] = field(default_factory=dict, repr=False)
     level: Mapping[str, int] = field(default_factory=dict, repr=False)
     node_ids: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for what, value in (("name", self.name), ("root", self.root),
+                            ("instruction", self.instruction)):
+            if not isinstance(value, str):
+                raise SpecError(f"Spec {what} must be a string, got {type(value).__name__} "
+                                f"{_short(value)}", file=_file_of(self.source))
+        _optional_str(self.map, "Spec map")
+        if self.source is not None and not isinstance(self.source, str):
+            raise SpecError(f"Spec source must be a path string, got {_short(self.source)}")
+        for what, value, cls in (("nodes", self.nodes, str), ("agents", self.agents, Agent),
+                                 ("roles", self.roles, Role),
+                                 ("propositions", self.propositions, Proposition)):
+            if not isinstance(value, Mapping):
+                raise SpecError(f"Spec {what} must be a mapping, got {type(value).__name__} "
+                                f"{_short(value)}", file=_file_of(self.source))
+            want = "a formula string" if cls is str else f"an {cls.__name__}"
+            for k, v in value.items():
+                if not isinstance(k, str) or not isinstance(v, cls):
+                    raise SpecError(f"Spec {what}: entry {_short(k)}: {_short(v)} must map a "
+                                    f"string id to {want}", file=_file_of(self.source))
 
     @property
     def agent_ids(self) -> tuple[str, ...]:
@@ -117,6 +171,10 @@ class Spec:
 
     def bind(self, binding: Mapping[str, str]) -> Spec:
         """This spec with roles replaced by robots: ``<region>_<role>`` becomes ``<region>_<agent>``."""
+        if not isinstance(binding, Mapping) or not all(
+                isinstance(k, str) and isinstance(v, str) for k, v in binding.items()):
+            raise SpecError(f"bind() needs a mapping of role id -> agent id, got "
+                            f"{_short(binding)}", file=self.source)
         unknown = set(binding) - set(self.roles)
         if unknown:
             raise SpecError(f"cannot bind unknown role(s) {sorted(unknown)} "
@@ -175,31 +233,74 @@ def load_spec(spec: str | Path | Mapping[str, Any] | Spec, world: Any = None) ->
     Propositions ``<region>_<agent>`` are checked against ``world`` (a ``WorldMap``), or against
     the map the spec names when ``world`` is None.
     """
+    world = _world_arg(world)
     if isinstance(spec, Spec):
         return spec if world is None else validate(spec, world)
     if isinstance(spec, Mapping):
         return _from_data(dict(spec), source=None, lines={}, world=world)
-    path = data.resolve("specs", spec)
-    if path is None:
-        raise SpecError(f"no spec file {str(spec)!r} "
-                        f"{did_you_mean(str(spec), data.shipped('specs'))}")
+    if not isinstance(spec, str | Path):
+        raise SpecError(f"load_spec() needs a spec name, a path, a mapping or a Spec, not "
+                        f"{type(spec).__name__} {_short(spec)}")
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
+        path = data.resolve("specs", spec)
+    except (OSError, ValueError):  # a name too long for the file system, a NUL byte, ...
+        path = None
+    if path is None:
+        shown = _short(str(spec), 80)
+        raise SpecError(f"no spec file {shown} "
+                        f"{did_you_mean(str(spec)[:200], data.shipped('specs'))}")
+    try:
+        text = yamlsafe.read_text(path)
+    except (OSError, UnicodeDecodeError, ValueError) as e:
         raise SpecError(f"cannot read spec: {e}", file=str(path)) from None
     raw, lines = _read_yaml(text, str(path))
     return _from_data(raw, source=str(path), lines=lines, world=world)
 
 
+def _world_arg(world: Any) -> Any:
+    """``world`` as a WorldMap (a map name or path is loaded), or None."""
+    if world is None:
+        return None
+    from hltl_env.world import WorldMap, load_map  # the layer below
+
+    if isinstance(world, WorldMap):
+        return world
+    if isinstance(world, str | Path):
+        try:
+            return load_map(world)
+        except HLTLError as e:
+            raise SpecError(f"world: {e}") from None
+    raise SpecError(f"world must be a WorldMap or a map name, not {type(world).__name__} "
+                    f"{_short(world)}")
+
+
+def _file_of(source: Any) -> str | None:
+    return source if isinstance(source, str) else None
+
+
 def save_spec(spec: Spec, path: str | Path) -> Path:
-    """Write ``spec`` as YAML, atomically (a reader never sees a half-written file)."""
+    """Write ``spec`` as YAML, atomically (a reader never sees a half-written file).
+
+    The file gets the permissions a plain ``open(path, "w")`` would give it (the user's umask;
+    an existing file keeps its mode).
+    """
+    if not isinstance(spec, Spec):
+        raise SpecError(f"save_spec() needs a Spec, not {type(spec).__name__}")
+    if not isinstance(path, str | Path):
+        raise SpecError(f"save_spec() needs a path, not {type(path).__name__} {_short(path)}")
     path = Path(path)
     text = yaml.safe_dump(spec.to_dict(), sort_keys=False, allow_unicode=True, width=100)
     path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        mode = path.stat().st_mode & 0o7777
+    except OSError:
+        mode = 0o666 & ~_umask()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+            fh.flush()
+            os.fchmod(fh.fileno(), mode)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -207,17 +308,23 @@ def save_spec(spec: Spec, path: str | Path) -> Path:
     return path
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def _read_yaml(text: str, file: str) -> tuple[dict[str, Any], dict[str, int]]:
-    """Parse YAML, keeping the line of every entry under ``nodes`` for error messages."""
+    """Parse YAML, keeping the line of every entry under ``nodes`` for error messages.
+
+    Aliases, duplicate keys and nesting deeper than ``yamlsafe.MAX_YAML_DEPTH`` are refused.
+    """
     try:
-        tree = yaml.compose(text, Loader=yaml.SafeLoader)
-        raw = yaml.safe_load(text)
+        tree, raw = yamlsafe.load(text)
     except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        problem = getattr(e, "problem", None) or str(e)
-        raise SpecError(f"not valid YAML{where}: {problem}", file=file,
-                        line=mark.line + 1 if mark else None) from None
+        problem, line, col = yamlsafe.problem(e)
+        where = f" (line {line}, column {col})" if line else ""
+        raise SpecError(f"not valid YAML{where}: {problem}", file=file, line=line) from None
     if not isinstance(raw, dict):
         raise SpecError("a spec file must be a YAML mapping with 'root' and 'nodes'", file=file)
     lines: dict[str, int] = {}
@@ -241,12 +348,19 @@ def _from_data(raw: dict[str, Any], source: str | None, lines: dict[str, int],
     for key in ("root", "nodes"):
         if key not in raw:
             raise err(f"missing required key {key!r}")
+    for key in ("name", "instruction", "description", "map", "root"):
+        value = raw.get(key)
+        if value is not None and not isinstance(value, str):
+            raise err(f"'{key}' must be a string, got {type(value).__name__} {_short(value)}",
+                      key)
     nodes = raw["nodes"]
     if not isinstance(nodes, dict) or not nodes:
         raise err("'nodes' must map node ids to formulas", "nodes")
+    if len(nodes) > MAX_SPEC_NODES:
+        raise err(f"too many nodes: {len(nodes)} (at most {MAX_SPEC_NODES})", "nodes")
     for n, text in nodes.items():
         if not isinstance(n, str) or not ID.match(n):
-            raise SpecError(f"node id {n!r} must match [a-z][a-z0-9_]*", file=source,
+            raise SpecError(f"node id {_short(n)} must match [a-z][a-z0-9_]*", file=source,
                             line=lines.get(str(n)))
         if not isinstance(text, str | bool | int):
             raise SpecError("a node's formula must be a string", file=source, node=n,
@@ -276,16 +390,22 @@ def _table(raw: dict, key: str, cls: type, fields: tuple[str, ...], err) -> dict
     table = raw.get(key) or {}
     if not isinstance(table, dict):
         raise err(f"'{key}' must be a mapping of ids to {{{', '.join(fields)}}}", key)
+    if len(table) > MAX_SPEC_AGENTS:
+        raise err(f"too many {key}: {len(table)} (at most {MAX_SPEC_AGENTS})", key)
     out = {}
     for name, entry in table.items():
         if not isinstance(name, str) or not ID.match(name) or "_" in name:
-            raise err(f"{key[:-1]} id {name!r} must match [a-z][a-z0-9]* (no '_': propositions "
+            raise err(f"{key[:-1]} id {_short(name)} must match [a-z][a-z0-9]* (no '_': propositions "
                       f"are <region>_<{key[:-1]}>)", key)
         entry = entry or {}
         if not isinstance(entry, dict) or set(entry) - set(fields):
             bad = sorted(set(entry) - set(fields)) if isinstance(entry, dict) else entry
-            raise err(f"{key[:-1]} {name}: unknown field {bad!r} (allowed: {', '.join(fields)})",
-                      key)
+            raise err(f"{key[:-1]} {name}: unknown field {_short(bad)} (allowed: "
+                      f"{', '.join(fields)})", key)
+        for k, v in entry.items():
+            if v is not None and not isinstance(v, str | int) or isinstance(v, bool):
+                raise err(f"{key[:-1]} {name}: '{k}' must be a name (a string), got "
+                          f"{type(v).__name__} {_short(v)}", key)
         out[name] = cls(**{k: (str(v) if v is not None else None) for k, v in entry.items()})
     return out
 
@@ -295,10 +415,14 @@ def _propositions(raw: dict, err) -> dict[str, Proposition]:
     if not isinstance(table, dict):
         raise err("'propositions' must map names to {region, agents, description}",
                   "propositions")
+    if len(table) > MAX_SPEC_PROPOSITIONS:
+        raise err(f"too many propositions: {len(table)} (at most {MAX_SPEC_PROPOSITIONS})",
+                  "propositions")
     out = {}
     for name, entry in table.items():
         if not isinstance(name, str) or not ID.match(name):
-            raise err(f"proposition name {name!r} must match [a-z][a-z0-9_]*", "propositions")
+            raise err(f"proposition name {_short(name)} must match [a-z][a-z0-9_]*",
+                      "propositions")
         entry = entry or {}
         if isinstance(entry, str):
             entry = {"description": entry}
@@ -306,12 +430,22 @@ def _propositions(raw: dict, err) -> dict[str, Proposition]:
         if not isinstance(entry, dict) or set(entry) - allowed:
             raise err(f"proposition {name}: allowed fields are region, agents, description",
                       "propositions")
-        agents = entry.get("agents")
+        region, agents = entry.get("region"), entry.get("agents")
+        if region is not None and not isinstance(region, str):
+            raise err(f"proposition {name}: 'region' must be one region name (a string), got "
+                      f"{type(region).__name__} {_short(region)}", "propositions")
         if isinstance(agents, str):
             agents = [agents]
-        out[name] = Proposition(region=entry.get("region"),
-                                agents=tuple(agents) if agents else None,
-                                description=str(entry.get("description") or ""))
+        if agents is not None and not (isinstance(agents, list)
+                                       and all(isinstance(a, str) for a in agents)):
+            raise err(f"proposition {name}: 'agents' must be an agent id or a list of agent "
+                      f"ids, got {type(agents).__name__} {_short(agents)}", "propositions")
+        description = entry.get("description")
+        if description is not None and not isinstance(description, str):
+            raise err(f"proposition {name}: 'description' must be a string, got "
+                      f"{_short(description)}", "propositions")
+        out[name] = Proposition(region=region, agents=tuple(agents) if agents else None,
+                                description=description or "")
     return out
 
 
@@ -421,15 +555,20 @@ def validate(spec: Spec, world: Any = None) -> Spec:
             stack.append(c)
     unreached = [n for n in spec.nodes if n not in level]
     if unreached:
-        # a cycle among unreached nodes, or nodes no one refers to
+        # a cycle among unreached nodes, or nodes no one refers to. Each node's parent chain
+        # is walked once overall (``done``), so long chains stay linear.
+        done: set[str] = set()
         for n in unreached:
-            seen, m = [], n
-            while m is not None and m not in seen and m in parent:
-                seen.append(m)
+            seen: dict[str, int] = {}
+            m = n
+            while m is not None and m not in seen and m not in done and m in parent:
+                seen[m] = len(seen)
                 m = parent[m]
             if m in seen:
-                cyc = seen[seen.index(m):] + [m]
+                path = list(seen)
+                cyc = path[seen[m]:] + [m]
                 raise err(f"cycle: {' -> '.join(reversed(cyc))}", n)
+            done.update(seen)
         raise err(f"node {unreached[0]} is not reachable from the root {spec.root}",
                   unreached[0])
 
@@ -439,6 +578,10 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         if not f.is_cosafe():
             raise err(f"formula is not co-safe: {f} (H-LTL nodes are built from atoms, negated "
                       "atoms, &, |, X, F, U and M after pushing negations in)", n)
+        if len(f.aps) > MAX_TABLE_APS:  # the monitor steps a node by one table lookup per letter
+            raise err(f"the formula has {len(f.aps)} propositions; a node may have at most "
+                      f"{MAX_TABLE_APS} (its automaton is tabulated over every letter): split it "
+                      "into child nodes", n)
         same = _composites_at_same_instant(f.nnf(), set(children[n]))
         if same:
             warnings.warn(str(SpecError(

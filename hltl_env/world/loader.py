@@ -20,13 +20,25 @@ def load_map(name_or_path: str | Path) -> WorldMap:
     """
     if isinstance(name_or_path, WorldMap):
         return name_or_path
-    path = data.resolve("maps", name_or_path)
+    if not isinstance(name_or_path, str | Path):
+        shown = repr(name_or_path)
+        raise MapError(f"load_map() needs a map name or a path, not "
+                       f"{type(name_or_path).__name__} {shown[:60]}")
+    try:
+        path = data.resolve("maps", name_or_path)
+    except (OSError, ValueError):  # a name too long for the file system, a NUL byte, ...
+        path = None
     if path is None:
         known = data.shipped("maps")
-        raise MapError(f"unknown map '{name_or_path}': no such file and no shipped map of that "
-                       f"name {did_you_mean(str(name_or_path), known)}")
-    path = path.resolve()
-    st = path.stat()
+        shown = str(name_or_path)
+        shown = repr(shown if len(shown) <= 80 else shown[:77] + "...")
+        raise MapError(f"unknown map {shown}: no such file and no shipped map of that "
+                       f"name {did_you_mean(str(name_or_path)[:200], known)}")
+    try:
+        path = path.resolve()
+        st = path.stat()
+    except (OSError, RuntimeError) as e:
+        raise MapError(f"{path}: cannot read map file: {e}") from None
     key = (str(path), st.st_mtime_ns, st.st_size)
     world = _CACHE.get(key)
     if world is None:

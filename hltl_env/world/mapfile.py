@@ -56,14 +56,17 @@ is an obstacle``.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from hltl_env.errors import MapError, did_you_mean
+from hltl_env.world import yamlsafe
 
 REGION_NAME = re.compile(r"[a-z][a-z0-9]*\Z")
 TOP_KEYS = ("name", "description", "grid", "nodes", "edges", "regions")
@@ -72,6 +75,14 @@ REGION_KEYS = ("cells", "nodes", "synonyms")
 EDGE_KEYS = ("length",)
 
 Path_ = tuple[str | int, ...]
+
+#: Size limits (every table is N x N, so nodes bound memory and load time): nodes after the
+#: corridor expansion, regions, grid cells (width x height, obstacles included) and the summed
+#: area of all rectangles (obstacles and region cells) in one file.
+MAX_MAP_NODES = 2500
+MAX_REGIONS = 256
+MAX_GRID_CELLS = 250_000
+MAX_RECT_AREA = 4_000_000
 
 
 @dataclass
@@ -98,9 +109,10 @@ class MapData:
 def _compose(text: str, source: str) -> tuple[Any, dict[Path_, tuple[int, int]]]:
     """Parse YAML into plain values plus ``{key path: (line, column)}`` (1-based; a mapping
     entry is placed at its key)."""
-    loader = yaml.SafeLoader(text)
     marks: dict[Path_, tuple[int, int]] = {}
+    loader = None
     try:
+        loader = yamlsafe.StrictLoader(text)  # no aliases, depth-limited; NUL -> ReaderError
         root = loader.get_single_node()
 
         def conv(node: yaml.Node, path: Path_) -> Any:
@@ -124,15 +136,13 @@ def _compose(text: str, source: str) -> tuple[Any, dict[Path_, tuple[int, int]]]
             return loader.construct_object(node, deep=True)
 
         value = None if root is None else conv(root, ())
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = e.problem or e.context or "invalid YAML"
-        raise MapError(f"{source}{where}: YAML syntax error: {problem}") from None
     except yaml.YAMLError as e:
-        raise MapError(f"{source}: YAML error: {e}") from None
+        problem, line, col = yamlsafe.problem(e)
+        where = f", line {line}, column {col}" if line else ""
+        raise MapError(f"{source}{where}: YAML syntax error: {problem}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     return value, marks
 
 
@@ -162,6 +172,12 @@ class _Checker:
 
     def __init__(self, source: str, marks: dict[Path_, tuple[int, int]]):
         self.source, self.marks = source, marks
+        self.area = 0  # cells covered by the rectangles read so far
+
+    def nodes_limit(self, path: Path_, count: int, what: str) -> None:
+        if count > MAX_MAP_NODES:
+            raise self.fail(path, f"{what}: {count} nodes, more than {MAX_MAP_NODES} (the limit "
+                                  "of a map's nodes, corridor nodes included)")
 
     def fail(self, path: Path_, msg: str) -> MapError:
         return _err(self.source, path, self.marks, msg)
@@ -202,23 +218,37 @@ class _Checker:
         if x0 < 0 or y0 < 0 or x1 >= w or y1 >= h:
             raise self.fail(path, f"rectangle {value} is out of bounds "
                                   f"(x in 0..{w - 1}, y in 0..{h - 1})")
+        self.area += (x1 - x0 + 1) * (y1 - y0 + 1)
+        if self.area > MAX_RECT_AREA:
+            raise self.fail(path, f"the rectangles cover more than {MAX_RECT_AREA} cells in "
+                                  "total (the limit); merge overlapping rectangles")
         return x0, x1, y0, y1
 
 
 def _kind(value: Any) -> str:
     return {dict: "a mapping", list: "a list", str: "a string", type(None): "nothing"}.get(
-        type(value), f"{type(value).__name__} {value!r}")
+        type(value), f"{type(value).__name__} {_short(value)}")
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    r = repr(value)
+    return r if len(r) <= limit else r[:limit - 3] + "..."
 
 
 def parse_map(data: Any, source: str = "<map>", marks: dict | None = None) -> MapData:
     """Validate a parsed map document (a dict as in the module docstring) into :class:`MapData`."""
+    if not isinstance(source, str):
+        raise MapError(f"parse_map(): source must be a string, got {_short(source)}")
+    if marks is not None and not isinstance(marks, dict):
+        raise MapError(f"{source}: parse_map(): marks must be a dict, got {_short(marks)}")
     c = _Checker(source, marks or {})
     top = c.mapping(data, (), TOP_KEYS)
     default_name = Path(source).stem if source.endswith((".yaml", ".yml")) else "map"
     name = c.text(top.get("name", default_name), ("name",), "name")
     description = top.get("description", "")
     if not isinstance(description, str):
-        raise c.fail(("description",), f"description must be a string, got {description!r}")
+        raise c.fail(("description",), f"description must be a string, got "
+                                       f"{_short(description)}")
     if ("grid" in top) == ("nodes" in top):
         raise c.fail((), "a map needs exactly one of 'grid' (grid form) or 'nodes' (graph form)")
     if "grid" in top:
@@ -239,15 +269,19 @@ def _parse_grid(c: _Checker, grid: Any) -> MapData:
             raise c.fail(("grid",), f"missing key '{key}'")
     w = c.integer(g["width"], ("grid", "width"), "width", 1)
     h = c.integer(g["height"], ("grid", "height"), "height", 1)
-    blocked = [[False] * h for _ in range(w)]
+    if w * h > MAX_GRID_CELLS:
+        raise c.fail(("grid",), f"a {w} x {h} grid has {w * h} cells, more than "
+                                f"{MAX_GRID_CELLS} (the limit of width x height)")
+    grid = np.zeros((w, h), dtype=bool)
     for i, r in enumerate(c.seq(g.get("obstacles", []), ("grid", "obstacles"), "rectangles")):
         x0, x1, y0, y1 = c.rect(r, ("grid", "obstacles", i), w, h)
-        for x in range(x0, x1 + 1):
-            for y in range(y0, y1 + 1):
-                blocked[x][y] = True
-    cells = [(x, y) for y in range(h) for x in range(w) if not blocked[x][y]]
-    if not cells:
+        grid[x0:x1 + 1, y0:y1 + 1] = True
+    free = int(w * h - grid.sum())
+    if not free:
         raise c.fail(("grid", "obstacles"), "the obstacles cover the whole grid")
+    c.nodes_limit(("grid",), free, f"a {w} x {h} grid with {free} free cells")
+    blocked = grid.tolist()
+    cells = [(x, y) for y in range(h) for x in range(w) if not blocked[x][y]]
     index = {cell: i for i, cell in enumerate(cells)}
     edges = []
     for (x, y), i in index.items():
@@ -265,13 +299,18 @@ def _parse_graph(c: _Checker, nodes: Any, edges: Any) -> MapData:
         raise c.fail(("nodes",), f"expected a mapping of node name -> [x, y], got {_kind(nodes)}")
     names: list[str] = []
     pos: list[tuple[float, float]] = []
+    c.nodes_limit(("nodes",), len(nodes), f"{len(nodes)} declared nodes")
     for name, p in nodes.items():
         if not isinstance(name, str) or not name:
-            raise c.fail(("nodes", name), f"node names must be strings, got {name!r}")
+            raise c.fail(("nodes", name), f"node names must be strings, got {_short(name)}")
         ok = (isinstance(p, list) and len(p) == 2
               and all(isinstance(v, int | float) and not isinstance(v, bool) for v in p))
         if not ok:
-            raise c.fail(("nodes", name), f"a node's position is [x, y] (numbers), got {p!r}")
+            raise c.fail(("nodes", name), f"a node's position is [x, y] (numbers), got "
+                                          f"{_short(p)}")
+        if not all(math.isfinite(v) for v in p):
+            raise c.fail(("nodes", name), f"a node's position must be finite numbers, got "
+                                          f"{_short(p)}")
         names.append(name)
         pos.append((float(p[0]), float(p[1])))
     index = {n: i for i, n in enumerate(names)}
@@ -281,8 +320,11 @@ def _parse_graph(c: _Checker, nodes: Any, edges: Any) -> MapData:
     for i, e in enumerate(c.seq(edges, ("edges",), "edges [a, b] or [a, b, {length: k}]")):
         path = ("edges", i)
         if not isinstance(e, list) or len(e) not in (2, 3):
-            raise c.fail(path, f"an edge is [a, b] or [a, b, {{length: k}}], got {e!r}")
+            raise c.fail(path, f"an edge is [a, b] or [a, b, {{length: k}}], got {_short(e)}")
         for j in (0, 1):
+            if not isinstance(e[j], str):
+                raise c.fail((*path, j), f"an edge joins two node names (strings), got "
+                                         f"{_short(e[j])}")
             if e[j] not in index:
                 raise c.fail((*path, j), f"unknown node '{e[j]}' in edge "
                                          f"{did_you_mean(str(e[j]), names)}")
@@ -297,6 +339,8 @@ def _parse_graph(c: _Checker, nodes: Any, edges: Any) -> MapData:
         if len(e) == 3:
             attrs = c.mapping(e[2], (*path, 2), EDGE_KEYS)
             length = c.integer(attrs.get("length", 1), (*path, 2, "length"), "edge length", 1)
+        c.nodes_limit(path, len(names) + length - 1,
+                      f"with the corridor nodes of this edge (length {length}) the map has")
         chain = [index[a]]
         for k in range(1, length):
             cname = f"{a}~{b}:{k}"
@@ -320,6 +364,16 @@ def _parse_regions(c: _Checker, regions: Any, md: MapData) -> None:
                                    f"{{cells|nodes, synonyms}}, got {_kind(regions)}")
     index = {n: i for i, n in enumerate(md.node_names) if not md.corridor[i]}
     claimed: dict[str, str] = {}
+    if len(regions) > MAX_REGIONS:
+        raise c.fail(("regions",), f"{len(regions)} regions, more than {MAX_REGIONS} (the "
+                                   "limit)")
+    cell_index = None
+    if md.grid is not None:
+        w, h = md.grid
+        cell_index = np.full((w, h), -1, dtype=np.int64)
+        for i, name in enumerate(md.node_names):
+            x, y = map(int, name.split(","))
+            cell_index[x, y] = i
     for rname, spec in regions.items():
         path: Path_ = ("regions", rname)
         if not isinstance(rname, str) or not REGION_NAME.match(rname):
@@ -331,16 +385,20 @@ def _parse_regions(c: _Checker, regions: Any, md: MapData) -> None:
             if md.grid is None:
                 raise c.fail((*path, "cells"), "'cells' needs the grid form; use 'nodes'")
             w, h = md.grid
-            blocked = md.blocked or []
+            assert cell_index is not None
             for i, rect in enumerate(c.seq(r["cells"], (*path, "cells"), "rectangles")):
                 x0, x1, y0, y1 = c.rect(rect, (*path, "cells", i), w, h)
-                for y in range(y0, y1 + 1):
-                    for x in range(x0, x1 + 1):
-                        if blocked[x][y]:
-                            raise c.fail((*path, "cells", i), f"cell ({x}, {y}) is an obstacle")
-                        members.add(index[f"{x},{y}"])
+                sub = cell_index[x0:x1 + 1, y0:y1 + 1]
+                bad = np.argwhere(sub.T < 0)  # rows (y, x), in y-major order
+                if bad.size:
+                    y, x = (int(v) for v in bad[0])
+                    raise c.fail((*path, "cells", i), f"cell ({x0 + x}, {y0 + y}) is an obstacle")
+                members.update(sub.ravel().tolist())
         if "nodes" in r:
             for i, n in enumerate(c.seq(r["nodes"], (*path, "nodes"), "node names")):
+                if not isinstance(n, str):
+                    raise c.fail((*path, "nodes", i), f"a region's nodes are node names "
+                                                      f"(strings), got {_short(n)}")
                 if n not in index:
                     hint = "" if md.grid else f" {did_you_mean(str(n), index)}"
                     what = "not a free cell" if md.grid else "unknown node"
@@ -364,11 +422,13 @@ def _parse_regions(c: _Checker, regions: Any, md: MapData) -> None:
 
 def read_map(path: str | Path) -> MapData:
     """Read and validate a map file; YAML syntax errors carry line and column."""
+    if not isinstance(path, str | Path):
+        raise MapError(f"read_map() needs a path, not {type(path).__name__} {_short(path)}")
     path = Path(path)
     source = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
+        text = yamlsafe.read_text(path)
+    except (OSError, UnicodeDecodeError, ValueError) as e:
         raise MapError(f"{source}: cannot read map file: {e}") from None
     data, marks = _compose(text, source)
     return parse_map(data, source, marks)

@@ -7,9 +7,10 @@ neighbour/action table, the step-toward-region table), so an environment step is
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -54,6 +55,20 @@ class WorldMap:
     corridor: np.ndarray
     _name_index: Mapping[str, int]
     _node_regions: tuple[tuple[str, ...], ...]
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # mappingproxy cannot be pickled: send plain dicts, rebuild the read-only views
+        state = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            state[f.name] = dict(v) if isinstance(v, MappingProxyType) else v
+        return (_rebuild, (state,))
+
+    def __copy__(self) -> WorldMap:
+        return self  # immutable: a copy may share everything
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> WorldMap:
+        return self
 
     def __repr__(self) -> str:
         kind = f"grid {self.grid[0]}x{self.grid[1]}" if self.grid else "graph"
@@ -104,8 +119,14 @@ class WorldMap:
         """``k`` random nodes of ``region``: distinct when it has >= k nodes, else every node is
         used before any repeats. ``rng`` is a numpy Generator or a seed, so starts are reproducible.
         """
-        if k < 0:
-            raise MapError(f"start_nodes: k must be >= 0, got {k}")
+        if not isinstance(k, int | np.integer) or isinstance(k, bool) or k < 0:
+            raise MapError(f"start_nodes: k must be an integer >= 0, got {k!r}")
+        if not isinstance(region, str):
+            raise MapError(f"start_nodes: region must be a region name, got {region!r}")
+        if not (rng is None or isinstance(rng, np.random.Generator)
+                or isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0):
+            raise MapError(f"start_nodes: rng must be a numpy Generator, a seed >= 0 or None, "
+                           f"got {rng!r}")
         if region not in self.region_index:
             raise MapError(f"map {self.name}: unknown region {region!r} "
                            f"{did_you_mean(region, self.region_names)}")
@@ -121,32 +142,72 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _rebuild(state: dict[str, Any]) -> WorldMap:
+    """Unpickle a WorldMap: arrays read-only again, dict fields read-only views again."""
+    for k, v in state.items():
+        if isinstance(v, np.ndarray):
+            _readonly(v)
+        elif isinstance(v, dict):
+            if k == "regions":
+                v = {name: _readonly(a) for name, a in v.items()}
+            state[k] = MappingProxyType(v)
+    return WorldMap(**state)
+
+
 def _all_pairs_bfs(nbr: np.ndarray) -> np.ndarray:
     """(N, N) int32 hop distances, -1 unreachable: one BFS from every source at once.
 
-    Row ``v`` of the bit-packed frontier holds the sources whose BFS reached ``v`` last level; a
-    level ORs the rows of ``v``'s neighbours (the graph is undirected, so row gathers suffice).
+    Each level expands the frontier (the ``(node, source)`` pairs reached last level) in one of
+    two ways, whichever is cheaper: pair by pair when there are few (long corridors), or with a
+    bit-packed matrix whose row ``v`` holds the sources that reached ``v`` and which gathers the
+    rows of ``v``'s neighbours (the graph is undirected) when there are many (open grids).
     """
     n, dmax = nbr.shape
     sink = np.where(nbr < 0, n, nbr)  # padding points at an always-empty row
     dist = np.full((n, n), -1, dtype=np.int32)
     np.fill_diagonal(dist, 0)
-    eye = np.eye(n, dtype=bool)
-    frontier = np.zeros((n + 1, (n + 7) // 8), dtype=np.uint8)
-    frontier[:n] = np.packbits(eye, axis=1)
-    reached = frontier[:n].copy()
+    if not dmax:
+        return dist
+    flat = dist.reshape(-1)
+    nbytes = (n + 7) // 8
+    dense_cost = n * nbytes * (dmax + 3)  # bytes a packed level touches
+    vs = ss = np.arange(n, dtype=np.int64)  # the frontier as (node, source) pairs
+    count = n
+    frontier = reached = new = None
     level = 0
-    while dmax:
+    while True:
         level += 1
-        nxt = frontier[sink[:, 0]]
-        for j in range(1, dmax):
-            nxt |= frontier[sink[:, j]]
-        nxt &= ~reached
-        if not nxt.any():
-            break
-        dist[np.unpackbits(nxt, axis=1, count=n).astype(bool)] = level
-        reached |= nxt
-        frontier[:n] = nxt
+        if count * dmax * 30 < dense_cost:  # few pairs
+            if frontier is not None:
+                vs, ss = np.nonzero(new)
+                frontier = None
+            u = sink[vs].reshape(-1).astype(np.int64)
+            src = np.repeat(ss, dmax)
+            keep = u < n
+            f = u[keep] * n + src[keep]
+            f = f[flat[f] < 0]
+            if not f.size:
+                break
+            f = np.unique(f)
+            flat[f] = level
+            vs, ss = np.divmod(f, n)
+            count = f.size
+        else:  # many pairs
+            if frontier is None:
+                frontier = np.zeros((n + 1, nbytes), dtype=np.uint8)
+                np.bitwise_or.at(frontier, (vs, ss >> 3), (0x80 >> (ss & 7)).astype(np.uint8))
+                reached = np.packbits(dist >= 0, axis=1)
+            nxt = frontier[sink[:, 0]]
+            for j in range(1, dmax):
+                nxt |= frontier[sink[:, j]]
+            nxt &= ~reached
+            if not nxt.any():
+                break
+            new = np.unpackbits(nxt, axis=1, count=n).astype(bool)
+            dist[new] = level
+            reached |= nxt
+            frontier[:n] = nxt
+            count = int(np.count_nonzero(new))
     return dist
 
 
@@ -155,27 +216,36 @@ def _toward_regions(nbr: np.ndarray, rdist: np.ndarray, mask: np.ndarray) -> np.
 
     Among shortest paths, the one entering the fewest nodes of *other* regions wins (then the
     lowest slot): walking to health must not pass through grocery when a corridor is as short,
-    or it would visit grocery on the way.
+    or it would visit grocery on the way. All regions advance together, one distance layer at a
+    time (a layer only reads the one before).
     """
     r, n = rdist.shape
     toward = np.zeros((r, n), dtype=np.int32)
-    if not nbr.shape[1]:
+    if not nbr.shape[1] or not r:
         return toward
     sink = np.where(nbr < 0, n, nbr)
     in_region = mask.any(axis=0)
-    for i in range(r):
-        other = np.append(in_region & ~mask[i], False).astype(np.int64)  # entering costs 1
-        rd = np.append(rdist[i], -2)
-        cost = np.full(n + 1, np.iinfo(np.int64).max // 4)
-        cost[:n][rdist[i] == 0] = 0
-        for d in range(1, int(rdist[i].max(initial=0)) + 1):
-            layer = np.flatnonzero(rdist[i] == d)
-            cand = sink[layer]
-            through = np.where(rd[cand] == d - 1, cost[cand] + other[cand],
-                               np.iinfo(np.int64).max)
-            best = through.argmin(axis=1)
-            cost[layer] = through[np.arange(layer.size), best]
-            toward[i, layer] = best + 1
+    other = np.zeros((r, n + 1), dtype=np.int64)  # entering costs 1
+    other[:, :n] = in_region & ~mask
+    rd = np.full((r, n + 1), -2, dtype=np.int64)
+    rd[:, :n] = rdist
+    never = np.iinfo(np.int64).max
+    cost = np.full((r, n + 1), never // 4, dtype=np.int64)
+    cost[:, :n][rdist == 0] = 0
+    flat = rdist.reshape(-1)
+    order = np.argsort(flat, kind="stable")
+    dsorted = flat[order]
+    for d in range(1, int(flat.max(initial=0)) + 1):
+        lo, hi = np.searchsorted(dsorted, [d, d + 1])
+        if lo == hi:
+            break
+        ri, vi = np.divmod(order[lo:hi], n)
+        cand = sink[vi]
+        rr = ri[:, None]
+        through = np.where(rd[rr, cand] == d - 1, cost[rr, cand] + other[rr, cand], never)
+        best = through.argmin(axis=1)
+        cost[ri, vi] = through[np.arange(ri.size), best]
+        toward[ri, vi] = best + 1
     return toward
 
 

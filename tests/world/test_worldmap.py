@@ -133,3 +133,32 @@ def test_world_is_immutable(world):
         world.regions["x"] = np.array([0])
     with pytest.raises(nx.NetworkXError):
         world.graph.add_node(10**6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_all_pairs_distances_match_networkx_on_random_maps(seed):
+    """Both BFS modes (pair lists on corridors, bit-packed rows on open areas) are exact."""
+    import random
+
+    from hltl_env.world import build_world, parse_map
+
+    rng = random.Random(seed)
+    n = rng.randint(3, 120)
+    edges = {tuple(sorted(rng.sample(range(n), 2))) for _ in range(rng.randint(n // 2, 3 * n))}
+    md = parse_map({"nodes": {f"n{i}": [i, 0] for i in range(n)},
+                    "edges": [[f"n{a}", f"n{b}", {"length": rng.randint(1, 6)}]
+                              for a, b in sorted(edges)],
+                    "regions": {f"r{j}": {"nodes": [f"n{i}" for i in rng.sample(range(n), 2)]}
+                                for j in range(3)}})
+    w = build_world(md)
+    ref = dict(nx.all_pairs_shortest_path_length(w.graph))
+    for v in range(w.num_nodes):
+        for u in range(w.num_nodes):
+            assert w.dist[v, u] == ref[v].get(u, -1)
+    for r in range(len(w.region_names)):
+        for v in range(w.num_nodes):
+            d, a = w.region_dist[r, v], w.toward_region[r, v]
+            if d > 0:
+                assert w.region_dist[r, w.neighbors[v, a - 1]] == d - 1
+            else:
+                assert a == 0
