@@ -63,6 +63,10 @@ class TranslationError(HLTLError):
     """The LLM pipeline could not produce a valid spec within its attempts."""
 
 
+class OutputError(HLTLError):
+    """An output file or directory that cannot be written (names the path and the reason)."""
+
+
 def did_you_mean(name: str, known: Iterable[str], limit: int = 12) -> str:
     """``"(did you mean 'x'? known: a, b, ...)"`` -- the hint every unknown-name error carries."""
     known = sorted(set(known))

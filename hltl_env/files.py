@@ -29,14 +29,10 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-from hltl_env.errors import HLTLError
+from hltl_env.errors import OutputError
 
 __all__ = ["OutputError", "check_writable", "ensure_dir", "open_atomic", "umask",
            "write_bytes_atomic", "write_text_atomic"]
-
-
-class OutputError(HLTLError):
-    """An output file or directory that cannot be written (names the path and the reason)."""
 
 
 def _reason(e: OSError) -> str:

@@ -12,7 +12,7 @@ A spec file (one task per file, see ``specs/``)::
     nodes:
       t1: "F(t1_1 & F t1_2)"
       t1_1: "F furniture_r1"
-      t1_2: "F(!dock_r1 & F dock_r1)"
+      t1_2: "F dock_r1"                            # starts once t1_1 is done
 
 A node's children are the node ids its formula mentions (composite propositions). Validation
 (``validate``) checks every rule of DESIGN.md section 5 and raises ``SpecError`` naming the file,
