@@ -24,12 +24,16 @@ def shipped(kind: str) -> list[str]:
 
 
 def resolve(kind: str, name_or_path: str | Path) -> Path | None:
-    """A path as given if it exists, else the shipped file of that name, else ``None``."""
+    """A path as given if it exists, else the shipped file of that name, else ``None`` (also
+    for names no file can have: too long for the file system, a NUL byte)."""
     p = Path(name_or_path)
-    if p.is_file():
-        return p
-    if p.suffix == "" and p.name == str(name_or_path):
-        q = data_dir(kind) / f"{p.name}.yaml"
-        if q.is_file():
-            return q
+    try:
+        if p.is_file():
+            return p
+        if p.suffix == "" and p.name == str(name_or_path):
+            q = data_dir(kind) / f"{p.name}.yaml"
+            if q.is_file():
+                return q
+    except (OSError, ValueError):
+        pass
     return None

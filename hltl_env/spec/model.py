@@ -241,10 +241,7 @@ def load_spec(spec: str | Path | Mapping[str, Any] | Spec, world: Any = None) ->
     if not isinstance(spec, str | Path):
         raise SpecError(f"load_spec() needs a spec name, a path, a mapping or a Spec, not "
                         f"{type(spec).__name__} {_short(spec)}")
-    try:
-        path = data.resolve("specs", spec)
-    except (OSError, ValueError):  # a name too long for the file system, a NUL byte, ...
-        path = None
+    path = data.resolve("specs", spec)
     if path is None:
         shown = _short(str(spec), 80)
         raise SpecError(f"no spec file {shown} "

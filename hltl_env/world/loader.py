@@ -24,10 +24,7 @@ def load_map(name_or_path: str | Path) -> WorldMap:
         shown = repr(name_or_path)
         raise MapError(f"load_map() needs a map name or a path, not "
                        f"{type(name_or_path).__name__} {shown[:60]}")
-    try:
-        path = data.resolve("maps", name_or_path)
-    except (OSError, ValueError):  # a name too long for the file system, a NUL byte, ...
-        path = None
+    path = data.resolve("maps", name_or_path)
     if path is None:
         known = data.shipped("maps")
         shown = str(name_or_path)
