@@ -133,10 +133,10 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
             for j in range(n):
                 action_mask[i, a * n + j] = mask[p, j]
         base = 2 * A
-        for k in range(K):
+        for k in range(K):  # (no branches: statuses are random to the branch predictor)
             s = status[i, k]
-            obs[i, base + 4 * k] = 1.0 if s == 0 else 0.0
-            obs[i, base + 4 * k + 1] = 1.0 if s == 1 else 0.0
-            obs[i, base + 4 * k + 2] = 1.0 if s == 2 else 0.0
+            obs[i, base + 4 * k] = np.float32(s == 0)
+            obs[i, base + 4 * k + 1] = np.float32(s == 1)
+            obs[i, base + 4 * k + 2] = np.float32(s == 2)
             obs[i, base + 4 * k + 3] = progress[i, k]
         obs[i, base + 4 * K] = min(t[i] * inv_max_steps, 1.0)

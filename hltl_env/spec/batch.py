@@ -46,6 +46,16 @@ def _pack_activity(on: int, subtree: list[tuple[int, ...]], **parts: list[int]) 
     return np.array(out, dtype=np.int64)
 
 
+def _letter_words(bits: np.ndarray, num_atoms: int, words: int) -> np.ndarray:
+    """``CompiledSpec.agent_bits`` (int64, or Python ints past 63 atoms) as (agents, map nodes,
+    ``words``) int64 words: atom ``g`` is bit ``g % 64`` of word ``g // 64``."""
+    out = np.zeros(bits.shape + (words,), dtype=np.int64)
+    for g in range(num_atoms):
+        on = ((bits >> g) & 1).astype(bool)
+        out[:, :, g // 64] |= on.astype(np.int64) << np.int64(g % 64)
+    return out
+
+
 class BatchMonitor:
     """``Monitor`` for N episodes at once, over numpy arrays; same numbers, row for row.
 
@@ -59,7 +69,9 @@ class BatchMonitor:
     section 5; ``"event"`` runs every node from letter 0); ``active`` is ``status == PENDING``.
 
     The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables`` and ``start_cache``
-    are the arrays in the order it takes them.
+    are the arrays in the order it takes them. Letters have any number of atomic propositions:
+    ``atoms`` (N, V) holds each row's last letter in V = ceil(atoms / 64) int64 words (atom
+    ``g`` is bit ``g % 64`` of word ``g // 64``, as bit ``g`` of ``Monitor``'s int).
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -98,12 +110,9 @@ class BatchMonitor:
                 table[m] = c.distances[k][m]
             dist_tables.append(table.ravel())
             doff[k], off = off, off + table.size
-        if len(c.atoms) > 63:
-            raise SpecError(f"the spec has {len(c.atoms)} atomic propositions; BatchMonitor packs "
-                            "a letter into 63 bits (use Monitor, or fewer agent-region atoms)",
-                            file=c.spec.source)
         W = (K + 63) // 64  # words of a bitmask over the nodes
-        readers = np.zeros((max(len(c.atoms), 1), W), dtype=np.int64)  # atom -> nodes reading it
+        V = max((len(c.atoms) + 63) // 64, 1)  # words of a letter (global atom g: word g // 64)
+        readers = np.zeros((64 * V, W), dtype=np.int64)  # atom -> nodes reading it
         for j, k in enumerate(c.order):
             for _, g in c.atom_bits[k]:
                 readers[g, j // 64] |= np.int64(1) << np.int64(j % 64)
@@ -129,7 +138,7 @@ class BatchMonitor:
                 j = int(walk_position[k])
                 start_pending[j // 64] |= np.int64(1) << np.int64(j % 64)
         tables = dict(
-            agent_bits=c.agent_bits,
+            agent_bits=_letter_words(c.agent_bits, len(c.atoms), V),
             readers=readers, walk_position=walk_position,
             node_letters=np.ascontiguousarray(c.node_letters, dtype=np.int32),
             order=np.array(c.order, dtype=np.int64),
@@ -165,7 +174,7 @@ class BatchMonitor:
         self.moved = np.zeros((num_envs, W), dtype=np.int64)
         self.phi = np.zeros(num_envs)  # the potential, -sum of effective distances
         self.reward = np.zeros(num_envs)
-        self.atoms = np.full(num_envs, -1, dtype=np.int64)
+        self.atoms = np.full((num_envs, V), -1, dtype=np.int64)  # the last letter, V words
         self.quiet = np.zeros(num_envs, dtype=bool)
         self.terminated = np.zeros(num_envs, dtype=bool)
         self.success = np.zeros(num_envs, dtype=bool)
@@ -173,7 +182,7 @@ class BatchMonitor:
         self.t = np.zeros(num_envs, dtype=np.int64)
         self.rows = tuple(getattr(self, name) for name in ROW_ARRAYS)
         C = START_CACHE_SIZE
-        self.start_cache = (np.zeros(C, np.int64), np.zeros(1, np.int64)) + tuple(
+        self.start_cache = (np.zeros((C, V), np.int64), np.zeros(1, np.int64)) + tuple(
             np.zeros((C,) + a.shape[1:], a.dtype) for a in (
                 self.state, self.status, self.frozen, self.distance, self.progress, self.event,
                 self.pending, self.moved, self.phi, self.quiet))

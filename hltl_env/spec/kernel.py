@@ -19,6 +19,10 @@ changes nothing again):
   without visiting every node;
 - a reset from a letter 0 met before copies the row that reset produced (``START_CACHE``).
 
+A letter (the atoms true at the agents' positions) is V int64 words, V = ceil(atoms / 64);
+the first word is kept in a register, so a spec of at most 64 atoms costs what it did when a
+letter was one int64. A node reads its own letter from ``node_letters`` (its local bits).
+
 The whole row is one loop body on purpose: numba calls (even ``inline="always"``) that take the
 arrays cost several times the work of a quiet row.
 """
@@ -34,14 +38,17 @@ PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3  # as hltl_env.spec.monitor
 SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 
 # per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, (N, W) bitmasks over
-# the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row
+# the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row, except ``atoms``: the
+# last letter, (N, V) words (V = ceil(atoms / 64); a letter of any width)
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
               "pending", "moved",
               "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
-# the rows after a reset, by letter 0: its atoms, how many are used, then the arrays a reset sets
+# the rows after a reset, by letter 0: its atoms ((C, V) words), how many are used, then the
+# arrays a reset sets
 START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progress", "event",
                "pending", "moved", "phi", "quiet")
-# compiled-spec arrays, in the order of the ``tables`` tuple
+# compiled-spec arrays, in the order of the ``tables`` tuple; ``agent_bits`` is (A, map nodes, V):
+# the words of the atoms an agent makes true standing on a map node
 TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr",
           "child_idx", "child_bit", "parent", "bit_in_parent", "table", "toff", "width",
           "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root",
@@ -86,7 +93,8 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     (keys, count, c_state, c_status, c_frozen, c_distance, c_progress, c_event, c_pending,
      c_moved, c_phi, c_quiet) = starts
     N, A = positions.shape
-    K, W = order.shape[0], pending.shape[1]
+    K, W, V = order.shape[0], pending.shape[1], atoms.shape[1]
+    g = np.zeros(V, dtype=np.int64)  # this row's letter, V words
     todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
     parents = np.zeros(W, dtype=np.int64)  # walk positions whose children's activity may change
     for i in range(N):
@@ -95,12 +103,19 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
             continue
         first = op == RESET
         if first:
-            g = 0
+            for v in range(V):
+                g[v] = 0
             for a in range(A):
-                g |= agent_bits[a, positions[i, a]]
+                for v in range(V):
+                    g[v] |= agent_bits[a, positions[i, a], v]
             hit = -1
             for c in range(count[0]):
-                if keys[c] == g:
+                same = True
+                for v in range(V):
+                    if keys[c, v] != g[v]:
+                        same = False
+                        break
+                if same:
                     hit = c
                     break
             if hit >= 0:
@@ -115,7 +130,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     pending[i, w], moved[i, w] = c_pending[hit, w], c_moved[hit, w]
                 end = status[i, root]
                 terminated[i], success[i], failed[i] = end != 0, end == 1, end == 2
-                phi[i], quiet[i], atoms[i] = c_phi[hit], c_quiet[hit], g
+                phi[i], quiet[i] = c_phi[hit], c_quiet[hit]
+                for v in range(V):
+                    atoms[i, v] = g[v]
                 reward[i], t[i] = 0.0, 0
                 continue
         if first or terminated[i] or not quiet[i]:  # (a quiet row had no events to clear)
@@ -138,25 +155,40 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
             continue
         else:
             t[i] += 1
-        g = 0
-        for a in range(A):
-            g |= agent_bits[a, positions[i, a]]
-        if quiet[i] and g == atoms[i]:
-            # (the formula below with nothing changed: 0.0 + gamma * phi - phi, bit for bit)
-            reward[i] = gamma * phi[i] - phi[i] if mode == POTENTIAL else 0.0
-            continue
+            # word 0 in a register, as when a letter was one int64 (no cost under 64 atoms)
+            g0 = 0
+            for v in range(1, V):
+                g[v] = 0
+            for a in range(A):
+                p = positions[i, a]
+                g0 |= agent_bits[a, p, 0]
+                for v in range(1, V):
+                    g[v] |= agent_bits[a, p, v]
+            if quiet[i] and g0 == atoms[i, 0]:
+                same = True
+                for v in range(1, V):
+                    if g[v] != atoms[i, v]:
+                        same = False
+                        break
+                if same:
+                    # (the formula below with nothing changed: 0.0 + gamma * phi - phi, bit
+                    # for bit)
+                    reward[i] = gamma * phi[i] - phi[i] if mode == POTENTIAL else 0.0
+                    continue
+            g[0] = g0
         # the nodes to read: every pending one at letter 0; later those that moved (or became
         # active) at the last letter or read an atom that flipped since (the others would stay
         # where they are), and the parents of nodes that freeze now (added as the walk goes up)
-        flipped = g ^ atoms[i]
-        atoms[i] = g
         for w in range(W):
             todo[w] = pending[i, w] if first else moved[i, w]
-        while flipped:
-            b = trailing_zeros(flipped)
-            flipped &= flipped - 1
-            for w in range(W):
-                todo[w] |= readers[b, w]
+        for v in range(V):
+            flipped = g[v] ^ atoms[i, v]
+            atoms[i, v] = g[v]
+            while flipped:
+                b = 64 * v + trailing_zeros(flipped)
+                flipped &= flipped - 1
+                for w in range(W):
+                    todo[w] |= readers[b, w]
         changed = False
         gain = 0.0  # progress reward of this letter
         for w in range(W):
@@ -285,7 +317,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
             reward[i] = 0.0
             c = count[0]
             if c < keys.shape[0]:  # remember this letter 0's row
-                keys[c], count[0] = atoms[i], c + 1
+                count[0] = c + 1
+                for v in range(V):
+                    keys[c, v] = atoms[i, v]
                 for k in range(K):
                     c_state[c, k], c_status[c, k] = state[i, k], status[i, k]
                     c_frozen[c, k], c_distance[c, k] = frozen[i, k], distance[i, k]

@@ -21,6 +21,7 @@ from hltl_env.envs import (
 )
 from hltl_env.envs.core import NODE_FEATURES
 from hltl_env.errors import HLTLError
+from hltl_env.planning.generate import generate
 from hltl_env.spec import INACTIVE, PENDING
 from tests.envs.scripted import (
     COMBOS,
@@ -326,7 +327,33 @@ def test_sparse_and_potential_rewards_on_a_scripted_success(reward, semantics):
 def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, map, reward,
                                                                           semantics):
     c = core(spec, map, max_steps=30, reward=reward, semantics=semantics)
-    N = 5
+    assert_vector_env_equals_single_envs(c, N=5, steps=120, reward=reward)
+
+
+@pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
+@pytest.mark.parametrize("reward", ["progress", "potential"])
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_vector_env_equals_single_envs_on_a_spec_of_more_than_63_atoms(reward, semantics):
+    # 30 robots, 90 leaves: 78 atoms, a letter of two words in the compiled monitor; half the
+    # robots start in the pet section, whose atoms are the second word's
+    start = {f"r{i + 1}": "pet" if i % 2 else "grocery" for i in range(30)}
+    c = MarketCore(generate(30, 90, seed=0), map="supermarket", max_steps=25, reward=reward,
+                   semantics=semantics, start=start)
+    assert len(c.compiled.atoms) > 63 and c.compiled.atoms[64].startswith("pet_")
+    seen = []
+    vec = assert_vector_env_equals_single_envs(
+        c, N=3, steps=60, reward=reward, each=lambda v: seen.append(v.monitor.atoms[:, 1].copy()))
+    assert vec.monitor.atoms.shape == (3, 2)
+    letters = {x for xs in seen for x in xs.tolist()}
+    if semantics == "activation":
+        assert len(letters) > 5  # second-word atoms came and went
+    else:  # (out-of-order leaves at letter 0 end most episodes at once: resets read them)
+        assert letters - {0}
+
+
+def assert_vector_env_equals_single_envs(c, N, steps, reward, each=None):
+    """N single envs beside one vector env of N, on random actions, across auto-resets;
+    ``each(vec)`` after every step."""
     vec = HLTLMarketVectorEnv(num_envs=N, core=c)
     singles = [HLTLMarketEnv(core=c) for _ in range(N)]
     rng = np.random.default_rng(1)
@@ -355,9 +382,11 @@ def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, 
     for i, (o, info) in enumerate(out):
         info["invalid_move"] = np.zeros(c.num_agents, bool)
         compare(i, o, 0.0, False, False, info, vo, zeros, zeros, zeros, vi)
-    for _ in range(120):
+    for _ in range(steps):
         a = rng.integers(0, c.num_actions, (N, c.num_agents))
         vo, vr, vterm, vtrunc, vi = vec.step(a)
+        if each is not None:
+            each(vec)
         for i in range(N):
             if prev[i]:  # NextStep auto-reset: this step is the reset
                 o, info = singles[i].reset()
@@ -369,6 +398,7 @@ def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, 
             compare(i, o, r, term, trunc, info, vo, vr, vterm, vtrunc, vi)
             prev[i] = term or trunc
     assert resets >= N  # auto-resets were exercised
+    return vec
 
 
 @pytest.mark.parametrize("map, start", [

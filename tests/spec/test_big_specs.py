@@ -1,28 +1,62 @@
 """Specs past what one machine word holds: more than 64 nodes, more than 63 atoms."""
 
+from functools import cache
+
 import numpy as np
 import pytest
 
-from hltl_env.errors import SpecError
 from hltl_env.planning.generate import generate
 from hltl_env.spec import INACTIVE, PENDING, BatchMonitor, Monitor, load_spec
 from hltl_env.world import load_map
 
 
+def every_region_spec(robots: int, regions: tuple[str, ...]) -> dict:
+    """Every robot visits every region, in order; the robots in any order: robots x regions
+    atoms (8 x 8 = 64: the sign bit of the first word is an atom)."""
+    nodes = {"t": " & ".join(f"F {r}" for r in (f"r{i + 1}" for i in range(robots)))}
+    for i in range(robots):
+        legs = [f"r{i + 1}_{j}" for j in range(len(regions))]
+        chain = legs[-1]
+        for leg in reversed(legs[:-1]):
+            chain = f"F({leg} & {chain})" if chain.startswith("F") else f"F({leg} & F {chain})"
+        nodes[f"r{i + 1}"] = chain
+        nodes.update({leg: f"F {reg}_r{i + 1}" for leg, reg in zip(legs, regions, strict=True)})
+    return {"name": f"every_region_{robots}", "map": "supermarket_regions",
+            "agents": {f"r{i + 1}": {"start": "dock"} for i in range(robots)},
+            "root": "t", "nodes": nodes}
+
+
+@cache
+def big(which: str):
+    world = load_map("supermarket_regions")
+    if which == "every_region":
+        regions = ("dock", *(r for r in world.region_names if r != "dock"))  # dock first
+        return world, load_spec(every_region_spec(8, regions), world)
+    robots, leaves, precedence = {"40x40": (40, 40, 0.5), "30x90": (30, 90, 0.2)}[which]
+    return world, load_spec(generate(robots, leaves, seed=0, precedence=precedence), world)
+
+
 @pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
 @pytest.mark.parametrize("reward", ["progress", "potential", "sparse"])
 @pytest.mark.parametrize("semantics", ["activation", "event"])
-def test_batch_monitor_matches_monitors_on_a_spec_of_more_than_64_nodes(reward, semantics):
-    # two words of node bitmasks: activation, reads and resets cross the word boundary
-    world = load_map("supermarket_regions")
-    spec = load_spec(generate(40, 40, seed=0, precedence=0.5), world)
+@pytest.mark.parametrize("which, atom_words", [("40x40", 1), ("30x90", 2), ("every_region", 1)])
+def test_batch_monitor_matches_monitors_on_specs_of_more_than_64_nodes_or_63_atoms(
+        which, atom_words, reward, semantics):
+    # 40x40: two words of node bitmasks, activation, reads and resets cross the word boundary;
+    # 30x90: 78 atoms, a letter of two words (and three words of nodes); every_region: 64 atoms,
+    # the last one the sign bit of the letter's one word
+    world, spec = big(which)
     n, A = 12, len(spec.agent_ids)
     batch = BatchMonitor(spec, world, n, reward=reward, semantics=semantics)
-    assert len(spec.node_ids) > 64 and batch.pending.shape == (n, 2)
+    K, W = len(spec.node_ids), (len(spec.node_ids) + 63) // 64
+    assert K > 64 and batch.pending.shape == (n, W) and batch.atoms.shape == (n, atom_words)
+    assert len(spec.atomic_propositions) == {"40x40": 42, "30x90": 78, "every_region": 64}[which]
     singles = [Monitor(spec, world, reward=reward, semantics=semantics) for _ in range(n)]
     rng = np.random.default_rng(5)
     cells = np.concatenate([world.regions[r] for r in world.region_names])
     pos = rng.choice(cells, size=(n, A))
+    if which == "every_region":  # from the dock, where every chain starts
+        pos = rng.choice(world.regions["dock"], size=(n, A))
     batch.reset(pos)
     for i, m in enumerate(singles):
         m.reset(pos[i].tolist())
@@ -69,15 +103,18 @@ def test_monitor_on_positions_equals_monitor_on_labels_past_63_atoms():
                 for r, cells in regions.items() if p in cells} & set(spec.atomic_propositions)
 
     by_pos, by_label = Monitor(spec, world), Monitor(spec, world)
+    batch = BatchMonitor(spec, world, 1)  # and BatchMonitor: a letter of two words
+    assert batch.atoms.shape == (1, 2)
     rng = np.random.default_rng(0)
     cells = np.concatenate([world.regions[r] for r in world.region_names])
     pos = rng.choice(cells, size=len(spec.agent_ids)).tolist()
     by_pos.reset(pos)
     by_label.reset_label(label(pos))
+    batch.reset(np.array([pos]))
     for _ in range(30):
         pos = [p if rng.random() > 0.3 else int(rng.choice(cells)) for p in pos]
-        assert by_pos.step(pos) == by_label.step_label(label(pos))
-        assert by_pos.state == by_label.state and by_pos.status == by_label.status
+        r = by_pos.step(pos)
+        assert r == by_label.step_label(label(pos)) == batch.step(np.array([pos]))[0]
+        assert by_pos.state == by_label.state == batch.state[0].tolist()
+        assert by_pos.status == by_label.status == batch.status[0].tolist()
     assert sum(by_pos.status) > 10  # nodes got done along the way
-    with pytest.raises(SpecError, match="63 bits"):
-        BatchMonitor(spec, world, 2)

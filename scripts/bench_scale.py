@@ -1,0 +1,215 @@
+#!/usr/bin/env python
+"""How the envs' cost grows with the team and the spec: a grid of generated specs (issue 18).
+
+For robots x leaves (``hltl_env.planning.generate.generate``, seed 0, on the 40 x 15 grid by
+default), uniformly random actions on one core: env-steps/s and robot-steps/s of the single
+joint env and of the vector env (N sub-envs), the vector env's memory per sub-env (the
+monitor's per-row arrays and one step's observation, mask and info), and optionally the fast
+planner's runtime. Every cell runs: the compiled monitor reads letters of any number of atoms.
+Timings are the best of ``--rounds`` (the machine may be busy).
+
+    python scripts/bench_scale.py [--robots 3 10 30 100] [--leaves 6 30 90 300]
+                                  [--num-envs 1024] [--planner] [--csv out.csv]
+                                  [--plot docs/scale.png]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core
+
+import argparse  # noqa: E402
+import csv  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+
+import numpy as np  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, MarketCore  # noqa: E402
+from hltl_env.errors import HLTLError, SpecWarning  # noqa: E402
+from hltl_env.planning.generate import generate  # noqa: E402
+
+COLUMNS = ("robots", "leaves", "nodes", "atoms", "single_steps_s", "vector_steps_s",
+           "vector_robot_steps_s", "us_per_env_step", "bytes_per_sub_env", "planner_s",
+           "planner_ok")
+
+
+def _best_rate(run, rounds: int) -> float:
+    """The best of ``rounds`` calls of ``run()`` -> (steps, seconds), as steps per second."""
+    best = 0.0
+    for _ in range(rounds):
+        steps, seconds = run()
+        best = max(best, steps / seconds)
+    return best
+
+
+def bench_single(core: MarketCore, seconds: float, rounds: int) -> float:
+    env = HLTLMarketEnv(core=core)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, core.num_actions, (256, core.num_agents))
+
+    def run():
+        steps, t0 = 0, time.perf_counter()
+        while True:
+            for j in range(64):
+                _, _, term, trunc, _ = env.step(actions[(steps + j) % 256])
+                if term or trunc:
+                    env.reset()
+            steps += 64
+            dt = time.perf_counter() - t0
+            if dt >= seconds:
+                return steps, dt
+
+    run()  # warm up
+    return _best_rate(run, rounds)
+
+
+def bench_vector(core: MarketCore, N: int, seconds: float, rounds: int):
+    """(env-steps/s, bytes per sub-env)."""
+    vec = HLTLMarketVectorEnv(num_envs=N, core=core)
+    vec.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, core.num_actions, (16, N, core.num_agents))
+    out = None
+    for j in range(5):
+        out = vec.step(actions[j % 16])
+
+    def run():
+        steps, t0 = 0, time.perf_counter()
+        while True:
+            for j in range(4):
+                vec.step(actions[(steps + j) % 16])
+            steps += 4
+            dt = time.perf_counter() - t0
+            if dt >= seconds:
+                return steps * N, dt
+
+    rate = _best_rate(run, rounds)
+    # per sub-env: the monitor's rows, the env's own rows, one step's outputs
+    m = vec.monitor
+    per_row = sum(a.nbytes for a in m.rows) + vec.positions.nbytes + vec.t.nbytes
+    obs, rewards, term, trunc, info = out
+    per_row += sum(np.asarray(x).nbytes for x in (*obs.values(), rewards, term, trunc))
+    per_row += sum(v.nbytes for k, v in info.items() if not k.startswith("_"))
+    return rate, per_row / N
+
+
+def bench_planner(spec: dict, world_name: str, budget: float) -> tuple[float, bool]:
+    """(seconds, whether the fast planner returned a plan: it gives up after its budget)."""
+    from hltl_env.planning import plan
+
+    t0 = time.perf_counter()
+    try:
+        plan(spec, world_name, "fast", seed=0, budget=budget)
+    except HLTLError:
+        return time.perf_counter() - t0, False
+    return time.perf_counter() - t0, True
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robots", type=int, nargs="+", default=[3, 10, 30, 100])
+    ap.add_argument("--leaves", type=int, nargs="+", default=[6, 30, 90, 300])
+    ap.add_argument("--map", default="supermarket")
+    ap.add_argument("--num-envs", type=int, default=1024)
+    ap.add_argument("--seconds", type=float, default=0.5, help="per timed round")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--no-single", action="store_true", help="skip the single env")
+    ap.add_argument("--planner", action="store_true", help="time the fast planner too")
+    ap.add_argument("--planner-budget", type=float, default=30.0,
+                    help="seconds the fast planner may search")
+    ap.add_argument("--csv", help="write the rows here")
+    ap.add_argument("--plot", help="write a log-log plot (cost per env-step) here")
+    args = ap.parse_args()
+    warnings.simplefilter("ignore", SpecWarning)
+
+    rows = []
+    console = Console()
+    for r in args.robots:
+        for leaves in args.leaves:
+            spec = generate(r, leaves, seed=0, map=args.map)
+            core = MarketCore(spec, map=args.map)
+            single = float("nan") if args.no_single else bench_single(core, args.seconds,
+                                                                     args.rounds)
+            vec, mem = bench_vector(core, args.num_envs, args.seconds, args.rounds)
+            row = dict(robots=r, leaves=leaves, nodes=core.num_tree_nodes,
+                       atoms=len(core.compiled.atoms), single_steps_s=single,
+                       vector_steps_s=vec, vector_robot_steps_s=vec * r,
+                       us_per_env_step=1e6 / vec, bytes_per_sub_env=mem,
+                       planner_s=float("nan"), planner_ok=False)
+            if args.planner:
+                row["planner_s"], row["planner_ok"] = bench_planner(spec, args.map,
+                                                                    args.planner_budget)
+            rows.append(row)
+            console.log(f"{r} robots x {leaves} leaves: {row['nodes']} nodes, "
+                        f"{row['atoms']} atoms, vector {vec / 1e6:.2f} M env-steps/s")
+
+    table = Table(title=f"generated specs on {args.map}: env-steps/s on one core (vector env "
+                        f"N={args.num_envs}, random actions, best of {args.rounds})")
+    for name in ("robots", "leaves", "nodes", "atoms", "single env-steps/s",
+                 "vector env-steps/s", "vector robot-steps/s", "us / env-step (vector)",
+                 "KB / sub-env", "fast planner s"):
+        table.add_column(name, justify="right")
+
+    def fmt(x, spec):
+        return "-" if x != x else format(x, spec)
+
+    for row in rows:
+        table.add_row(str(row["robots"]), str(row["leaves"]), str(row["nodes"]),
+                      str(row["atoms"]), fmt(row["single_steps_s"], ",.0f"),
+                      fmt(row["vector_steps_s"], ",.0f"),
+                      fmt(row["vector_robot_steps_s"], ",.0f"),
+                      fmt(row["us_per_env_step"], ".3f"),
+                      fmt(row["bytes_per_sub_env"] / 1024, ".1f"),
+                      fmt(row["planner_s"], ".2f") + ("" if row["planner_ok"]
+                                                      or row["planner_s"] != row["planner_s"]
+                                                      else " (no plan)"))
+    Console(width=max(console.width, 150)).print(table)
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=COLUMNS)
+            w.writeheader()
+            w.writerows(rows)
+    if args.plot:
+        plot(rows, args.plot, args.num_envs)
+
+
+def plot(rows: list[dict], path: str, N: int) -> None:
+    """Cost per env-step against robots + nodes, log-log: one line per team size, solid for
+    the vector env, dashed for the single env."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for j, r in enumerate(sorted({row["robots"] for row in rows})):
+        mine = sorted((x for x in rows if x["robots"] == r), key=lambda x: x["nodes"])
+        size = [r + x["nodes"] for x in mine]
+        color = f"C{j}"
+        ax.loglog(size, [1e6 / x["vector_steps_s"] for x in mine], "o-", color=color,
+                  label=f"{r} robots, vector env (N={N})")
+        single = [x["single_steps_s"] for x in mine]
+        if all(v == v for v in single):
+            ax.loglog(size, [1e6 / v for v in single], "s--", color=color, alpha=0.6,
+                      label=f"{r} robots, single env")
+    size = [x["robots"] + x["nodes"] for x in rows]
+    lo, hi = min(size), max(size)
+    ref = min(1e6 / x["vector_steps_s"] for x in rows if x["robots"] + x["nodes"] == lo)
+    ax.loglog([lo, hi], [ref, ref * hi / lo], "k:", lw=1, label="linear in robots + nodes")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("robots + spec nodes")
+    ax.set_ylabel("us per env-step (one core)")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+if __name__ == "__main__":
+    main()
