@@ -115,6 +115,9 @@ def active_at_start(spec, semantics: str = "activation") -> set[str]:
     return out
 
 
+MAX_TREE_LEVELS = 12  # rich draws a tree recursively, and a terminal is only so wide
+
+
 def _spec_tree(spec, automata: bool = False, semantics: str | None = None) -> Tree:
     from hltl_env.logic import translate
 
@@ -127,12 +130,19 @@ def _spec_tree(spec, automata: bool = False, semantics: str | None = None) -> Tr
                 f"{len(dfa.edges)} edges)[/]  {spec.formulas[n]}{off}")
 
     tree = Tree(label(spec.root))
-
-    def grow(node: Tree, n: str) -> None:
+    todo = [(tree, spec.root)]  # (iterative: a spec may be thousands of levels deep)
+    while todo:
+        node, n = todo.pop()
         for c in spec.children[n]:
-            grow(node.add(label(c)), c)
-
-    grow(tree, spec.root)
+            if spec.level[c] > MAX_TREE_LEVELS:
+                below, stack = 0, [c]
+                while stack:
+                    below += 1
+                    stack += spec.children[stack.pop()]
+                node.add(f"[dim]... {c} and {below - 1} more nodes below it (drawn down to "
+                         f"level {MAX_TREE_LEVELS}; show-spec --dot draws them all)[/]")
+                continue
+            todo.append((node.add(label(c)), c))
     return tree
 
 

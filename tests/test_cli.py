@@ -658,3 +658,14 @@ def test_fuzz_command_lines_end_in_an_exit_code_without_traceback_or_partial_fil
     import json
 
     case()
+
+
+def test_a_thousand_levels_deep_spec_is_checked_and_drawn_to_a_depth(tmp_path, capsys):
+    ids = ["t1"] + [f"t1_{i}" for i in range(1, 1000)]
+    nodes = "".join(f'  {k}: "F {n}"\n' for k, n in zip(ids[:-1], ids[1:], strict=True))
+    nodes += f'  {ids[-1]}: "F a"\n'
+    spec = tmp_path / "deep.yaml"
+    spec.write_text("name: deep\npropositions: {a: {description: a}}\nroot: t1\nnodes:\n" + nodes)
+    assert main(["check-spec", str(spec)]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "1000 levels" in out and f"t1_{cli.MAX_TREE_LEVELS} and" in out
