@@ -25,8 +25,7 @@ import numpy as np
 
 from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
-from hltl_env.spec import PENDING, REWARDS, CompiledSpec, Spec, load_spec
-from hltl_env.spec.monitor import SEMANTICS, check_semantics
+from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
 
 ACTION_MODES = ("neighbor", "region")
@@ -133,7 +132,7 @@ class MarketCore:
         check_choice("action_mode", action_mode, ACTION_MODES)
         max_steps = check_positive_int("max_steps", max_steps)
         gamma = check_gamma(gamma)
-        self.semantics = check_semantics(check_choice("semantics", semantics, SEMANTICS))
+        self.semantics = check_choice("semantics", semantics, SEMANTICS)
         if start is not None and not isinstance(start, Mapping):
             raise HLTLError(_START_HINT.format(got=_name(start)))
         self.spec, self.world = resolve_spec_and_world(spec, map)
@@ -458,7 +457,7 @@ class Episode:
     def _template_of(self, hs: Any) -> np.ndarray:
         """The observation of a configuration with positions and time still zero."""
         feats = [f for s, p in zip(hs.status, hs.progress, strict=True)
-                 for f in (s == PENDING, s == 1, s == 2, p)]
+                 for f in (s == PENDING, s == DONE, s == FAILED, p)]
         return np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
 
     def global_obs(self) -> np.ndarray:

@@ -125,13 +125,7 @@ class BatchMonitor:
                 has_children[j // 64] |= np.int64(1) << np.int64(j % 64)
         # per node: itself, then its descendants in CompiledSpec.subtree order (a reset's order)
         sub = [(k, *c.subtree[k]) for k in range(K)]
-        # the activation before letter 0 (rule 2): top-down from the root, every state 0
-        start_status = c.initial_status()
-        for k, cb, relevant, _ in c.activity_plan():
-            if start_status[k] == PENDING:
-                for b, ch in cb:
-                    if relevant[0] & b:
-                        start_status[ch] = PENDING
+        start_status = c.start_status()  # the activation before letter 0 (rule 2)
         start_pending = np.zeros(W, dtype=np.int64)
         for k in range(K):
             if start_status[k] == PENDING:

@@ -186,6 +186,13 @@ class CompiledSpec:
         return [(k, self.child_bits[k], self.relevant[k], self.subtree)
                 for k in reversed(self.order) if self.child_bits[k]]
 
+    def start_status(self) -> list[int]:
+        """Statuses once activation has propagated down before letter 0 (rule 2): what
+        ``advance_nodes(..., start=True)`` does first, for tables that precompute it."""
+        K, status, d = self.num_nodes, self.initial_status(), list(self.initial_distance)
+        _activate(self.activity_plan(), [0] * K, status, [0] * K, d, d, [1.0] * K, d, [])
+        return status
+
     def initial_status(self) -> list[int]:
         """Statuses before letter 0: under activation only the root is pending, and ``advance_nodes``
         (with ``start=True``) activates what it needs; under event every node is pending."""
