@@ -14,6 +14,7 @@ grid:
     - [21, 22, 8, 12]
     - [26, 27, 8, 12]
     - [31, 32, 8, 12]
+capacity: 1           # one robot per cell (the published planner's paths are collision-free)
 regions:
   grocery:
     cells: [[5, 5, 8, 12], [8, 8, 8, 12]]

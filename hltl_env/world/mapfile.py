@@ -13,6 +13,7 @@ Grid form::
       height: 15                      # y = 0 .. height-1
       obstacles:                      # rectangles [x0, x1, y0, y1], bounds inclusive
         - [6, 7, 8, 12]
+    capacity: 1                       # optional: robots a node holds at once (see below)
     regions:
       grocery:
         cells: [[5, 5, 8, 12], [8, 8, 8, 12]]   # rectangles of free cells, inclusive
@@ -46,6 +47,11 @@ Both forms:
   region, e.g. ``health: [medicine, pharmacy]``). Region names match ``[a-z][a-z0-9]*`` -- no
   underscores, because a proposition is ``<region>_<agent>``. A region has at least one node; a
   synonym belongs to one region only.
+- ``capacity`` (optional, top level) bounds how many robots stand on a node at once: an integer
+  >= 1 for every node, or a mapping ``{node name: k}`` (graph form: declared nodes; the others,
+  corridor nodes included, stay unlimited). Absent means unlimited (``WorldMap.capacity`` holds
+  0 for unlimited). The envs resolve moves against it and the planners plan around it
+  (DESIGN.md section 6).
 - A disconnected graph is allowed (``WorldMap.connected`` is then ``False`` and ``dist`` holds
   ``-1`` between components).
 
@@ -69,7 +75,7 @@ from hltl_env.errors import MapError, did_you_mean
 from hltl_env.world import yamlsafe
 
 REGION_NAME = re.compile(r"[a-z][a-z0-9]*\Z")
-TOP_KEYS = ("name", "description", "grid", "nodes", "edges", "regions")
+TOP_KEYS = ("name", "description", "grid", "nodes", "edges", "regions", "capacity")
 GRID_KEYS = ("width", "height", "obstacles")
 REGION_KEYS = ("cells", "nodes", "synonyms")
 EDGE_KEYS = ("length",)
@@ -100,6 +106,7 @@ class MapData:
     grid: tuple[int, int] | None = None
     corridor: list[bool] = field(default_factory=list)
     blocked: list[list[bool]] | None = None  # grid form: blocked[x][y]
+    capacity: list[int] = field(default_factory=list)  # per node; 0 = unlimited
 
 
 # ---------------------------------------------------------------------------------------------
@@ -259,7 +266,26 @@ def parse_map(data: Any, source: str = "<map>", marks: dict | None = None) -> Ma
         md = _parse_graph(c, top["nodes"], top.get("edges", []))
     md.name, md.description, md.source = name, description, source
     _parse_regions(c, top.get("regions", {}), md)
+    md.capacity = _parse_capacity(c, top.get("capacity"), md)
     return md
+
+
+def _parse_capacity(c: _Checker, cap: Any, md: MapData) -> list[int]:
+    """Per node, how many robots it holds at once (0 = unlimited)."""
+    n = len(md.node_names)
+    if cap is None:
+        return [0] * n
+    if not isinstance(cap, dict):
+        return [c.integer(cap, ("capacity",), "capacity", 1)] * n
+    out = [0] * n
+    index = {name: i for i, name in enumerate(md.node_names) if not md.corridor[i]}
+    for name, k in cap.items():
+        if name not in index:
+            what = "not a free cell" if md.grid else "unknown node"
+            raise c.fail(("capacity", name), f"{what} {_short(name)} "
+                                             f"{did_you_mean(str(name), index)}")
+        out[index[name]] = c.integer(k, ("capacity", name), "capacity", 1)
+    return out
 
 
 def _parse_grid(c: _Checker, grid: Any) -> MapData:

@@ -30,7 +30,8 @@ class WorldMap:
     action 0 is stay. ``dist`` is the hop distance (``-1`` unreachable). ``region_dist[r, v]`` is
     the distance from ``v`` to the nearest node of region ``r``; ``toward_region[r, v]`` is the
     action that takes one step along a shortest path to it (the lowest such action; 0 inside the
-    region or when unreachable). All arrays are read-only; dict-like fields are read-only views.
+    region or when unreachable). ``capacity[v]`` is how many robots ``v`` holds at once (0 =
+    unlimited). All arrays are read-only; dict-like fields are read-only views.
     """
 
     name: str
@@ -53,6 +54,7 @@ class WorldMap:
     synonyms: Mapping[str, tuple[str, ...]]
     grid: tuple[int, int] | None
     corridor: np.ndarray
+    capacity: np.ndarray
     _name_index: Mapping[str, int]
     _node_regions: tuple[tuple[str, ...], ...]
 
@@ -306,6 +308,7 @@ def build_world(md: MapData) -> WorldMap:
         synonyms=MappingProxyType(dict(md.synonyms)),
         grid=md.grid,
         corridor=_readonly(np.array(md.corridor, dtype=bool)),
+        capacity=_readonly(np.array(md.capacity or [0] * n, dtype=np.int32)),
         _name_index=MappingProxyType({name: i for i, name in enumerate(md.node_names)}),
         _node_regions=node_regions,
     )

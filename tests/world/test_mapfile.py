@@ -98,7 +98,7 @@ def test_yaml_syntax_error_has_line_and_column(write_map):
 def test_unknown_top_level_key_lists_allowed_keys(write_map):
     msg = error_of(write_map, GRID + "colour: red\n")
     assert "colour, line 5, column 1:" in msg
-    assert "allowed: name, description, grid, nodes, edges, regions" in msg
+    assert "allowed: name, description, grid, nodes, edges, regions, capacity" in msg
 
 
 def test_unknown_region_key_lists_allowed_keys(write_map):
@@ -225,3 +225,25 @@ def test_bad_grid_size(write_map):
 def test_not_a_mapping(write_map):
     msg = error_of(write_map, "- a\n- b\n")
     assert "expected a mapping" in msg
+
+
+def test_capacity_is_unlimited_by_default_one_number_or_per_node(map_from):
+    assert map_from(GRID).capacity.tolist() == [0] * 10
+    assert map_from(GRID + "capacity: 1\n").capacity.tolist() == [1] * 10
+    w = map_from("""
+    nodes: {a: [0, 0], b: [2, 0]}
+    edges: [[a, b, {length: 2}]]
+    capacity: {b: 3}
+    """)
+    assert w.capacity.tolist() == [0, 3, 0]  # a, b, then the corridor node a~b:1
+    assert load_map("supermarket").capacity.min() == 1
+    assert load_map("supermarket_regions").capacity.max() == 0
+
+
+@pytest.mark.parametrize(("extra", "expected"), [
+    ("capacity: 0\n", "capacity, line 5"),
+    ("capacity: {'9,9': 1}\n", "capacity.9,9"),
+    ("capacity: {'0,0': two}\n", "capacity.0,0"),
+])
+def test_bad_capacity_names_the_key(write_map, extra, expected):
+    assert expected in error_of(write_map, GRID + extra)
