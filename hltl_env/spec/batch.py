@@ -71,7 +71,8 @@ class BatchMonitor:
     The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables`` and ``start_cache``
     are the arrays in the order it takes them. Letters have any number of atomic propositions:
     ``atoms`` (N, V) holds each row's last letter in V = ceil(atoms / 64) int64 words (atom
-    ``g`` is bit ``g % 64`` of word ``g // 64``, as bit ``g`` of ``Monitor``'s int).
+    ``g`` is bit ``g % 64`` of word ``g // 64``, as bit ``g`` of ``Monitor``'s int). The reward
+    modes are ``Monitor``'s; ``remaining`` (N,) is each row's sum of remaining fractions.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -131,7 +132,15 @@ class BatchMonitor:
             if start_status[k] == PENDING:
                 j = int(walk_position[k])
                 start_pending[j // 64] |= np.int64(1) << np.int64(j % 64)
+        # the travel tables, flat, where the reward reads them (not in sparse mode)
+        travel = c.travel() if self.reward_mode != "sparse" else [None] * K
+        foff = np.cumsum([0] + [0 if f is None else f.size for f in travel])[:-1]
+        involved = [np.flatnonzero(c.node_letters[:, :, k].any(axis=1)) for k in range(K)]
         tables = dict(
+            fraction=np.concatenate([np.zeros(0)] + [f.ravel() for f in travel if f is not None]),
+            foff=np.where([f is None for f in travel], -1, foff).astype(np.int64),
+            fagent_ptr=np.cumsum([0] + [len(a) for a in involved]).astype(np.int64),
+            fagent=np.concatenate([np.zeros(0, np.int64)] + involved).astype(np.int64),
             agent_bits=_letter_words(c.agent_bits, len(c.atoms), V),
             readers=readers, walk_position=walk_position,
             node_letters=np.ascontiguousarray(c.node_letters, dtype=np.int32),
@@ -166,7 +175,13 @@ class BatchMonitor:
         # the last letter
         self.pending = np.zeros((num_envs, W), dtype=np.int64)
         self.moved = np.zeros((num_envs, W), dtype=np.int64)
-        self.phi = np.zeros(num_envs)  # the potential, -sum of effective distances
+        # per row: travelling leaves (walk-position bits); the sum of the remaining fractions
+        # now, of the nodes that do not travel, and after letter 0; the potential now
+        self.travel = np.zeros((num_envs, W), dtype=np.int64)
+        self.remaining = np.zeros(num_envs)
+        self.base = np.zeros(num_envs)
+        self.start_remaining = np.zeros(num_envs)
+        self.phi = np.zeros(num_envs)
         self.reward = np.zeros(num_envs)
         self.atoms = np.full((num_envs, V), -1, dtype=np.int64)  # the last letter, V words
         self.quiet = np.zeros(num_envs, dtype=bool)
@@ -179,7 +194,7 @@ class BatchMonitor:
         self.start_cache = (np.zeros((C, V), np.int64), np.zeros(1, np.int64)) + tuple(
             np.zeros((C,) + a.shape[1:], a.dtype) for a in (
                 self.state, self.status, self.frozen, self.distance, self.progress, self.event,
-                self.pending, self.moved, self.phi, self.quiet))
+                self.pending, self.moved, self.travel, self.base, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
 
     @property

@@ -11,13 +11,19 @@ next letter whatever its atoms do, and a reset subtree leaves ``pending``.
 It reads only the nodes that can move, all skips exact (the same letter on the same state
 changes nothing again):
 
-- a row whose atoms are those of its last letter, after a letter that changed nothing;
+- a row whose atoms are those of its last letter, after a letter that changed nothing (its
+  automata stay; only its travelling leaves are read);
 - a node that neither moved, nor read a child's event, nor became active at the last letter,
   none of whose own atoms flipped since, and none of whose children froze now (an inactive node
   is never read). Per row, bitmasks over the walk order
   (``pending``, ``moved``) and per atom the nodes that read it (``readers``) find the others
   without visiting every node;
 - a reset from a letter 0 met before copies the row that reset produced (``START_CACHE``).
+
+The shaped rewards (``Monitor``'s remaining fractions) are summed as ``Monitor`` sums them: the
+nodes that do not travel in node order (``base``, recomputed only after a letter that changed
+the automata), then the travelling leaves (``travel``, bits over the walk order), whose table
+lookups depend on the positions and so are the only per-step cost of a quiet row.
 
 A letter (the atoms true at the agents' positions) is V int64 words, V = ceil(atoms / 64);
 the first word is kept in a register, so a spec of at most 64 atoms costs what it did when a
@@ -41,18 +47,22 @@ SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 # the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row, except ``atoms``: the
 # last letter, (N, V) words (V = ceil(atoms / 64); a letter of any width)
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
-              "pending", "moved",
-              "phi", "reward", "atoms", "quiet", "terminated", "success", "failed", "t")
+              "pending", "moved", "travel",
+              "remaining", "base", "start_remaining", "phi", "reward", "atoms", "quiet",
+              "terminated", "success", "failed", "t")
 # the rows after a reset, by letter 0: its atoms ((C, V) words), how many are used, then the
 # arrays a reset sets
 START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progress", "event",
-               "pending", "moved", "phi", "quiet")
+               "pending", "moved", "travel", "base", "quiet")
 # compiled-spec arrays, in the order of the ``tables`` tuple; ``agent_bits`` is (A, map nodes, V):
 # the words of the atoms an agent makes true standing on a map node
 TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr",
           "child_idx", "child_bit", "parent", "bit_in_parent", "table", "toff", "width",
           "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root",
-          "activity")
+          "activity", "fraction", "foff", "fagent_ptr", "fagent")
+# ``fraction`` holds the leaves' travel tables (``hltl_env.spec.travel``), leaf ``k``'s
+# (states, agents, map nodes) block flat from ``foff[k]`` (-1: no table); the agents with atoms
+# in it from ``fagent_ptr[k]`` to ``fagent_ptr[k + 1]`` in ``fagent`` (the others have f = 0)
 # ``activity`` packs the activation tables into one int64 array (each array argument costs the
 # compiled call's dispatch about 0.2 us): a header of ACTIVITY_FIELDS, then the parts. ``on`` is
 # 1 under activation semantics; the others are offsets into ``activity`` of: per (node, DFA
@@ -64,15 +74,6 @@ ACTIVITY_FIELDS = ("on", "relevant", "has_children", "start_pending", "start_sta
                    "subtree")
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _gain(before, d, rd):  # pragma: no cover - compiled
-    """The progress reward of a distance change (``monitor._set_distance``)."""
-    if d == before or not np.isfinite(rd):
-        return 0.0
-    norm = rd if rd > 0.0 else 1.0
-    return ((rd if np.isinf(before) else before) - (rd if np.isinf(d) else d)) / norm
-
-
 @njit(cache=True, nogil=True)
 def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma: no cover
     """Per row ``i``: ``what[i]`` is ``SKIP``, ``STEP`` (read the letter of ``positions[i]``; a
@@ -82,26 +83,34 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     ``starts`` (see ``START_CACHE``) keeps the rows that resets from the first few letters 0
     produced; a reset from one of those letters copies its row.
     """
-    (state, status, frozen, distance, reset_distance, progress, event, pending, moved,
-     phi, reward, atoms, quiet, terminated, success, failed, t) = rows
+    (state, status, frozen, distance, reset_distance, progress, event, pending, moved, travel,
+     remaining, base, start_remaining, phi, reward, atoms, quiet, terminated, success, failed,
+     t) = rows
     (agent_bits, readers, walk_position, node_letters, order, child_ptr, child_idx, child_bit,
      parent, bit_in_parent, table, toff, width, accepting, aoff, dist_table, doff, num_states,
-     initial_distance, root, activity) = tables
+     initial_distance, root, activity, fraction, foff, fagent_ptr, fagent) = tables
     activation = activity[0] != 0
     relevant, has_children, start_pending = activity[1], activity[2], activity[3]
     start_status, subtree = activity[4], activity[5]
     (keys, count, c_state, c_status, c_frozen, c_distance, c_progress, c_event, c_pending,
-     c_moved, c_phi, c_quiet) = starts
+     c_moved, c_travel, c_base, c_quiet) = starts
     N, A = positions.shape
     K, W, V = order.shape[0], pending.shape[1], atoms.shape[1]
+    M = agent_bits.shape[1]  # map nodes
+    shaped = mode != SPARSE
     g = np.zeros(V, dtype=np.int64)  # this row's letter, V words
     todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
     parents = np.zeros(W, dtype=np.int64)  # walk positions whose children's activity may change
+    settled = np.zeros(K, dtype=np.int8)  # status of the topmost done or failed node above
     for i in range(N):
         op = what[i]
         if op == SKIP:
             continue
         first = op == RESET
+        # read the letter through the automata (not for a cached reset, nor for a quiet row
+        # that sees its last letter again)
+        walk = True
+        changed = False
         if first:
             for v in range(V):
                 g[v] = 0
@@ -128,195 +137,234 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     event[i, k] = c_event[hit, k]
                 for w in range(W):
                     pending[i, w], moved[i, w] = c_pending[hit, w], c_moved[hit, w]
+                    travel[i, w] = c_travel[hit, w]
                 end = status[i, root]
                 terminated[i], success[i], failed[i] = end != 0, end == 1, end == 2
-                phi[i], quiet[i] = c_phi[hit], c_quiet[hit]
+                base[i], quiet[i] = c_base[hit], c_quiet[hit]
                 for v in range(V):
                     atoms[i, v] = g[v]
-                reward[i], t[i] = 0.0, 0
-                continue
-        if first or terminated[i] or not quiet[i]:  # (a quiet row had no events to clear)
-            for k in range(K):
-                event[i, k] = 0
-        if first:
-            # the statuses after the activation that precedes letter 0 (rule 2): all states 0,
-            # so they are the spec's (``start_status``); every node at its initial distance
-            for k in range(K):
-                state[i, k] = 0
-                status[i, k] = activity[start_status + k]
-                frozen[i, k] = 0
-                distance[i, k] = reset_distance[i, k] = initial_distance[k]
-            for w in range(W):
-                pending[i, w] = activity[start_pending + w]
-            quiet[i] = terminated[i] = success[i] = failed[i] = False
-            t[i] = 0
-        elif terminated[i]:
-            reward[i] = 0.0
-            continue
-        else:
-            t[i] += 1
-            # word 0 in a register, as when a letter was one int64 (no cost under 64 atoms)
-            g0 = 0
-            for v in range(1, V):
-                g[v] = 0
-            for a in range(A):
-                p = positions[i, a]
-                g0 |= agent_bits[a, p, 0]
-                for v in range(1, V):
-                    g[v] |= agent_bits[a, p, v]
-            if quiet[i] and g0 == atoms[i, 0]:
-                same = True
-                for v in range(1, V):
-                    if g[v] != atoms[i, v]:
-                        same = False
-                        break
-                if same:
-                    # (the formula below with nothing changed: 0.0 + gamma * phi - phi, bit
-                    # for bit)
-                    reward[i] = gamma * phi[i] - phi[i] if mode == POTENTIAL else 0.0
-                    continue
-            g[0] = g0
-        # the nodes to read: every pending one at letter 0; later those that moved (or became
-        # active) at the last letter or read an atom that flipped since (the others would stay
-        # where they are), and the parents of nodes that freeze now (added as the walk goes up)
-        for w in range(W):
-            todo[w] = pending[i, w] if first else moved[i, w]
-        for v in range(V):
-            flipped = g[v] ^ atoms[i, v]
-            atoms[i, v] = g[v]
-            while flipped:
-                b = 64 * v + trailing_zeros(flipped)
-                flipped &= flipped - 1
+                t[i] = 0
+                walk = False
+        if walk:
+            if first or terminated[i] or not quiet[i]:  # (a quiet row had no events to clear)
+                for k in range(K):
+                    event[i, k] = 0
+            if first:
+                # the statuses after the activation that precedes letter 0 (rule 2): all states
+                # 0, so they are the spec's (``start_status``); every node at its initial
+                # distance
+                for k in range(K):
+                    state[i, k] = 0
+                    status[i, k] = activity[start_status + k]
+                    frozen[i, k] = 0
+                    distance[i, k] = reset_distance[i, k] = initial_distance[k]
                 for w in range(W):
-                    todo[w] |= readers[b, w]
-        changed = False
-        gain = 0.0  # progress reward of this letter
-        for w in range(W):
-            word = todo[w] & pending[i, w]  # (kept in a register: this loop is the hot one)
-            moved[i, w] = 0
-            while word:
-                b = trailing_zeros(word)
-                word &= word - 1
-                k = order[64 * w + b]
-                letter = 0
-                touched = False  # a child froze at this letter: the reachable letters shrank
-                for e in range(child_ptr[k], child_ptr[k + 1]):
-                    ev = event[i, child_idx[e]]  # children come first: their events now
-                    if ev != 0:
-                        touched = True
-                        if ev == 1:
-                            letter |= child_bit[e]
+                    pending[i, w] = activity[start_pending + w]
+                quiet[i] = terminated[i] = success[i] = failed[i] = False
+                t[i] = 0
+            elif terminated[i]:
+                reward[i] = 0.0
+                continue
+            else:
+                t[i] += 1
+                # word 0 in a register, as when a letter was one int64 (no cost under 64 atoms)
+                g0 = 0
+                for v in range(1, V):
+                    g[v] = 0
                 for a in range(A):
-                    letter |= node_letters[a, positions[i, a], k]
-                q0 = state[i, k]
-                q = table[toff[k] + q0 * width[k] + letter]
-                if q == q0 and not touched:
-                    continue
-                # moved, or read a child's event (a bit that is gone at the next letter)
-                moved[i, w] |= np.int64(1) << b
-                changed = True
-                state[i, k] = q
-                before = np.float64(distance[i, k])
-                if accepting[aoff[k] + q]:
-                    d = 0.0
-                    status[i, k] = event[i, k] = 1
-                else:
-                    d = dist_table[doff[k] + frozen[i, k] * num_states[k] + q]
-                    if np.isinf(d):
-                        status[i, k] = event[i, k] = 2
-                if status[i, k] != 0:
-                    pending[i, w] &= ~(np.int64(1) << b)
-                    up = parent[k]
-                    if up >= 0:
-                        frozen[i, up] |= bit_in_parent[k]
-                    if up >= 0 and status[i, up] == 0:  # it reads this event, now
-                        pw = walk_position[up]
-                        if pw >> 6 == w:
-                            word |= np.int64(1) << (pw & 63)
-                        else:
-                            todo[pw >> 6] |= np.int64(1) << (pw & 63)
-                distance[i, k] = d
-                if first:
-                    continue
-                rd = np.float64(reset_distance[i, k])
-                if d != before and np.isfinite(rd):
-                    norm = rd if rd > 0.0 else 1.0
-                    gain += ((rd if np.isinf(before) else before)
-                             - (rd if np.isinf(d) else d)) / norm
-                s = status[i, k]
-                progress[i, k] = 1.0 if s == 1 else (
-                    0.0 if s == 2 or not np.isfinite(rd) or rd == 0.0
-                    else min(max(1.0 - d / rd, 0.0), 1.0))
-        # rule 6, top-down (walk positions downwards), from the parents that moved: an inactive
-        # child relevant in its pending parent's state starts; a pending child no longer
-        # relevant, or whose parent froze, is reset with its subtree (``monitor._activate``)
-        shift = 0.0  # the progress reward of those distance changes, summed apart as there
-        if activation and changed:
+                    p = positions[i, a]
+                    g0 |= agent_bits[a, p, 0]
+                    for v in range(1, V):
+                        g[v] |= agent_bits[a, p, v]
+                if quiet[i] and g0 == atoms[i, 0]:
+                    same = True
+                    for v in range(1, V):
+                        if g[v] != atoms[i, v]:
+                            same = False
+                            break
+                    if same:  # the automata stay: only the travelling leaves can pay
+                        walk = False
+                        idle = True
+                        for w in range(W):
+                            if travel[i, w] != 0:
+                                idle = False
+                        if not shaped or idle:
+                            # (the formulas below with nothing changed, bit for bit)
+                            reward[i] = 0.0 + gamma * phi[i] - phi[i] if mode == POTENTIAL \
+                                else 0.0
+                            continue
+                g[0] = g0
+        if walk:
+            # the nodes to read: every pending one at letter 0; later those that moved (or
+            # became active) at the last letter or read an atom that flipped since (the others
+            # would stay where they are), and the parents of nodes that freeze now (added as
+            # the walk goes up)
             for w in range(W):
-                parents[w] = moved[i, w] & activity[has_children + w]
-            for w in range(W - 1, -1, -1):
-                while parents[w]:
-                    b = 63 - leading_zeros(parents[w])
-                    parents[w] &= ~(np.int64(1) << b)
+                todo[w] = pending[i, w] if first else moved[i, w]
+            for v in range(V):
+                flipped = g[v] ^ atoms[i, v]
+                atoms[i, v] = g[v]
+                while flipped:
+                    b = 64 * v + trailing_zeros(flipped)
+                    flipped &= flipped - 1
+                    for w in range(W):
+                        todo[w] |= readers[b, w]
+            for w in range(W):
+                word = todo[w] & pending[i, w]  # (kept in a register: this loop is the hot one)
+                moved[i, w] = 0
+                while word:
+                    b = trailing_zeros(word)
+                    word &= word - 1
                     k = order[64 * w + b]
-                    s = status[i, k]
-                    if s == INACTIVE:
-                        continue
-                    live = activity[relevant + aoff[k] + state[i, k]] if s == PENDING else 0
+                    letter = 0
+                    touched = False  # a child froze at this letter: the reachable letters shrank
                     for e in range(child_ptr[k], child_ptr[k + 1]):
-                        ch = child_idx[e]
-                        sc = status[i, ch]
-                        if sc == INACTIVE:
-                            if live & child_bit[e]:
-                                status[i, ch] = PENDING
-                                pc = walk_position[ch]
-                                bit = np.int64(1) << (pc & 63)
-                                pending[i, pc >> 6] |= bit
-                                moved[i, pc >> 6] |= bit  # it reads from the next letter on
-                                parents[pc >> 6] |= bit & activity[has_children + (pc >> 6)]
-                                before = np.float64(distance[i, ch])
-                                rd = np.float64(reset_distance[i, ch])
-                                d = initial_distance[ch]
-                                distance[i, ch] = d
-                                shift += _gain(before, d, rd)
-                                progress[i, ch] = (
-                                    0.0 if not np.isfinite(rd) or rd == 0.0
-                                    else min(max(1.0 - d / rd, 0.0), 1.0))
-                        elif sc == PENDING and not live & child_bit[e]:
-                            # ch, then its subtree
-                            for j in range(activity[subtree + ch], activity[subtree + ch + 1]):
-                                x = activity[j]
-                                state[i, x], status[i, x], frozen[i, x] = 0, INACTIVE, 0
-                                px = walk_position[x]
-                                pending[i, px >> 6] &= ~(np.int64(1) << (px & 63))
-                                before = np.float64(distance[i, x])
-                                rd = np.float64(reset_distance[i, x])
-                                distance[i, x] = rd
-                                shift += _gain(before, rd, rd)
-                                progress[i, x] = 0.0
-        quiet[i] = not changed
-        end = status[i, root]
-        if end != 0:
-            terminated[i] = True
-            success[i] = end == 1
-            failed[i] = end == 2
-        before_phi = phi[i]
-        if first or mode == POTENTIAL:
-            # -sum of effective distances (a failed node counts its reset distance), node order
-            total = 0.0
-            for k in range(K):
-                if first:
+                        ev = event[i, child_idx[e]]  # children come first: their events now
+                        if ev != 0:
+                            touched = True
+                            if ev == 1:
+                                letter |= child_bit[e]
+                    for a in range(A):
+                        letter |= node_letters[a, positions[i, a], k]
+                    q0 = state[i, k]
+                    q = table[toff[k] + q0 * width[k] + letter]
+                    if q == q0 and not touched:
+                        continue
+                    # moved, or read a child's event (a bit that is gone at the next letter)
+                    moved[i, w] |= np.int64(1) << b
+                    changed = True
+                    state[i, k] = q
+                    if accepting[aoff[k] + q]:
+                        d = 0.0
+                        status[i, k] = event[i, k] = 1
+                    else:
+                        d = dist_table[doff[k] + frozen[i, k] * num_states[k] + q]
+                        if np.isinf(d):
+                            status[i, k] = event[i, k] = 2
+                    if status[i, k] != 0:
+                        pending[i, w] &= ~(np.int64(1) << b)
+                        up = parent[k]
+                        if up >= 0:
+                            frozen[i, up] |= bit_in_parent[k]
+                        if up >= 0 and status[i, up] == 0:  # it reads this event, now
+                            pw = walk_position[up]
+                            if pw >> 6 == w:
+                                word |= np.int64(1) << (pw & 63)
+                            else:
+                                todo[pw >> 6] |= np.int64(1) << (pw & 63)
+                    distance[i, k] = d
+                    if first:
+                        continue
+                    rd = np.float64(reset_distance[i, k])
+                    s = status[i, k]
+                    progress[i, k] = 1.0 if s == 1 else (
+                        0.0 if s == 2 or not np.isfinite(rd) or rd == 0.0
+                        else min(max(1.0 - d / rd, 0.0), 1.0))
+            # rule 6, top-down (walk positions downwards), from the parents that moved: an
+            # inactive child relevant in its pending parent's state starts; a pending child no
+            # longer relevant, or whose parent froze, is reset with its subtree
+            # (``monitor._activate``)
+            if activation and changed:
+                for w in range(W):
+                    parents[w] = moved[i, w] & activity[has_children + w]
+                for w in range(W - 1, -1, -1):
+                    while parents[w]:
+                        b = 63 - leading_zeros(parents[w])
+                        parents[w] &= ~(np.int64(1) << b)
+                        k = order[64 * w + b]
+                        s = status[i, k]
+                        if s == INACTIVE:
+                            continue
+                        live = activity[relevant + aoff[k] + state[i, k]] if s == PENDING else 0
+                        for e in range(child_ptr[k], child_ptr[k + 1]):
+                            ch = child_idx[e]
+                            sc = status[i, ch]
+                            if sc == INACTIVE:
+                                if live & child_bit[e]:
+                                    status[i, ch] = PENDING
+                                    pc = walk_position[ch]
+                                    bit = np.int64(1) << (pc & 63)
+                                    pending[i, pc >> 6] |= bit
+                                    moved[i, pc >> 6] |= bit  # it reads from the next letter on
+                                    parents[pc >> 6] |= bit & activity[has_children + (pc >> 6)]
+                                    rd = np.float64(reset_distance[i, ch])
+                                    d = initial_distance[ch]
+                                    distance[i, ch] = d
+                                    progress[i, ch] = (
+                                        0.0 if not np.isfinite(rd) or rd == 0.0
+                                        else min(max(1.0 - d / rd, 0.0), 1.0))
+                            elif sc == PENDING and not live & child_bit[e]:
+                                # ch, then its subtree
+                                for j in range(activity[subtree + ch],
+                                               activity[subtree + ch + 1]):
+                                    x = activity[j]
+                                    state[i, x], status[i, x], frozen[i, x] = 0, INACTIVE, 0
+                                    px = walk_position[x]
+                                    pending[i, px >> 6] &= ~(np.int64(1) << (px & 63))
+                                    distance[i, x] = reset_distance[i, x]
+                                    progress[i, x] = 0.0
+            quiet[i] = not changed
+            end = status[i, root]
+            if end != 0:
+                terminated[i] = True
+                success[i] = end == 1
+                failed[i] = end == 2
+            if first:
+                for k in range(K):
                     reset_distance[i, k] = distance[i, k]
                     progress[i, k] = 1.0 if status[i, k] == 1 else 0.0
-                rd, dk = np.float64(reset_distance[i, k]), np.float64(distance[i, k])
-                if np.isfinite(rd):
-                    total += rd if np.isinf(dk) else dk
-            phi[i] = -total
-        terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
+        end = status[i, root]
+        s_now = 0.0  # the sum of the remaining fractions (``monitor.remaining``)
+        if shaped:
+            if first and walk or changed:
+                # rho of the nodes that do not travel, in node order; the travelling leaves
+                for j in range(K - 1, -1, -1):  # top-down: the topmost frozen node decides
+                    k = order[j]
+                    up = parent[k]
+                    above = settled[up] if up >= 0 else 0
+                    sk = status[i, k]
+                    settled[k] = above if above != 0 else (sk if sk == 1 or sk == 2 else 0)
+                for w in range(W):
+                    travel[i, w] = 0
+                total = 0.0
+                for k in range(K):
+                    sk = status[i, k]
+                    if settled[k] == 1:
+                        total += 0.0
+                    elif settled[k] == 2 or sk == INACTIVE:
+                        total += 1.0
+                    elif foff[k] >= 0:
+                        pk = walk_position[k]
+                        travel[i, pk >> 6] |= np.int64(1) << (pk & 63)
+                    else:
+                        rd = np.float64(reset_distance[i, k])
+                        x = np.float64(distance[i, k]) / (rd if 0.0 < rd < np.inf else 1.0)
+                        total += x if x < 1.0 else 1.0
+                base[i] = total
+            s_now = base[i]
+            for w in range(W):
+                word = travel[i, w]
+                while word:
+                    b = trailing_zeros(word)
+                    word &= word - 1
+                    k = order[64 * w + b]
+                    at = foff[k] + state[i, k] * A * M
+                    f = 0.0
+                    for e in range(fagent_ptr[k], fagent_ptr[k + 1]):
+                        a = fagent[e]
+                        v = fraction[at + a * M + positions[i, a]]
+                        if v > f:
+                            f = v
+                    rd = np.float64(reset_distance[i, k])
+                    x = (np.float64(distance[i, k]) - 1.0 + f) / (rd if 0.0 < rd < np.inf
+                                                                    else 1.0)
+                    s_now += x if x < 1.0 else 1.0
         if first:
             reward[i] = 0.0
+            remaining[i] = start_remaining[i] = s_now
+            phi[i] = 0.0
             c = count[0]
-            if c < keys.shape[0]:  # remember this letter 0's row
+            if walk and c < keys.shape[0]:  # remember this letter 0's row
                 count[0] = c + 1
                 for v in range(V):
                     keys[c, v] = atoms[i, v]
@@ -326,10 +374,18 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     c_progress[c, k], c_event[c, k] = progress[i, k], event[i, k]
                 for w in range(W):
                     c_pending[c, w], c_moved[c, w] = pending[i, w], moved[i, w]
-                c_phi[c], c_quiet[c] = phi[i], quiet[i]
-        elif mode == PROGRESS:
-            reward[i] = (gain + shift) + terminal
+                    c_travel[c, w] = travel[i, w]
+                c_base[c], c_quiet[c] = base[i], quiet[i]
+            continue
+        if mode == PROGRESS:
+            terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
+            reward[i] = (remaining[i] - s_now) + terminal
         elif mode == SPARSE:
-            reward[i] = terminal
+            reward[i] = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
         else:
-            reward[i] = terminal + gamma * (0.0 if end != 0 else phi[i]) - before_phi
+            terminal = 1.0 if end == 1 else 0.0  # failing pays 0 (``Monitor``)
+            after = 0.0 if end != 0 else (start_remaining[i] - s_now) / K
+            after = after if after > 0.0 else 0.0
+            reward[i] = terminal + gamma * after - phi[i]
+            phi[i] = after
+        remaining[i] = s_now

@@ -25,12 +25,9 @@ Distances: a pending node's effective distance comes from the distance table of 
 children; an inactive node counts with its reset distance (the distance after letter 0, or the
 DFA's initial distance for a node inactive then), a done node 0, a failed one ``inf``.
 
-Reward modes: ``"progress"`` (default) pays, per node, the normalised drop of its effective
-distance, ``(d_prev - d_now) / d_reset`` -- it telescopes to 1 for a node that gets done and to
-0 for one that fails or is reset -- plus +1 on success and -1 on failure; ``"potential"`` pays
-the sparse reward plus ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` (``Phi = 0``
-at termination); ``"sparse"`` pays +1 / -1 at the end only. A failed node counts with its reset
-distance in both shaped modes; an inactive node that stays inactive earns nothing.
+Reward modes (``"progress"``, ``"potential"``, ``"sparse"``): see ``Monitor``; they pay out the
+drop of every node's remaining fraction (``remaining``), whose travel part comes from
+``hltl_env.spec.travel``.
 
 Everything formula-related is compiled once (``CompiledSpec``): per node a DFA transition table
 over the node's own propositions, per set of frozen children a distance table, and per state the
@@ -52,6 +49,7 @@ from hltl_env.errors import HLTLError, SpecError
 from hltl_env.logic import translate
 from hltl_env.logic.relevance import relevant_events
 from hltl_env.spec.model import Spec, load_spec
+from hltl_env.spec.travel import travel_tables
 
 PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3
 STATUS_NAMES = ("pending", "done", "failed", "inactive")
@@ -155,6 +153,8 @@ class CompiledSpec:
         self.relevant = [node_relevance(d, sum(b for b, _ in self.child_bits[k]), semantics)
                          for k, d in enumerate(self.dfas)]
         self._ground(world)
+        self._travel: list[np.ndarray | None] | None = None
+        self._travel_lists: list[list | None] | None = None
 
     def _check_one_event_per_letter(self) -> None:
         """Under activation a parent must be satisfiable with one child event per letter: a
@@ -217,6 +217,24 @@ class CompiledSpec:
             self._distance_lists = [_DistanceLists(by) for by in self.distances]
         return self._distance_lists
 
+    def travel(self) -> list[np.ndarray | None]:
+        """Per node, the travel fractions of ``hltl_env.spec.travel`` (a leaf's (states, agents,
+        map nodes) array, or None); all None without a world. Built on first use."""
+        if self._travel is None:
+            self._travel = travel_tables(self) if self.world is not None else [None] * self.num_nodes
+        return self._travel
+
+    def travel_lists(self) -> list[list | None]:
+        """``travel()`` for the Python monitor: per leaf and DFA state, ``(agent, f per map node
+        as a list)`` for the agents with atoms in the leaf (the others never raise ``f``)."""
+        if self._travel_lists is None:
+            self._travel_lists = [
+                None if t is None else
+                [tuple((a, t[q, a].tolist()) for a in np.flatnonzero(self.node_letters[:, :, k].any(1)))
+                 for q in range(t.shape[0])]
+                for k, t in enumerate(self.travel())]
+        return self._travel_lists
+
     def _ground(self, world: Any) -> None:
         """For each agent and map node, the bitmask of atoms true when the agent stands there."""
         spec, self.agent_bits = self.spec, None
@@ -273,8 +291,10 @@ def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
 
     ``letters`` holds the atomic part of each node's letter; child events are added as the walk
     goes up. ``start=True`` first activates what the root needs (rule 2), for letter 0.
-    Returns the progress reward of the letter, the events ``(node, DONE | FAILED)`` in walk
-    order, and the nodes that became inactive (their subtrees reset).
+    Returns the drop of the nodes' normalised distances (``norm``; a failed node counts its
+    reset distance), the events ``(node, DONE | FAILED)`` in walk order, and the nodes that
+    became inactive (their subtrees reset). The rewards are ``Monitor``'s remaining fractions,
+    which need no such sum.
     """
     progress = 0.0
     if start and activity:
@@ -357,6 +377,36 @@ def _set_distance(k: int, d: float, distance: list[float], reset_distance: Seque
     return ((rd if before == INF else before) - (rd if d == INF else d)) / norm[k]
 
 
+def remaining(compiled: CompiledSpec, travels: Sequence[Any], state: Sequence[int],
+              status: Sequence[int], distance: Sequence[float], norm: Sequence[float]
+              ) -> tuple[tuple[float, ...], float, tuple[tuple[int, Any, float, float], ...]]:
+    """The remaining fraction ``rho`` of every node of a configuration (see ``Monitor``).
+
+    Returns ``rho`` per node (a travelling leaf counted with ``f = 1``), the sum of ``rho`` over
+    the nodes that do not travel, in node order, and the travelling leaves -- pending, under no
+    frozen ancestor, with a table in ``travels`` -- as ``(node, the table of its state, d - 1,
+    norm)`` in walk order: their ``rho = min(1, (d - 1 + f) / norm)`` needs the positions.
+    """
+    K = compiled.num_nodes
+    settled = [PENDING] * K  # status of the topmost done or failed node on the path from the root
+    for k in reversed(compiled.order):
+        up = compiled.parent[k]
+        above = settled[up] if up >= 0 else PENDING
+        settled[k] = above if above else status[k] if status[k] in (DONE, FAILED) else PENDING
+    rho = [0.0 if s == DONE else 1.0 if s == FAILED or st == INACTIVE
+           else min(1.0, distance[k] / norm[k])
+           for k, (s, st) in enumerate(zip(settled, status, strict=True))]
+    moving = [k for k in compiled.order if travels[k] is not None and not settled[k]
+              and status[k] == PENDING]
+    skip = set(moving)
+    base = 0.0
+    for k in range(K):
+        if k not in skip:
+            base += rho[k]
+    return tuple(rho), base, tuple((k, travels[k][state[k]], distance[k] - 1.0, norm[k])
+                                   for k in moving)
+
+
 def check_semantics(semantics: str) -> str:
     if semantics not in SEMANTICS:
         raise HLTLError(f"unknown semantics {semantics!r} (allowed: {', '.join(SEMANTICS)}; "
@@ -379,7 +429,8 @@ class HierarchyState:
     """
 
     __slots__ = ("state", "status", "active", "frozen", "distance", "reset_distance", "norm",
-                 "progress", "phi", "terminated", "success", "failed", "next", "cache")
+                 "progress", "rho", "base", "travel", "terminated", "success", "failed", "next",
+                 "cache")
 
     def __init__(self, state: tuple[int, ...], status: tuple[int, ...],
                  frozen: tuple[int, ...], distance: tuple[float, ...],
@@ -390,9 +441,9 @@ class HierarchyState:
         self.progress = tuple(1.0 if s == DONE else 0.0 if s or rd == INF or rd == 0
                               else max(0.0, min(1.0, 1.0 - d / rd))
                               for s, d, rd in zip(status, distance, reset_distance, strict=True))
-        # Phi of the potential reward: a failed node counts with its reset distance
-        self.phi = -sum(r if d == INF else d for d, r in zip(distance, reset_distance,
-                                                            strict=True) if r != INF)
+        # the remaining fractions, set by the monitor that interns it (``remaining``)
+        self.rho: tuple[float, ...] = ()
+        self.base, self.travel = 0.0, ()
         self.terminated = status[root] != PENDING
         self.success, self.failed = status[root] == DONE, status[root] == FAILED
         self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events, resets)
@@ -421,6 +472,35 @@ class Monitor:
 
     ``semantics`` is ``"activation"`` (default: a child starts when its parent needs it) or
     ``"event"`` (every node runs from letter 0); a given ``compiled`` spec fixes it.
+
+    **Reward** (``reward=``; ``BatchMonitor``, the envs and ``rl.automata`` pay the same). Every
+    node ``k`` has a *remaining fraction* ``rho_k`` in [0, 1] (``remaining``). The topmost done
+    or failed node on the path from the root to ``k`` (``k`` included) settles it: 0 under a
+    done one, 1 under a failed one -- so a failure takes back its whole subtree, done
+    descendants included, and success leaves nothing. Otherwise ``rho_k`` is 1 while ``k`` is
+    inactive (not started, or reset), ``min(1, d_k / n_k)`` for a pending node with children,
+    and ``min(1, (d_k - 1 + f_k) / n_k)`` for a pending leaf: ``d_k`` its effective distance,
+    ``n_k`` its reset distance (1 when that is 0 or inf), ``f_k`` in [0, 1] the travel
+    fraction of ``hltl_env.spec.travel`` at the robots' positions (the part of the next
+    automaton step still to walk; 1 for a leaf of more than ``travel.MAX_ATOMS`` atoms and for
+    a monitor driven by labels). With ``R = sum_k rho_k`` and ``K`` nodes:
+
+    - ``"progress"`` (default): ``R(s) - R(s') + (1 on success, -1 on failure)``. It telescopes
+      to ``R(s_0) - R(s_T)``: a node that gets done pays 1 in all, a reset or failed subtree
+      pays everything back, a failed episode earns ``R(s_0) - K - 1 <= -1``, a successful one
+      ``R(s_0) + 1`` (the most any episode earns), an unfinished one ``R(s_0) - R(s_T)``, less
+      by ``1 + R(s_T) > 1``. It pays while robots walk: ``f`` shrinks toward the region that
+      moves an active leaf on.
+    - ``"potential"``: ``gamma * Phi(s') - Phi(s) + (1 on success, 0 on failure)`` with
+      ``Phi(s) = max(0, (R(s_0) - R(s)) / K)`` in [0, 1], ``Phi = 0`` at termination (shaping
+      after Ng et al. 1999). ``gamma`` must be the learner's discount: then the shaping of any
+      episode sums to ``gamma^T Phi(s_T) - Phi(s_0)``, which is 0 for an episode that ends and
+      at most ``gamma^H`` for one cut at ``H`` steps, so success earns ``gamma^(T-1)``, failing
+      0, "stay" exactly 0 (``Phi`` is measured from letter 0, whatever the start), and nothing
+      beats the fastest success. Failure pays 0, not -1: with -1, "stay" (0) would beat failing
+      fast; with ``Phi`` measured from 0 instead of ``R(s_0)``, "stay" would earn
+      ``gamma^H Phi(s_0) > 0``, again more than failing.
+    - ``"sparse"``: +1 on success, -1 on failure, else 0.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any = None, reward: str = "progress",
@@ -444,6 +524,11 @@ class Monitor:
         self._agent_bits = c.agent_bits.tolist() if c.agent_bits is not None else None
         self._plan = c.step_plan()
         self._activity = c.activity_plan()
+        # the travel tables only where the reward reads them
+        self._travels = [None] * c.num_nodes if reward == "sparse" else c.travel_lists()
+        self._positions: Sequence[int] | None = None
+        self._s = self._s0 = self._phi = 0.0  # remaining sum now, after letter 0; potential
+        self._K = float(c.num_nodes)
         self._clear()
         self.hstate: HierarchyState | None = None
         self.event_tuple: tuple[tuple[str, str], ...] = ()
@@ -453,18 +538,19 @@ class Monitor:
 
     def reset(self, positions: Sequence[int]) -> None:
         """Start an episode; ``positions`` are the agents' map nodes (letter 0)."""
-        self._start(self._mask_of_positions(positions))
+        self._start(self._mask_of_positions(positions), positions)
 
     def step(self, positions: Sequence[int]) -> float:
         """Advance one letter (the positions after a step); returns the reward."""
-        return self._advance(self._mask_of_positions(positions))
+        return self._advance(self._mask_of_positions(positions), positions)
 
     def reset_label(self, true_atoms: Iterable[str]) -> None:
-        """Like ``reset``, from the set of true atomic propositions (no map needed)."""
-        self._start(self.compiled.atoms_mask(true_atoms))
+        """Like ``reset``, from the set of true atomic propositions (no map needed; travelling
+        leaves count with ``f = 1``)."""
+        self._start(self.compiled.atoms_mask(true_atoms), None)
 
     def step_label(self, true_atoms: Iterable[str]) -> float:
-        return self._advance(self.compiled.atoms_mask(true_atoms))
+        return self._advance(self.compiled.atoms_mask(true_atoms), None)
 
     def _mask_of_positions(self, positions: Sequence[int]) -> int:
         """The atoms true at these positions (checked: one map node per agent)."""
@@ -487,7 +573,7 @@ class Monitor:
         return HLTLError(f"positions must be one map node index in 0..{n - 1} per agent "
                          f"({', '.join(agents)}), got {positions!r}")
 
-    def _start(self, atoms_mask: int) -> None:
+    def _start(self, atoms_mask: int, positions: Sequence[int] | None) -> None:
         start = self._starts.get(atoms_mask)
         if start is None:
             start = self._compute_start(atoms_mask)
@@ -495,8 +581,11 @@ class Monitor:
         self.done_step, self.failed_step = dict(done), dict(failed)
         self.t, self.episode_reward = 0, 0.0
         self.reset_letter = atoms_mask  # the atoms of letter 0: with the states, fixes everything
+        self._positions = positions
+        self._s = self._s0 = self._remaining_sum(self.hstate, positions)
+        self._phi = 0.0
 
-    def _advance(self, atoms_mask: int) -> float:
+    def _advance(self, atoms_mask: int, positions: Sequence[int] | None) -> float:
         hs = self.hstate
         if hs.terminated:
             self.event_tuple = ()
@@ -505,12 +594,39 @@ class Monitor:
         step = hs.next.get(atoms_mask)
         if step is None:
             step = self._transition(hs, atoms_mask)
-        self.hstate, r, events, resets = step
+        self.hstate, r, events, resets = step  # r: the terminal reward
         self.event_tuple = events
         if events or resets:
             self._record(events, resets)
+        mode = self.reward_mode
+        if mode != "sparse":
+            self._positions = positions
+            s = self._remaining_sum(self.hstate, positions)
+            if mode == "progress":
+                r = (self._s - s) + r
+            else:
+                phi = 0.0 if self.hstate.terminated else max(0.0, (self._s0 - s) / self._K)
+                r = r + self.gamma * phi - self._phi
+                self._phi = phi
+            self._s = s
         self.episode_reward += r
         return r
+
+    def _remaining_sum(self, hs: HierarchyState, positions: Sequence[int] | None) -> float:
+        """Sum of ``rho`` over the nodes: the configuration's base plus the travelling leaves
+        (``f`` the maximum over the agents of the table at their positions; 1 without them)."""
+        s = hs.base
+        for _, rows, d1, norm in hs.travel:
+            f = 1.0
+            if positions is not None:
+                f = 0.0
+                for a, row in rows:
+                    v = row[positions[a]]
+                    if v > f:
+                        f = v
+            x = (d1 + f) / norm
+            s += x if x < 1.0 else 1.0
+        return s
 
     def _record(self, events: tuple[tuple[str, str], ...], resets: tuple[str, ...]) -> None:
         t = self.t
@@ -555,23 +671,27 @@ class Monitor:
         return letters
 
     def _walk(self, hs: HierarchyState, atoms_mask: int, reset_distance: Sequence[float],
-              norm: Sequence[float], start: bool = False) -> tuple[list, float, tuple, tuple]:
-        """``advance_nodes`` on copies of ``hs``: (lists, progress reward, events, the nodes
-        reset to inactive with their subtrees)."""
+              norm: Sequence[float], start: bool = False) -> tuple[list, tuple, tuple]:
+        """``advance_nodes`` on copies of ``hs``: (lists, events, the nodes reset to inactive
+        with their subtrees)."""
         lists = [list(hs.state), list(hs.status), list(hs.frozen), list(hs.distance)]
         c = self.compiled
-        progress, events, resets = advance_nodes(
+        _, events, resets = advance_nodes(
             self._plan, self._letters_of(atoms_mask), *lists, reset_distance, norm,
             self._activity, c.initial_distance, start)
         ids = self.node_ids
         subtree = c.subtree
-        return (lists, progress, tuple((ids[k], STATUS_NAMES[what]) for k, what in events),
+        return (lists, tuple((ids[k], STATUS_NAMES[what]) for k, what in events),
                 tuple(ids[x] for k in resets for x in (k, *subtree[k])))
 
     def _make(self, lists: list, reset_distance: tuple, norm: tuple) -> HierarchyState:
         state, status, frozen, distance = (tuple(x) for x in lists)
-        return self._intern(HierarchyState(state, status, frozen, distance, reset_distance,
-                                           norm, self.compiled.root))
+        hs = self._intern(HierarchyState(state, status, frozen, distance, reset_distance, norm,
+                                         self.compiled.root))
+        if not hs.rho:
+            hs.rho, hs.base, hs.travel = remaining(self.compiled, self._travels, state, status,
+                                                   distance, norm)
+        return hs
 
     def _compute_start(self, atoms_mask: int) -> tuple:
         c = self.compiled
@@ -579,7 +699,7 @@ class Monitor:
         d0 = tuple(c.initial_distance)
         before = HierarchyState((0,) * K, tuple(c.initial_status()), (0,) * K, d0, d0,
                                 (1.0,) * K, c.root)
-        lists, _, events, resets = self._walk(before, atoms_mask, d0, before.norm, start=True)
+        lists, events, resets = self._walk(before, atoms_mask, d0, before.norm, start=True)
         rd = tuple(lists[3])
         hs = self._make(lists, rd, tuple(d if 0 < d < INF else 1.0 for d in rd))
         reset = set(resets)
@@ -590,16 +710,11 @@ class Monitor:
         return start
 
     def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple:
-        lists, progress, events, resets = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
+        lists, events, resets = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
         nxt = self._make(lists, hs.reset_distance, hs.norm)
-        terminal = (1.0 if nxt.success else -1.0) if nxt.terminated else 0.0
-        if self.reward_mode == "progress":
-            r = progress + terminal
-        elif self.reward_mode == "sparse":
-            r = terminal
-        else:
-            r = terminal + self.gamma * (0.0 if nxt.terminated else nxt.phi) - hs.phi
-        step = hs.next[atoms_mask] = (nxt, r, events, resets)
+        failure = 0.0 if self.reward_mode == "potential" else -1.0
+        terminal = (1.0 if nxt.success else failure) if nxt.terminated else 0.0
+        step = hs.next[atoms_mask] = (nxt, terminal, events, resets)
         self._count(nxt)
         return step
 
@@ -643,6 +758,17 @@ class Monitor:
     def progress(self) -> list[float]:
         """Per node: fraction of the way from its reset distance to acceptance (1 when done)."""
         return list(self.hstate.progress)
+
+    @property
+    def remaining(self) -> list[float]:
+        """Per node: ``rho``, the remaining fraction the shaped rewards pay out (see the class
+        docstring), at the last positions (in sparse mode travelling leaves count ``f = 1``)."""
+        hs, positions = self.hstate, self._positions
+        rho = list(hs.rho)
+        for k, rows, d1, norm in hs.travel:
+            f = 1.0 if positions is None else max(0.0, *(row[positions[a]] for a, row in rows))
+            rho[k] = min(1.0, (d1 + f) / norm)
+        return rho
 
     @property
     def events(self) -> list[tuple[str, str]]:

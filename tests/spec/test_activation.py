@@ -255,12 +255,10 @@ def test_event_semantics_equals_the_monitor_before_activation(seed, reward):
         old.reset_label(trace[0])
         assert view(new) == view(old)
         for label in trace[1:]:
-            assert new.step_label(label) == old.step_label(label)
+            r, r_old = new.step_label(label), old.step_label(label)
+            if reward == "sparse":  # the shaped rewards changed in issue 13 (remaining fractions)
+                assert r == r_old
             assert view(new) == view(old)
-
-
-def effective(d, rd):
-    return rd if d == math.inf else d
 
 
 @settings(max_examples=60, deadline=None)
@@ -274,11 +272,11 @@ def test_activation_invariants_on_random_hierarchies(seed):
         trace = random_trace(seed + 7 * t, 16)
         m.reset_label(trace[0])
         for label in [None, *trace[1:]]:
-            before_status, before_distance = m.status, m.distance
+            before_status, before_rho = m.status, m.remaining
             r = 0.0 if label is None else m.step_label(label)
             st_, q, d, rd = m.status, m.state, m.distance, m.reset_distance
             assert st_[c.root] != INACTIVE
-            drops = 0.0
+            rho = m.remaining
             for k in range(c.num_nodes):
                 if label is not None and before_status[k] == INACTIVE:
                     assert st_[k] in (INACTIVE, PENDING), "done or failed before it was active"
@@ -292,13 +290,15 @@ def test_activation_invariants_on_random_hierarchies(seed):
                             assert (st_[ch] == PENDING) == bool(c.relevant[k][q[k]] & b)
                 elif kids[k]:
                     assert all(st_[ch] != PENDING for ch in kids[k])
-                if rd[k] != math.inf:
-                    drops += (effective(before_distance[k], rd[k]) - effective(d[k], rd[k])) \
-                        / m.norm[k]
+                assert 0.0 <= rho[k] <= 1.0
+                if st_[k] == INACTIVE and (c.parent[k] < 0 or st_[c.parent[k]] == PENDING):
+                    assert rho[k] == 1.0  # not started (under a frozen node: settled by it)
             if label is not None:
-                # the progress reward is the sum of the nodes' drops: inactive nodes earn 0
+                # the progress reward is the drop of the remaining fractions (issue 13)
                 terminal = (1.0 if m.success else -1.0) if m.terminated else 0.0
+                drops = sum(before_rho) - sum(rho)
                 assert math.isclose(r, drops + terminal, abs_tol=1e-9)
-            if m.terminated:
+            if m.terminated:  # the whole tree is settled: nothing remains, or everything
+                assert set(rho) == {0.0 if m.success else 1.0}
                 break
         assert all(s in (PENDING, DONE, FAILED, INACTIVE) for s in m.status)

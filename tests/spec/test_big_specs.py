@@ -113,8 +113,9 @@ def test_monitor_on_positions_equals_monitor_on_labels_past_63_atoms():
     batch.reset(np.array([pos]))
     for _ in range(30):
         pos = [p if rng.random() > 0.3 else int(rng.choice(cells)) for p in pos]
-        r = by_pos.step(pos)
-        assert r == by_label.step_label(label(pos)) == batch.step(np.array([pos]))[0]
+        # (a monitor driven by labels counts travelling leaves with f = 1: its reward differs)
+        by_label.step_label(label(pos))
+        assert by_pos.step(pos) == batch.step(np.array([pos]))[0]
         assert by_pos.state == by_label.state == batch.state[0].tolist()
         assert by_pos.status == by_label.status == batch.status[0].tolist()
     assert sum(by_pos.status) > 10  # nodes got done along the way

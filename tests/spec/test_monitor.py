@@ -127,11 +127,12 @@ def test_sparse_reward_pays_only_at_the_end():
     assert run(m, [set(), {"b"}]) == [-1.0]
 
 
-def test_potential_reward_is_shaped_difference_of_distances():
+def test_potential_reward_is_shaped_difference_of_remaining_fractions():
     m = monitor(SEQ, reward="potential", gamma=0.5)
     rewards = run(m, [set(), {"a"}, {"b"}])
-    # Phi: reset -(1+1+1) = -3; after a: -(0+1+1) = -2; terminal Phi = 0
-    assert rewards == [pytest.approx(0.5 * -2 + 3), pytest.approx(1.0 + 0 + 2)]
+    # (issue 13) Phi = max(0, sum rho(letter 0) - sum rho) / K: rho after letter 0 is (1, 1, 1),
+    # after a (1, 0, 1), so Phi = 1/3; terminal Phi = 0, and success pays 1
+    assert rewards == [pytest.approx(0.5 * 1 / 3), pytest.approx(1.0 + 0 - 1 / 3)]
 
 
 def test_terminated_monitor_pays_nothing_more():
@@ -530,11 +531,40 @@ def test_monitor_agrees_with_ltlf_semantics_on_leaves(trace):
 
 class ListMonitor:
     """The monitor before memoisation, as reference: ``advance_nodes`` on mutable lists at every
-    letter, progress recomputed, the quiet-letter shortcut."""
+    letter, progress and the remaining fractions recomputed (the topmost frozen ancestor found
+    by walking up), the quiet-letter shortcut."""
 
     def __init__(self, compiled, reward, gamma):
         self.c, self.mode, self.gamma = compiled, reward, gamma
         self.plan, self.activity = compiled.step_plan(), compiled.activity_plan()
+        self.travel = compiled.travel()
+
+    def _rho(self, pos):
+        """Sum of the remaining fractions: the non-travelling nodes in node order, then the
+        travelling leaves in walk order (the monitor's order, so the sums agree bit for bit)."""
+        c, status = self.c, self.status
+        rho, moving = [], []
+        for k in range(c.num_nodes):
+            top, x = PENDING, k
+            while x >= 0:
+                if status[x] in (DONE, FAILED):
+                    top = status[x]
+                x = c.parent[x]
+            if top == PENDING and status[k] == PENDING and self.travel[k] is not None:
+                rho.append(0.0)
+                moving.append(k)
+            elif top != PENDING or status[k] == INACTIVE:
+                rho.append(0.0 if top == DONE else 1.0)
+            else:
+                rho.append(min(1.0, self.distance[k] / self.norm[k]))
+        total = 0.0
+        for k in range(c.num_nodes):
+            if k not in moving:
+                total += rho[k]
+        for k in sorted(moving, key=c.order.index):
+            f = max(0.0, *(self.travel[k][self.state[k], a, p] for a, p in enumerate(pos)))
+            total += min(1.0, (self.distance[k] - 1.0 + float(f)) / self.norm[k])
+        return total
 
     def _advance(self, g, reset_distance, norm, start=False):
         from hltl_env.spec.monitor import advance_nodes
@@ -545,7 +575,7 @@ class ListMonitor:
             reset_distance, norm, self.activity, c.initial_distance, start)
         return progress, events, resets
 
-    def reset(self, g):
+    def reset(self, g, pos):
         from hltl_env.spec.monitor import INF
 
         c, K = self.c, self.c.num_nodes
@@ -557,12 +587,9 @@ class ListMonitor:
         self.norm = [d if 0 < d < INF else 1.0 for d in self.distance]
         self.t, self.done_step, self.failed_step = -1, {}, {}
         self._events(events, resets)
-        self.t, self.quiet, self.phi = 0, -1 if events or resets else g, self._potential()
-
-    def _potential(self):
-        return -sum(r if d == math.inf else d
-                    for d, r in zip(self.distance, self.reset_distance, strict=True)
-                    if r != math.inf)
+        self.t, self.quiet = 0, -1 if events or resets else g
+        self.rho = self.rho0 = self._rho(pos)
+        self.phi = 0.0
 
     def _events(self, events, resets):
         self.progress = [1.0 if s == DONE else 0.0 if s or rd in (0, math.inf)
@@ -580,26 +607,28 @@ class ListMonitor:
         root = self.status[self.c.root]
         self.terminated, self.success, self.failed = root != PENDING, root == DONE, root == FAILED
 
-    def step(self, g):
+    def step(self, g, pos):
         if self.terminated:
             self.events = []
             return 0.0
         if g == self.quiet:
             self.t += 1
             self.events = []
-            return self.gamma * self.phi - self.phi if self.mode == "potential" else 0.0
-        before_state = (list(self.state), list(self.status))
-        progress, events, resets = self._advance(g, self.reset_distance, self.norm)
-        self._events(events, resets)
-        self.t += 1
-        self.quiet = g if (list(self.state), list(self.status)) == before_state else -1
-        terminal = (1.0 if self.success else -1.0) if self.terminated else 0.0
-        if self.mode == "progress":
-            return progress + terminal
+        else:
+            before_state = (list(self.state), list(self.status))
+            _, events, resets = self._advance(g, self.reset_distance, self.norm)
+            self._events(events, resets)
+            self.t += 1
+            self.quiet = g if (list(self.state), list(self.status)) == before_state else -1
+        win, lose = self.success, self.failed
         if self.mode == "sparse":
-            return terminal
-        before, self.phi = self.phi, self._potential()
-        return terminal + self.gamma * (0.0 if self.terminated else self.phi) - before
+            return 1.0 if win else -1.0 if lose else 0.0
+        before, self.rho = self.rho, self._rho(pos)
+        if self.mode == "progress":
+            return (before - self.rho) + (1.0 if win else -1.0 if lose else 0.0)
+        phi, self.phi = self.phi, 0.0 if self.terminated else max(0.0, (self.rho0 - self.rho)
+                                                                   / self.c.num_nodes)
+        return (1.0 if win else 0.0) + self.gamma * self.phi - phi
 
 
 def _walk(rng, nbr, pos, stay=0.4):
@@ -636,7 +665,7 @@ def test_memoised_monitor_equals_list_stepping_on_long_walks(name, reward):
                 g |= bits[i][p]
             for m in (cached, fresh):
                 m.reset(pos)
-            ref.reset(g)
+            ref.reset(g, pos)
             episodes += 1
             rewards = [0.0, 0.0, 0.0]
         else:
@@ -645,7 +674,7 @@ def test_memoised_monitor_equals_list_stepping_on_long_walks(name, reward):
             for i, p in enumerate(pos):
                 g |= bits[i][p]
             hits += g in cached.hstate.next
-            rewards = [cached.step(pos), fresh.step(pos), ref.step(g)]
+            rewards = [cached.step(pos), fresh.step(pos), ref.step(g, pos)]
         assert rewards[0] == rewards[1] == rewards[2], step
         for f in fields:
             assert getattr(cached, f) == getattr(fresh, f) == getattr(ref, f), (step, f)
