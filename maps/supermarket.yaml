@@ -18,25 +18,25 @@ capacity: 1           # one robot per cell (the published planner's paths are co
 regions:
   grocery:
     cells: [[5, 5, 8, 12], [8, 8, 8, 12]]
-    synonyms: [groceries]
+    synonyms: [groceries, produce, fresh food]
   health:
     cells: [[10, 10, 8, 12], [13, 13, 8, 12]]
-    synonyms: [medicine, pharmaceuticals, pharmacy, medical]
+    synonyms: [medicine, pharmaceuticals, pharmacy, medical, drugstore, health and beauty]
   outdoor:
     cells: [[15, 15, 8, 12], [18, 18, 8, 12]]
-    synonyms: [outdoor goods, outdoor products]
+    synonyms: [outdoor goods, outdoor products, garden, garden centre, garden center, patio]
   pet:
     cells: [[20, 20, 8, 12], [23, 23, 8, 12]]
-    synonyms: [pet supplies]
+    synonyms: [pet supplies, pet food, pet shop]
   furniture:
     cells: [[25, 25, 8, 12], [28, 28, 8, 12]]
-    synonyms: []
+    synonyms: [home furnishings, furnishings]
   electronics:
     cells: [[30, 30, 8, 12], [33, 33, 8, 12]]
-    synonyms: [electronic items]
+    synonyms: [electronic items, tech, appliances]
   dock:
     cells: [[2, 5, 0, 5]]
-    synonyms: [docking area, docking zone, depot]
+    synonyms: [docking area, docking zone, depot, loading bay, loading dock, loading area]
   packing:
     cells: [[35, 38, 0, 3]]
-    synonyms: [packing zone, packing area]
+    synonyms: [packing zone, packing area, packing station, checkout, checkouts]

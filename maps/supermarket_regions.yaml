@@ -90,25 +90,25 @@ edges:
 regions:
   grocery:
     nodes: [grocery.w, grocery.e]
-    synonyms: [groceries]
+    synonyms: [groceries, produce, fresh food]
   health:
     nodes: [health.w, health.e]
-    synonyms: [medicine, pharmaceuticals, pharmacy, medical]
+    synonyms: [medicine, pharmaceuticals, pharmacy, medical, drugstore, health and beauty]
   outdoor:
     nodes: [outdoor.w, outdoor.e]
-    synonyms: [outdoor goods, outdoor products]
+    synonyms: [outdoor goods, outdoor products, garden, garden centre, garden center, patio]
   pet:
     nodes: [pet.w, pet.e]
-    synonyms: [pet supplies]
+    synonyms: [pet supplies, pet food, pet shop]
   furniture:
     nodes: [furniture.w, furniture.e]
-    synonyms: []
+    synonyms: [home furnishings, furnishings]
   electronics:
     nodes: [electronics.w, electronics.e]
-    synonyms: [electronic items]
+    synonyms: [electronic items, tech, appliances]
   dock:
     nodes: [dock.n, dock.m, dock.s]
-    synonyms: [docking area, docking zone, depot]
+    synonyms: [docking area, docking zone, depot, loading bay, loading dock, loading area]
   packing:
     nodes: [packing]
-    synonyms: [packing zone, packing area]
+    synonyms: [packing zone, packing area, packing station, checkout, checkouts]

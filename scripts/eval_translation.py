@@ -4,8 +4,10 @@
     .venv/bin/python scripts/eval_translation.py --replay-paper        # paper set from cassettes
     .venv/bin/python scripts/eval_translation.py --model M --base-url URL [--record-dir D]
 
-Prints one row per case and a per-stage summary per set (paper / own). Exit code 1 when a target
-is missed (100% of nodes on the paper set, >= 90% on our own set).
+Prints one row per case and a per-stage summary per set (paper / own / adversarial / holdout);
+``--markdown F`` also writes both as a Markdown report. Exit code 1 when a target is missed (100%
+of nodes on the paper set, >= 90% of nodes on our own set, >= 95% of specs on the adversarial
+set, no silent miss -- a wrong spec written -- on the held-out set).
 """
 
 from __future__ import annotations
@@ -17,15 +19,17 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from hltl_env.nl.evaluation import EVAL_DIR, evaluate_case, load_cases, summarize
+from hltl_env.nl.evaluation import EVAL_DIR, GROUPS, evaluate_case, load_cases, summarize
 
-TARGETS = {"paper": 100.0, "own": 90.0}
+# set -> (score the target is on, at least / at most, percent)
+TARGETS = {"paper": ("nodes", ">=", 100.0), "own": ("nodes", ">=", 90.0),
+           "adversarial": ("specs", ">=", 95.0), "holdout": ("silent misses", "<=", 0.0)}
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", type=Path, default=EVAL_DIR, help="dataset root (specs/eval)")
-    ap.add_argument("--set", choices=["paper", "own", "all"], default="all")
+    ap.add_argument("--set", choices=[*GROUPS, "all"], default="all")
     ap.add_argument("--case", action="append", help="only these cases (repeatable)")
     ap.add_argument("--model", help="evaluate an LLM: model name at the endpoint")
     ap.add_argument("--base-url", help="OpenAI-compatible endpoint (key: OPENAI_API_KEY)")
@@ -36,6 +40,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="paper set from the shipped cassettes (GPT-4's answers)")
     ap.add_argument("--rules", action="store_true",
                     help="with an LLM: LLM decompose, rule-based relations and grounding")
+    ap.add_argument("--markdown", type=Path, help="also write the per-case results to this file")
     args = ap.parse_args(argv)
 
     from hltl_env.nl.cassettes import resolve_cassette
@@ -72,8 +77,8 @@ def main(argv: list[str] | None = None) -> int:
             results.append(evaluate_case(c, llm_for=llm_for, rules=args.rules))
 
     t = Table(title=f"Translation accuracy per case -- {mode}")
-    for col in ("set", "case", "levels", "structure", "relations", "grounding", "nodes", "s",
-                "note"):
+    for col in ("set", "case", "levels", "structure", "relations", "grounding", "nodes", "traces",
+                "s", "note"):
         t.add_column(col, justify="right" if col in ("levels", "s") else "left")
     for r in results:
         s = summarize([r])
@@ -81,27 +86,52 @@ def main(argv: list[str] | None = None) -> int:
         t.add_row(r.case.group, r.case.name, str(depth), "ok" if r.structure_ok else "[red]no[/]",
                   str(s["relations"]), str(s["grounding"]),
                   str(s["nodes"]) if s["nodes"].pct == 100 else f"[red]{s['nodes']}[/]",
-                  f"{r.seconds:.2f}", r.error[:60] or ", ".join(n for n, ok in r.nodes.items()
-                                                               if not ok))
+                  "ok" if r.traces_ok else "[red]no[/]", f"{r.seconds:.2f}", _note(r)[:60])
     console.print(t)
 
     code = 0
-    summary = Table(title="Per-stage accuracy (nodes compared by language equivalence)")
-    for col in ("set", "cases", "structure", "relations", "grounding", "nodes", "specs",
-                "target"):
+    summary = Table(title="Per-stage accuracy (nodes by language equivalence, specs also by root "
+                          "done steps on random traces)")
+    cols = ("set", "cases", "structure", "relations", "grounding", "nodes", "traces", "specs",
+            "silent misses", "target")
+    for col in cols:
         summary.add_column(col)
-    for group in ("paper", "own"):
+    rows = []
+    for group in GROUPS:
         rs = [r for r in results if r.case.group == group]
         if not rs:
             continue
         s = summarize(rs)
-        met = s["nodes"].pct >= TARGETS[group]
+        on, way, pct = TARGETS[group]
+        met = s[on].pct >= pct if way == ">=" else s[on].pct <= pct
         code |= 0 if met else 1
-        summary.add_row(group, str(len(rs)), str(s["structure"]), str(s["relations"]),
-                        str(s["grounding"]), str(s["nodes"]), str(s["specs"]),
-                        f"{TARGETS[group]:.0f}% " + ("[green]met[/]" if met else "[red]missed[/]"))
+        row = [group, str(len(rs)), *(str(s[k]) for k in cols[2:-1]),
+               f"{on} {way} {pct:.0f}% " + ("met" if met else "missed")]
+        rows.append(row)
+        summary.add_row(*row)
     console.print(summary)
+    if args.markdown:
+        _write_markdown(args.markdown, mode, results, rows, cols, argv)
     return code
+
+
+def _note(r) -> str:
+    """What went wrong in a case: the error, else the wrong nodes."""
+    return r.error or ", ".join(n for n, ok in r.nodes.items() if not ok)
+
+
+def _write_markdown(path: Path, mode: str, results, rows, cols, argv) -> None:
+    cmd = " ".join(["python scripts/eval_translation.py", *(argv if argv is not None
+                                                            else sys.argv[1:])])
+    lines = [f"Mode: {mode}. Command: `{cmd}`", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    lines += ["", "| set | case | spec | nodes wrong / error |", "|---|---|---|---|"]
+    for r in results:
+        note = _note(r).replace("|", "\\|")
+        verdict = "ok" if r.ok else "WRONG SPEC WRITTEN" if r.written else "failed loudly"
+        lines.append(f"| {r.case.group} | {r.case.name} | {verdict} | {note} |")
+    path.write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -14,10 +14,11 @@
 A live endpoint instead: ``llm=OpenAIChat("gpt-4o", base_url=...)``; ``write_spec(tr,
 "task.yaml")`` then writes the spec (atomically).
 
-Stages (``pipeline``): decompose (LLM) -> structure (``tree.parse_outline``) -> relations
-(``relations``: LLM or rule-based reader, compiled to LTLf) -> grounding (``grounding``: LLM or
-lexical matcher) -> assemble -> syntax and semantic verification, errors fed back to the stage
-that caused them. ``client``: OpenAI-compatible endpoints and cassettes. ``prompts``: the prompt
+Stages (``pipeline``): decompose (LLM, or offline the rule-based ``splitter``) -> structure
+(``tree.parse_outline``) -> relations (``relations``: LLM or rule-based reader, compiled to LTLf;
+the reader's families: ``negation``, ``ordering``, ``references``) -> grounding (``grounding``:
+LLM or lexical matcher) -> assemble -> syntax and semantic verification, errors fed back to the
+stage that caused them. Offline, ``consume`` checks that every meaningful word was read. ``client``: OpenAI-compatible endpoints and cassettes. ``prompts``: the prompt
 texts. ``evaluation``: accuracy against ``specs/eval``. ``command``: ``hltl translate``.
 Layer rule: nothing here imports ``planning``; the planner comes in as ``verify_plan``.
 """
@@ -42,6 +43,7 @@ from hltl_env.nl.relations import (
     outline_relations,
     read_relations,
 )
+from hltl_env.nl.splitter import split_text
 from hltl_env.nl.tree import (
     OutlineError,
     Task,
@@ -56,5 +58,5 @@ __all__ = [
     "LeafGrounding", "Lexicon", "OpenAIChat", "OutlineError", "ParentRelations", "Relation",
     "RelationError", "ScriptedLLM", "StageEvent", "Task", "TaskTree", "Translation",
     "compile_relations", "ground_leaf", "outline_relations", "parse_outline", "read_relations",
-    "translate", "tree_from_json", "tree_to_json", "write_spec",
+    "split_text", "translate", "tree_from_json", "tree_to_json", "write_spec",
 ]

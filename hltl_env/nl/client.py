@@ -3,9 +3,12 @@
 :class:`OpenAIChat` uses the ``openai`` SDK against any ``base_url`` (OpenAI, vLLM, Ollama,
 llama.cpp server); the key comes from ``OPENAI_API_KEY`` (local servers accept any string). It asks
 for JSON-schema structured output (``response_format={"type": "json_schema", ...}``) and, when a
-server rejects that, falls back to plain text and parses the JSON out of the answer. The SDK retries
-429 and 5xx answers with exponential backoff (honouring ``Retry-After``); timeouts and exhausted
-retries become :class:`LLMError`.
+server rejects that, falls back to plain text and parses the JSON out of the answer. ``timeout`` is
+one deadline for the whole call, retries included: the SDK's own retries are off, and this client
+retries 429, 5xx and dropped connections itself (honouring ``Retry-After``, backing off
+exponentially) only while the deadline allows. Every failure -- timeout, refused connection, an
+HTTP error, a body that is not a chat completion -- is one :class:`LLMError` line that names the
+stage and the time really spent.
 
 A :class:`Cassette` stores exchanges keyed by a hash of the request (model + messages + schema).
 ``CassetteLLM(cassette, "replay")`` answers from it and fails loudly on a miss, naming the stage and
@@ -20,6 +23,7 @@ import json
 import os
 import re
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -109,8 +113,10 @@ def extract_json(text: str) -> Any:
 class OpenAIChat:
     """An OpenAI-compatible chat endpoint through the ``openai`` SDK.
 
-    ``structured``: ``True`` always sends the JSON schema, ``False`` never, ``None`` (default)
-    sends it and stops after the first time the server rejects it.
+    ``timeout`` bounds a whole :meth:`complete` call (all attempts); ``max_retries`` is how many
+    times a 429/5xx/dropped connection is tried again within it. ``structured``: ``True``
+    always sends the JSON schema, ``False`` never, ``None`` (default) sends it and stops after
+    the first time the server rejects it.
     """
 
     def __init__(self, model: str, base_url: str | None = None, api_key: str | None = None, *,
@@ -121,51 +127,92 @@ class OpenAIChat:
         self.model = model
         self.base_url = base_url
         self.timeout = timeout
+        self.max_retries = max_retries
         self.temperature = temperature
         self.structured = structured
         self._openai = openai
+        # max_retries=0: the SDK would otherwise retry on its own, past our deadline.
         self._client = openai.OpenAI(
             base_url=base_url, api_key=api_key or os.environ.get("OPENAI_API_KEY") or "not-needed",
-            timeout=timeout, max_retries=max_retries)
+            timeout=timeout, max_retries=0)
 
-    def _call(self, request: ChatRequest, schema: bool) -> str:
+    def _call(self, request: ChatRequest, schema: bool, seconds: float) -> str:
         kwargs: dict[str, Any] = {"model": self.model, "messages": list(request.messages)}
         if self.temperature is not None:
             kwargs["temperature"] = self.temperature
         if schema and request.schema is not None:
             kwargs["response_format"] = {"type": "json_schema", "json_schema": {
                 "name": request.schema_name, "schema": request.schema, "strict": True}}
-        resp = self._client.chat.completions.create(**kwargs)
-        if not resp.choices or resp.choices[0].message.content is None:
+        client = self._client.with_options(timeout=max(seconds, 0.001), max_retries=0)
+        resp = client.chat.completions.create(**kwargs)
+        choices = getattr(resp, "choices", None)
+        if not choices or choices[0].message.content is None:
             raise LLMError(f"{self._where(request)}: the server returned no message content")
-        return resp.choices[0].message.content
+        return choices[0].message.content
 
     def _where(self, request: ChatRequest) -> str:
         return f"{request.stage} {request.target} ({self.model} at {self.base_url or 'api.openai.com'})"
 
     def complete(self, request: ChatRequest) -> str:
         oa = self._openai
-        use_schema = request.schema is not None and self.structured is not False
-        try:
+        start = time.monotonic()
+        deadline = start + self.timeout
+        attempt = 0
+
+        def spent() -> str:
+            tries = f", {attempt} attempts" if attempt > 1 else ""
+            return f"{time.monotonic() - start:.1f} s{tries}"
+
+        while True:
+            attempt += 1
+            use_schema = request.schema is not None and self.structured is not False
             try:
-                return self._call(request, use_schema)
-            except (oa.BadRequestError, oa.UnprocessableEntityError) as e:
-                if not use_schema or self.structured is True:
-                    raise
-                # The server does not do JSON-schema output: ask in words, parse the text.
-                self.structured = False
-                del e
-                return self._call(request, False)
-        except oa.APITimeoutError:
-            raise LLMError(f"{self._where(request)}: timed out after {self.timeout:g} s "
-                           "(raise --timeout, or check that the server is up)") from None
-        except oa.APIConnectionError as e:
-            raise LLMError(f"{self._where(request)}: cannot connect: {e}") from None
-        except oa.APIStatusError as e:
-            body = e.body.get("message") if isinstance(e.body, dict) else None
-            retried = " after retries" if e.status_code == 429 or e.status_code >= 500 else ""
-            raise LLMError(f"{self._where(request)}: HTTP {e.status_code}{retried}: "
-                           f"{_short(body or e.message)}") from None
+                try:
+                    return self._call(request, use_schema, deadline - time.monotonic())
+                except (oa.BadRequestError, oa.UnprocessableEntityError):
+                    if not use_schema or self.structured is True:
+                        raise
+                    # The server does not do JSON-schema output: ask in words, parse the text.
+                    self.structured = False
+                    return self._call(request, False, deadline - time.monotonic())
+            except oa.APITimeoutError:
+                raise LLMError(f"{self._where(request)}: no answer within the {self.timeout:g} s "
+                               f"deadline (waited {spent()}; raise --timeout, or check that the "
+                               "server is up)") from None
+            except (oa.APIConnectionError, oa.APIStatusError) as e:
+                status = getattr(e, "status_code", None)
+                retryable = status is None or status == 429 or status >= 500
+                wait = _retry_after(e, attempt)
+                if retryable and attempt <= self.max_retries and \
+                        time.monotonic() + wait < deadline:
+                    time.sleep(wait)
+                    continue
+                if status is None:
+                    raise LLMError(f"{self._where(request)}: cannot connect: {_short(e)} "
+                                   f"(after {spent()})") from None
+                body = e.body.get("message") if isinstance(e.body, dict) else None
+                again = f" after {spent()}" if retryable and attempt > 1 else ""
+                raise LLMError(f"{self._where(request)}: HTTP {status}{again}: "
+                               f"{_short(body or e.message)}") from None
+            except (oa.APIResponseValidationError, ValueError, TypeError, AttributeError) as e:
+                # json.JSONDecodeError is a ValueError: a body that is not a chat completion.
+                raise LLMError(f"{self._where(request)}: the server's reply is not a chat "
+                               f"completion ({type(e).__name__}: {_short(e, 120)}; after "
+                               f"{spent()})") from None
+            except oa.APIError as e:                 # anything else the SDK raises
+                raise LLMError(f"{self._where(request)}: {type(e).__name__}: {_short(e, 200)} "
+                               f"(after {spent()})") from None
+
+
+def _retry_after(error: Any, attempt: int) -> float:
+    """Seconds to wait before trying again: the server's Retry-After, else 0.5 s doubling."""
+    headers = getattr(getattr(error, "response", None), "headers", None) or {}
+    for key, scale in (("retry-after-ms", 0.001), ("retry-after", 1.0)):
+        try:
+            return min(float(headers[key]) * scale, 60.0)
+        except (KeyError, TypeError, ValueError):
+            continue
+    return min(0.5 * 2 ** (attempt - 1), 8.0)
 
 
 def _short(text: str, n: int = 300) -> str:

@@ -1,7 +1,12 @@
 """``hltl translate``: the command-line face of the pipeline (the lead's ``cli.py`` wires it in).
 
     hltl translate "TEXT" | --file F | --outline F  --map M --agents r1,r2 -o SPEC
-                   [--model M --base-url URL] [--record C | --replay C] [--rules]
+                   [--model M --base-url URL] [--record C | --replay C] [--rules] [--show-outline]
+
+Without an endpoint, free text goes through the rule-based splitter (``hltl_env.nl.splitter``)
+into a numbered outline and then through the same offline reader as ``--outline``; with one, the
+LLM decomposes it. Offline, a word the reader does not understand stops the translation and is
+named ("could not read '(last)' in task 1.3"): nothing is dropped silently.
 
 Shows each stage as it runs, prints the tree with its formulas, and writes the spec only when
 every verifier passed: atomically (``hltl_env.files``: temporary file + rename, the user's
@@ -45,7 +50,9 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
                "-o out/task2.yaml   # offline\n"
                "  hltl translate -f instruction.txt --map supermarket --agents r1,r2,r3 "
                "--base-url http://localhost:8000/v1 --model qwen -o specs/mine.yaml\n"
-               "  hltl translate --outline outline.txt --map supermarket --agents 2 --rules",
+               "  hltl translate --outline outline.txt --map supermarket --agents 2 --rules\n"
+               "  hltl translate \"Robot_1 goes to the pharmacy, then to the checkout.\" "
+               "--map supermarket --agents r1 --show-outline   # offline splitter",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("text", nargs="?", help="the instruction (or use --file / --outline)")
     src = p.add_mutually_exclusive_group()
@@ -61,9 +68,11 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     p.add_argument("--model", help="model name at the endpoint (env HLTL_MODEL)")
     p.add_argument("--base-url", help="OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 "
                                       "(key from OPENAI_API_KEY)")
-    p.add_argument("--timeout", type=seconds_up_to(MAX_TIMEOUT), default=120.0, help="seconds per request (120)")
+    p.add_argument("--timeout", type=seconds_up_to(MAX_TIMEOUT), default=120.0,
+                   help="deadline in seconds of one LLM call, its retries included (120)")
     p.add_argument("--max-retries", type=int_in(0, MAX_RETRIES), default=3,
-                   help=f"retries on 429/5xx, 0 to {MAX_RETRIES} (3)")
+                   help=f"retries on 429/5xx/dropped connections within the deadline, 0 to "
+                        f"{MAX_RETRIES} (3)")
     p.add_argument("--attempts", type=int_in(1, MAX_RETRIES), default=3,
                    help=f"answers per stage call, 1 to {MAX_RETRIES} (3)")
     p.add_argument("--rounds", type=int_in(1, MAX_ROUNDS), default=3,
@@ -77,6 +86,9 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     p.add_argument("--rules", action="store_true",
                    help="use the rule-based relations and lexical grounding even with an LLM")
     p.add_argument("--no-plan", action="store_true", help="skip the semantic (planner) verifier")
+    p.add_argument("--show-outline", action="store_true",
+                   help="print the numbered outline the reader worked from (the splitter's or "
+                        "the LLM's)")
     p.set_defaults(func=run_translate, verify_plan=verify_plan)
     return p
 
@@ -232,16 +244,22 @@ def _run(args: argparse.Namespace, err: Any) -> int:
     verify = None if args.no_plan else args.verify_plan
 
     def show(ev: Any) -> None:
-        mark = "[green]ok[/]" if ev.ok else "[yellow]retry[/]" if ev.stage != "verify" else "[red]fail[/]"
+        again = llm is not None and ev.stage != "verify"    # offline stages are not retried
+        mark = "[green]ok[/]" if ev.ok else "[yellow]retry[/]" if again else "[red]fail[/]"
         extra = f" [dim]{ev.message.splitlines()[0][:120]}[/]" if ev.message else ""
         err.print(f"  {ev.stage:<10} {ev.target:<14} attempt {ev.attempt} {mark}{extra}",
                   highlight=False)
 
-    err.print(f"[bold]translate[/] ({'replay ' + str(args.replay) if args.replay else llm.model if llm else 'offline: outline + rules'})")
+    offline = "offline: outline + rules" if outline is not None else "offline: splitter + rules"
+    err.print(f"[bold]translate[/] ({'replay ' + str(args.replay) if args.replay else llm.model if llm else offline})")
     tr = translate(instruction, outline=outline, world=world, agents=agents, propositions=props,
                    llm=llm, relations_by=rules, grounding_by=rules, name=name or "translated",
                    verify_plan=verify, max_attempts=args.attempts, max_rounds=args.rounds,
                    on_event=show)
+    if args.show_outline:
+        from rich.markup import escape
+
+        err.print("[bold]outline[/]\n" + escape(tr.outline.rstrip("\n")), highlight=False)
     Console(stderr=True).print(render_translation(tr))
     if args.output:
         path = write_text_atomic(args.output, _spec_text(tr.spec))

@@ -2,7 +2,8 @@
 
 Stages (each returns a typed, validated value; each can run on an LLM or offline):
 
-1. **decompose** -- instruction -> outline text (LLM; offline: the outline is given);
+1. **decompose** -- instruction -> outline text (LLM; offline: the outline is given, or the
+   rule-based ``splitter`` writes it from the free text);
 2. **structure** -- outline -> :class:`~hltl_env.nl.tree.TaskTree` (deterministic parser);
 3. **relations** -- per parent: :class:`~hltl_env.nl.relations.ParentRelations` (LLM, or the
    rule-based reader of the outline's parentheses), compiled to the parent's formula;
@@ -11,6 +12,9 @@ Stages (each returns a typed, validated value; each can run on an LLM or offline
 5. **assemble** -- the spec data; then the **syntax verifier** (``load_spec``: parse, hierarchy,
    known propositions, co-safe) and the **semantic verifier** (an injected
    ``verify_plan(spec)`` that raises when the planner finds no plan).
+
+Offline, every word group of the outline that carries meaning must be consumed by a relation or
+a grounding (``consume.Ledger``), or the translation fails naming it: no silent drops.
 
 A stage's bad answer goes back to that stage's LLM conversation with the error, up to
 ``max_attempts`` times; a verifier's error goes back to the stage that produced the failing node
@@ -31,6 +35,7 @@ from typing import Any, TypeVar
 from hltl_env.errors import HLTLError, SpecError, TranslationError
 from hltl_env.nl import prompts
 from hltl_env.nl.client import LLM, ChatRequest, extract_json
+from hltl_env.nl.consume import Ledger
 from hltl_env.nl.grounding import (
     GroundingError,
     LeafGrounding,
@@ -168,7 +173,7 @@ def _read_relations(tree: TaskTree, parent: str, answer: str) -> ParentRelations
             targets = tuple(number_of(str(x)) for x in r.get("targets") or ())
         except ValueError as e:
             raise RelationError(f"relation {i + 1}: {e}", parent=parent) from None
-        rels.append(Relation(str(r["kind"]), tasks, targets))
+        rels.append(Relation(str(r["kind"]), tasks, targets, str(r.get("condition") or "")))
     if not rels and desc:
         # No structured list: read the one-sentence description with the rule-based reader.
         rels = read_relations(desc, children, lift=lambda n: tree.lift(n, parent) or n)
@@ -230,11 +235,12 @@ def decompose(run: _Run, instruction: str, lex: Lexicon | None) -> tuple[str, Ta
 
 
 def relate(run: _Run, tree: TaskTree, parent: str, use_llm: bool,
-           feedback: str | None = None) -> ParentRelations:
+           feedback: str | None = None, lex: Lexicon | None = None,
+           ledger: Ledger | None = None) -> ParentRelations:
     """Stage 3 for one parent."""
     if not use_llm:
         try:
-            rel = outline_relations(tree, parent)
+            rel = outline_relations(tree, parent, lex, ledger)
         except TranslationError as e:
             run.event("relations", f"Task_{parent}", 1, False, str(e))
             raise
@@ -245,13 +251,14 @@ def relate(run: _Run, tree: TaskTree, parent: str, use_llm: bool,
 
 
 def ground(run: _Run, tree: TaskTree, leaves: Sequence[str], lex: Lexicon, use_llm: bool,
-           feedback: str | None = None) -> dict[str, LeafGrounding]:
+           feedback: str | None = None, ledger: Ledger | None = None
+           ) -> dict[str, LeafGrounding]:
     """Stage 4 for the leaves of one parent."""
     if not use_llm:
         out = {}
         for n in leaves:
             try:
-                out[n] = ground_leaf(tree, n, lex)
+                out[n] = ground_leaf(tree, n, lex, ledger)
             except TranslationError as e:
                 run.event("grounding", f"Task_{n}", 1, False, str(e))
                 raise
@@ -291,7 +298,8 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
               on_event: Callable[[StageEvent], None] | None = None) -> Translation:
     """Run the pipeline; return the :class:`Translation` or raise ``TranslationError``.
 
-    ``outline`` skips decompose (offline use); without it, ``llm`` is required. ``relations_by``
+    ``outline`` skips decompose; without it and without ``llm`` the rule-based splitter writes
+    the outline from the instruction (``Translation.outline`` shows it). ``relations_by``
     / ``grounding_by`` are ``"llm"`` or ``"rules"`` (default: ``"llm"`` when an ``llm`` is given).
     ``world`` is a ``WorldMap`` (its ``name`` goes into the spec's ``map``); mapless specs pass
     ``propositions`` instead. ``verify_plan(spec)`` is the semantic verifier (e.g. a planner
@@ -303,11 +311,20 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     run = _Run(llm, max_attempts, on_event)
     use_rel = (relations_by or ("llm" if llm else "rules")) == "llm"
     use_gnd = (grounding_by or ("llm" if llm else "rules")) == "llm"
-    if (use_rel or use_gnd or outline is None) and llm is None:
-        raise TranslationError("no LLM given: pass an outline (--outline) and use the rule-based "
-                               "stages, or give --model/--base-url, or --replay a cassette")
+    if (use_rel or use_gnd) and llm is None:
+        raise TranslationError("no LLM given: use the rule-based stages (the default offline), "
+                               "or give --model/--base-url, or --replay a cassette")
     lex = lexicon_for(world, agents, propositions)
 
+    if outline is None and llm is None:
+        from hltl_env.nl.splitter import split_text
+
+        try:
+            outline = split_text(instruction)
+        except TranslationError as e:
+            run.event("decompose", "splitter", 1, False, str(e))
+            raise
+        run.event("decompose", "splitter", 1, True)
     if outline is None:
         if not instruction.strip():
             raise TranslationError("nothing to translate: the instruction is empty")
@@ -320,16 +337,29 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
             raise
         run.event("structure", "outline", 1, True)
 
+    ledger = Ledger() if not (use_rel or use_gnd) else None
+    if ledger is not None:
+        from hltl_env.nl.references import resolve_place_references
+
+        tree = resolve_place_references(tree, lex)
     groups = _leaf_groups(tree)
     relations: dict[str, ParentRelations] = {}
     leaves: dict[str, LeafGrounding] = {}
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-        rel_f = {p.number: pool.submit(relate, run, tree, p.number, use_rel) for p in tree.parents}
-        gnd_f = {g: pool.submit(ground, run, tree, ls, lex, use_gnd) for g, ls in groups.items()}
+        rel_f = {p.number: pool.submit(relate, run, tree, p.number, use_rel, None, lex, ledger)
+                 for p in tree.parents}
+        gnd_f = {g: pool.submit(ground, run, tree, ls, lex, use_gnd, None, ledger)
+                 for g, ls in groups.items()}
         for p, f in rel_f.items():
             relations[p] = f.result()
         for f in gnd_f.values():
             leaves.update(f.result())
+    if ledger is not None:
+        try:
+            ledger.check(tree, _understood(tree, relations, leaves), _place_names(lex))
+        except TranslationError as e:
+            run.event("relations", "consumption", 1, False, str(e))
+            raise
 
     problems: list[str] = []
     for rnd in range(1, max_rounds + 1):
@@ -337,6 +367,7 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
         data = spec_data(name, instruction, tree, formulas, world, agents, propositions)
         try:
             spec = load_spec(data, world=world)
+            _check_activation(spec, world)
             if verify_plan is not None:
                 verify_plan(spec)
         except HLTLError as e:
@@ -365,6 +396,33 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     raise TranslationError("the translation did not verify:\n  " + "\n  ".join(problems)
                            + ("\n(the offline stages cannot repair this; edit the outline)"
                               if not (use_rel or use_gnd) else ""))
+
+
+def _check_activation(spec: Any, world: Any) -> None:
+    """The activation validator of the monitor (a parent needing two children done at the same
+    letter is an error), so a spec the env would reject is never written."""
+    from hltl_env.spec.monitor import CompiledSpec
+
+    if not spec.roles:
+        CompiledSpec(spec, None)
+
+
+def _understood(tree: TaskTree, relations: Mapping[str, ParentRelations],
+                leaves: Mapping[str, LeafGrounding]) -> dict[str, str]:
+    """Per task, what the offline stages made of it (for the consumption error)."""
+    out = {}
+    for t in tree.preorder():
+        parent = tree.parent_of(t.number)
+        rel = relations[parent].description if parent in relations else ""
+        own = leaves[t.number].formula if t.number in leaves else relations[t.number].description
+        out[t.number] = f"{t.node} = {own}" + (f"; Task_{parent}: {rel}" if rel else "")
+    return out
+
+
+def _place_names(lex: Lexicon) -> list[str]:
+    if lex.propositions:
+        return sorted(lex.propositions)
+    return sorted({w for names in lex.places.values() for w in names})
 
 
 def _number_or_none(node: str | None) -> str | None:

@@ -80,12 +80,18 @@ Finally list the relations, each drawn from this vocabulary (tasks are sub-task 
 (a veto: one of the tasks happening first fails the parent)
 - until(tasks -> targets): the task keeps going until the target happens
 - either(tasks): at least one of them must happen; the others are optional
+- exclusive(tasks): exactly one of them happens ("not both")
 - together(tasks): they complete at the same moment
 - attempt(tasks): each of them must at least be started, even if it need not be finished
-Every sub-task that is not in an "either" must happen. Do not order a sub-task of an "either".
+- keep_out(condition -> targets): the condition (over atomic propositions such as pet_r1) must \
+not hold before every target is done ("Robot_1 stays out of the pet area until Task_1.1 is done")
+- never(condition; tasks): the condition must not hold until this task is done; with tasks: \
+only after those tasks are done ("after Task_1.1, Robot_1 never returns to grocery")
+Every sub-task that is not in an "either" or "exclusive" must happen. Do not order a sub-task of \
+an "either". "condition" is "" for every kind but keep_out and never.
 
 Answer with JSON only: {{"reasoning": "...", "LTL_description": "...", "relations": \
-[{{"kind": "...", "tasks": ["Task_1.1"], "targets": []}}]}}
+[{{"kind": "...", "tasks": ["Task_1.1"], "targets": [], "condition": ""}}]}}
 """
 
 GROUNDING = """\
@@ -97,7 +103,9 @@ Idioms:
 - "Robot_k goes to R": F R_rk
 - "R1, then R2": F(R1_rk & F R2_rk); "R1 and R2 in any order": F R1_rk & F R2_rk; "R1 or R2": \
 F R1_rk | F R2_rk
-- "go to R avoiding Q": (!Q_rk U R_rk)
+- "go to R avoiding Q" / "not through Q" / "does not visit Q": (!Q_rk U R_rk)
+- "visit R twice": F(R_rk & F(!R_rk & F R_rk)) (it leaves in between)
+- "both robots go to R": F R_r1 & F R_r2; "any robot goes to R": F R_r1 | F R_r2
 - going back to the place the robot starts in (S): F S_rk, like any place (a task starts only \
 when the tasks before it are done, so the robot has left S by then)
 - "Robot_i and Robot_j do X in R together": F(R_ri & R_rj)
@@ -122,8 +130,10 @@ RELATIONS_SCHEMA = {
             "type": "object",
             "properties": {"kind": {"type": "string", "enum": list(KINDS)},
                            "tasks": {"type": "array", "items": {"type": "string"}},
-                           "targets": {"type": "array", "items": {"type": "string"}}},
-            "required": ["kind", "tasks", "targets"], "additionalProperties": False}},
+                           "targets": {"type": "array", "items": {"type": "string"}},
+                           "condition": {"type": "string"}},
+            "required": ["kind", "tasks", "targets", "condition"],
+            "additionalProperties": False}},
     },
     "required": ["reasoning", "LTL_description", "relations"],
     "additionalProperties": False,

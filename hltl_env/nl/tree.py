@@ -113,12 +113,14 @@ class TaskTree:
         return child if child in self.tasks else None
 
     def notes_about(self, parent: str) -> list[str]:
-        """Notes whose task references all lift to children of ``parent`` (at least two)."""
+        """Pieces of notes (:func:`note_pieces`) whose task references all lift to children of
+        ``parent``, at least two different ones: a piece is about the deepest task it can be."""
         out = []
         for note in self.notes:
-            refs = {self.lift(n, parent) for n in task_refs(note)}
-            if refs and None not in refs and len(refs) >= 2:
-                out.append(note)
+            for piece in note_pieces(note):
+                refs = {self.lift(n, parent) for n in task_refs(piece)}
+                if refs and None not in refs and len(refs) >= 2:
+                    out.append(piece)
         return out
 
     def first_leaf(self, number: str) -> Task:
@@ -155,6 +157,19 @@ def task_refs(text: str) -> list[str]:
             continue
         out.append(num)
     # "1.2.1 to 1.2.3" ranges add nothing new once lifted, so no range expansion is needed.
+    return out
+
+
+def note_pieces(note: str) -> list[str]:
+    """A note split where it turns to other tasks ("1.1.2 after 1.1.1, and 1.2.2 after 1.2.1"):
+    at ``;``, between sentences, and at ", and" before a task number. A piece that names no task
+    stays with the piece before it, whose tasks it is about ("Both must attempt the task.")."""
+    out: list[str] = []
+    for part in re.split(r"\s*;\s*|(?<=[.!?])\s+|,\s+and\s+(?=(?:task[ _]?)?\d+\.\d)", note):
+        if out and not task_refs(part):
+            out[-1] += " " + part
+        elif part.strip():
+            out.append(part)
     return out
 
 

@@ -22,6 +22,7 @@ class Reply:
     delay: float = 0.0
     headers: dict[str, str] = field(default_factory=dict)
     error: str = "error"
+    raw: bytes | None = None        # send these bytes as the body instead of a completion
 
 
 @dataclass
@@ -53,7 +54,7 @@ class FakeServer:
                                                         "content": reply.content}}]}
                 else:
                     payload = {"error": {"message": reply.error, "type": "x", "code": None}}
-                data = json.dumps(payload).encode()
+                data = reply.raw if reply.raw is not None else json.dumps(payload).encode()
                 try:
                     self.send_response(reply.status)
                     self.send_header("content-type", "application/json")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 from nl_fakes import Reply
@@ -63,7 +64,7 @@ def test_retries_exhausted_is_a_clear_error(fake_server):
     srv = fake_server(lambda body: Reply(status=500, headers={"retry-after-ms": "1"},
                                          error="overloaded"))
     llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=2)
-    with pytest.raises(LLMError, match=r"relations Task_1 .*HTTP 500 after retries: overloaded"):
+    with pytest.raises(LLMError, match=r"relations Task_1 .*HTTP 500 after 0.\d s, 3 attempts: overloaded"):
         llm.complete(REQ)
     assert len(srv.requests) == 3
 
@@ -71,8 +72,35 @@ def test_retries_exhausted_is_a_clear_error(fake_server):
 def test_timeout_is_reported(fake_server):
     srv = fake_server(lambda body: Reply('{"late": 1}', delay=1.0))
     llm = OpenAIChat("m", srv.url, api_key="dummy", timeout=0.2, max_retries=0)
-    with pytest.raises(LLMError, match=r"timed out after 0.2 s"):
+    with pytest.raises(LLMError, match=r"no answer within the 0.2 s deadline"):
         llm.complete(REQ)
+
+
+def test_one_deadline_covers_the_retries(fake_server):
+    srv = fake_server(lambda body: Reply('{"late": 1}', delay=0.6))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", timeout=0.3, max_retries=5)
+    t0 = time.monotonic()
+    with pytest.raises(LLMError, match=r"no answer within the 0.3 s deadline \(waited \d+\.\d s"):
+        llm.complete(REQ)
+    assert time.monotonic() - t0 < 1.2 and len(srv.requests) == 1       # not retried 5 times
+
+
+def test_retries_stop_at_the_deadline(fake_server):
+    srv = fake_server(lambda body: Reply(status=503, headers={"retry-after": "0.2"}, error="busy"))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", timeout=0.5, max_retries=10)
+    t0 = time.monotonic()
+    with pytest.raises(LLMError, match=r"HTTP 503 after 0.\d s, \d attempts: busy"):
+        llm.complete(REQ)
+    assert time.monotonic() - t0 < 1.5 and 2 <= len(srv.requests) <= 3
+
+
+@pytest.mark.parametrize("raw", [b"{not json", b"<html>502 Bad Gateway</html>", b'{"choices": 3}'])
+def test_malformed_body_is_one_line(fake_server, raw):
+    srv = fake_server(lambda body: Reply(raw=raw))
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=0)
+    with pytest.raises(LLMError, match=r"relations Task_1 .*reply is not a chat completion") as e:
+        llm.complete(REQ)
+    assert "\n" not in str(e.value)
 
 
 def test_unreachable_server_is_reported():

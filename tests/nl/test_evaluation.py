@@ -8,8 +8,15 @@ import sys
 from hltl_env.data import data_dir
 from hltl_env.nl.cassettes import resolve_cassette
 from hltl_env.nl.client import Cassette, CassetteLLM
-from hltl_env.nl.evaluation import evaluate_case, load_cases, summarize
+from hltl_env.nl.evaluation import (
+    EVAL_DIR,
+    evaluate_case,
+    load_cases,
+    summarize,
+    trace_disagreement,
+)
 from hltl_env.spec import load_spec
+from hltl_env.world import load_map
 
 
 def test_dataset_shape():
@@ -25,12 +32,49 @@ def test_dataset_shape():
     assert {2, 3, 4} <= depths and {1, 2, 3} <= robots
 
 
+def test_adversarial_set_shape():
+    cases = [c for c in load_cases() if c.group == "adversarial"]
+    assert len(cases) >= 40
+    depths, robots = set(), set()
+    for c in cases:
+        gold = load_spec(c.gold_path)
+        depths.add(gold.depth)
+        robots.add(len(gold.agents))
+    assert {2, 3} <= depths and {1, 2, 3} <= robots
+    assert sum(c.outline_path is None for c in cases) >= 5          # free text for the splitter
+    first = (EVAL_DIR / "adversarial" / "FIRST_SCORE.md").read_text()
+    assert "2/47 (4%)" in first and "WRONG SPEC WRITTEN" in first
+
+
+def test_holdout_set_was_scored_before_the_reader_saw_it():
+    cases = [c for c in load_cases() if c.group == "holdout"]
+    assert len(cases) >= 15
+    first = (EVAL_DIR / "holdout" / "FIRST_SCORE.md").read_text()
+    assert "5/16 (31%)" in first
+
+
 def test_offline_targets():
     results = [evaluate_case(c) for c in load_cases()]
     paper = summarize([r for r in results if r.case.group == "paper"])
     own = summarize([r for r in results if r.case.group == "own"])
+    adv = summarize([r for r in results if r.case.group == "adversarial"])
     assert paper["nodes"].pct == 100.0
     assert own["nodes"].pct >= 90.0
+    assert adv["specs"].pct >= 95.0
+    assert adv["silent misses"].correct == 0      # every miss fails loudly
+    held = summarize([r for r in results if r.case.group == "holdout"])
+    assert held["silent misses"].correct == 0
+
+
+def test_trace_judge_tells_orders_apart():
+    world = load_map("supermarket")
+    gold = load_spec({"name": "g", "map": "supermarket", "agents": {"r1": {"start": "dock"}},
+                      "root": "t1", "nodes": {"t1": "F(t1_1 & F t1_2)", "t1_1": "F pet_r1",
+                                              "t1_2": "F dock_r1"}}, world=world)
+    loose = load_spec({**gold.to_dict(), "nodes": {**gold.nodes, "t1": "F t1_1 & F t1_2"}},
+                      world=world)
+    assert trace_disagreement(gold, gold, world) is None
+    assert "root done/failed at step" in trace_disagreement(loose, gold, world)
 
 
 def test_paper_set_through_the_cassettes():

@@ -204,13 +204,21 @@ def test_timeout_in_a_run_is_a_translation_error(fake_server):
     from nl_fakes import Reply
     srv = fake_server(lambda body: Reply("late", delay=1.0))
     llm = OpenAIChat("fake", srv.url, api_key="dummy", max_retries=0, timeout=0.2)
-    with pytest.raises(TranslationError, match="decompose Task_1 .*timed out"):
+    with pytest.raises(TranslationError, match="decompose Task_1 .*no answer within the 0.2 s deadline"):
         translate(GOLD2.instruction, world=WORLD, agents={"r1": "dock"}, llm=llm)
 
 
-def test_offline_needs_an_outline():
+def test_offline_free_text_goes_through_the_splitter():
+    tr = translate("Robot_1 goes to the pet area, then it returns to the dock.", world=WORLD,
+                   agents={"r1": "dock"})
+    assert "1.2 Robot_1 returns to the dock (after 1.1)" in tr.outline
+    assert tr.formulas == {"t1": "F(t1_1 & F t1_2)", "t1_1": "F pet_r1", "t1_2": "F dock_r1"}
+    assert tr.log[0].stage == "decompose" and tr.log[0].target == "splitter"
+
+
+def test_llm_stages_need_an_llm():
     with pytest.raises(TranslationError, match="no LLM given"):
-        translate("go to the pet area", world=WORLD, agents={"r1": "dock"})
+        translate("go to the pet area", world=WORLD, agents={"r1": "dock"}, relations_by="llm")
 
 
 def test_offline_error_is_not_retried_and_names_the_task():
@@ -243,3 +251,32 @@ def test_per_parent_calls_run_concurrently(fake_server):
     tr = translate(gold.instruction, world=WORLD, agents={a: "dock" for a in gold.agents},
                    llm=llm, workers=8)
     assert same_spec(tr.spec, gold) and state["peak"] >= 4
+
+
+def test_cli_translates_free_text_offline_and_shows_the_outline(tmp_path, capsys):
+    out = tmp_path / "spec.yaml"
+    code = cli(["Robot_1 goes to the pharmacy, then to the checkout area.", "--map",
+                "supermarket", "--agents", "r1", "--show-outline", "--no-plan", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "offline: splitter + rules" in err
+    assert "1.2 Robot_1 goes to the checkout area (after 1.1)" in err
+    assert load_spec(out).nodes["t1"] == "F(t1_1 & F t1_2)"
+
+
+def test_siblings_that_must_finish_together_are_rejected_before_writing():
+    outline = ("1. Meet (1.1 and 1.2 must be finished together)\n"
+               "  1.1 Robot_1 goes to the pet section\n  1.2 Robot_1 goes to the dock\n")
+    with pytest.raises(TranslationError, match="two children are done at the same step"):
+        translate(outline=outline, world=WORLD, agents={"r1": "dock"})
+
+
+def test_llm_relations_may_carry_an_atomic_condition():
+    from hltl_env.nl.pipeline import _read_relations
+    from hltl_env.nl.tree import parse_outline
+
+    tree = parse_outline("1. Shop\n  1.1 Robot_1 goes to the grocery section\n")
+    answer = json.dumps({"reasoning": "", "LTL_description": "never pet", "relations": [
+        {"kind": "never", "tasks": [], "targets": [], "condition": "pet_r1"}]})
+    rel = _read_relations(tree, "1", answer).relations[0]
+    assert (rel.kind, rel.condition) == ("never", "pet_r1")

@@ -134,3 +134,58 @@ def test_offline_reader_of_the_paper_outlines(name):
         got = compile_relations(p.number, p.children, rels, first_step=lambda n, g=gold:
                                 g.nodes["t" + tree.first_leaf(n).number.replace(".", "_")])
         assert equivalent(got, gold.nodes[p.node]), (p.node, got)
+
+
+@pytest.mark.parametrize("rels, formula", [
+    ([Relation("exclusive", ("1.1", "1.2"))], "(!t1_2 U (t1_1 & !t1_2)) | (!t1_1 U (t1_2 & !t1_1))"),
+    ([Relation("keep_out", (), ("1.1",), "packing_r1")], "(!packing_r1 U t1_1) & F t1_2"),
+    ([Relation("never", (), (), "pet_r1")], "(!pet_r1 U (t1_1 & !pet_r1)) & (!pet_r1 U (t1_2 & !pet_r1))"),
+    ([Relation("precedes", ("1.1",), ("1.2",)), Relation("never", ("1.1",), (), "g")],
+     "F(t1_1 & X(!g U (t1_2 & !g)))"),
+    # "first" + "then" + "last" on three tasks: one chain, the shortcut 1.1 -> 1.3 is implied
+    ([Relation("precedes", ("1.1",), ("1.2", "1.3")), Relation("precedes", ("1.1", "1.2"), ("1.3",))],
+     "F(t1_1 & F(t1_2 & F t1_3))"),
+])
+def test_compile_new_kinds(rels, formula):
+    kids = ["1.1", "1.2"] if all("1.3" not in r.tasks + r.targets for r in rels) else \
+        ["1.1", "1.2", "1.3"]
+    got = compile_relations("1", kids, rels)
+    assert equivalent(got, formula), got
+
+
+def test_never_after_a_task_nothing_follows_is_an_error():
+    with pytest.raises(RelationError, match="nothing is ordered after t1_1"):
+        compile_relations("1", ["1.1", "1.2"], [Relation("never", ("1.1",), (), "g")])
+
+
+def _parent(cond1: str = "", cond2: str = "", root: str = "", inst2: str = "Robot_1 goes to the dock"):
+    c = lambda x: f" ({x})" if x else ""  # noqa: E731
+    return (f"1. Job{c(root)}\n  1.1 Robot_1 goes to the pet section{c(cond1)}\n"
+            f"  1.2 {inst2}{c(cond2)}\n")
+
+
+@pytest.mark.parametrize("outline, formula", [
+    (_parent(cond2="has to wait for 1.1 to finish"), "F(t1_1 & F t1_2)"),
+    (_parent(cond2="when 1.1 is done"), "F(t1_1 & F t1_2)"),
+    (_parent(inst2="As soon as 1.1 is done, Robot_1 goes to the dock"), "F(t1_1 & F t1_2)"),
+    (_parent(inst2="Robot_1 returns to the dock once 1.1 is done"), "F(t1_1 & F t1_2)"),
+    (_parent(cond2="1.1 must be finished first"), "F(t1_1 & F t1_2)"),
+    (_parent(cond2="1.1 comes before this"), "F(t1_1 & F t1_2)"),
+    (_parent(root="1.1 and 1.2 one after the other"), "F(t1_1 & F t1_2)"),
+    (_parent(root="1.1 and 1.2 in either order"), "F t1_1 & F t1_2"),
+    (_parent(cond2="at the same time as 1.1"), "F t1_1 & F t1_2"),
+    (_parent(root="1.1 and 1.2 can happen simultaneously"), "F t1_1 & F t1_2"),
+    (_parent(root="in no particular order"), "F t1_1 & F t1_2"),
+    (_parent(root="the order doesn't matter"), "F t1_1 & F t1_2"),
+    (_parent(root="exactly one of 1.1 and 1.2"), "(!t1_2 U (t1_1 & !t1_2)) | (!t1_1 U (t1_2 & !t1_1))"),
+    (_parent(root="1.1 or 1.2, not both"), "(!t1_2 U (t1_1 & !t1_2)) | (!t1_1 U (t1_2 & !t1_1))"),
+    (_parent(root="only one of 1.1 and 1.2 is needed"), "F t1_1 | F t1_2"),
+])
+def test_outsider_phrasings_of_sibling_relations(outline, formula):
+    from hltl_env.nl.grounding import Lexicon
+    from hltl_env.world import load_map
+
+    lex = Lexicon.from_world(load_map("supermarket"), {"r1": "dock"})
+    got = compile_relations("1", ["1.1", "1.2"], outline_relations(
+        parse_outline(outline), "1", lex).relations)
+    assert equivalent(got, formula), got

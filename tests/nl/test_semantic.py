@@ -35,7 +35,7 @@ def test_planner_rejection_is_repaired_by_grounding():
                    verify_plan=verify_plan)
     assert all(equivalent(tr.spec.formulas[n], GOLD.formulas[n]) for n in GOLD.node_ids)
     fb = [c for c in llm.calls if c.stage == "grounding" and c.target == "Task_1.1.1"][-1]
-    assert "t1_1_1_1 cannot be satisfied" in fb.messages[-1]["content"]
+    assert "semantic verifier at node t1_1_1_1" in fb.messages[-1]["content"]
 
 
 def test_planner_rejection_offline_is_a_clear_error():

@@ -83,3 +83,16 @@ def test_bad_paper_json(data, message):
 def test_ids():
     assert node_id("1.1.2") == "t1_1_2"
     assert number_of("t1_1_2") == number_of("Task_1.1.2") == "1.1.2"
+
+
+def test_a_note_is_read_by_the_deepest_task_it_fits():
+    from hltl_env.nl.tree import note_pieces
+
+    note = "1.1.2 happens after 1.1.1, and 1.2.2 only after 1.2.1."
+    assert note_pieces(note) == ["1.1.2 happens after 1.1.1", "1.2.2 only after 1.2.1."]
+    tree = parse_outline("1. A\n 1.1 B\n  1.1.1 C\n  1.1.2 D\n 1.2 E\n  1.2.1 F\n  1.2.2 G\n"
+                         f"Note: {note}\n")
+    assert tree.notes_about("1") == []
+    assert tree.notes_about("1.1") == ["1.1.2 happens after 1.1.1"]
+    scoped = "For 1.2 and 1.3, either is enough. Both robots must attempt the task."
+    assert note_pieces(scoped) == [scoped]          # a piece without tasks stays with its scope
