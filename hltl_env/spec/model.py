@@ -591,12 +591,13 @@ def validate(spec: Spec, world: Any = None) -> Spec:
 
 
 def _composites_at_same_instant(f: Formula, composites: set[str]) -> tuple[str, str] | None:
-    """A composite proposition conjoined with another literal at one instant, if any."""
+    """A composite proposition conjoined with another proposition at one instant, if any.
+
+    Only positive literals count: ``t1 & !grocery_r1`` (finish ``t1`` away from grocery) holds
+    whenever ``t1`` is done elsewhere, and ``!t2`` is true at almost every instant."""
     for sub in f.subformulas():
         if sub.op == "&":
-            lits = [a.name if a.op == "ap" else a.args[0].name
-                    for a in sub.args
-                    if a.op == "ap" or (a.op == "!" and a.args[0].op == "ap")]
+            lits = [a.name for a in sub.args if a.op == "ap"]
             comps = [x for x in lits if x in composites]
             if comps and len(lits) > 1:
                 other = next(x for x in lits if x != comps[0])

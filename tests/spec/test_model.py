@@ -149,6 +149,13 @@ def test_composite_conjoined_at_same_instant_warns():
     assert msgs and "t1_1 is conjoined with a at the same instant" in msgs[0]
 
 
+def test_composite_with_negated_literals_does_not_warn():
+    """``F(t1_1 & !a)`` (finish t1_1 away from a) and ``!t1_2`` hold at most instants."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SpecWarning)
+        load_spec(mapless({"t1": "F(t1_1 & !a & !t1_2) & F t1_2", "t1_1": "F b", "t1_2": "F c"}))
+
+
 def test_bad_node_id_is_rejected():
     with pytest.raises(SpecError, match=r"node id 'T1' must match"):
         load_spec(mapless({"T1": "F a"}, root="T1"))
