@@ -8,7 +8,10 @@ and reset at the same steps (the baseline replays the env's episode ends), so th
 price of tracking the hierarchy. Rounds alternate env and baseline; the best round counts.
 
 Targets (issue 3): the parallel and joint envs keep >= 75% of their baseline's speed; the vector
-env reaches 5 million env-steps/s at N = 4096 on one core (BLAS is pinned to one thread).
+env reaches 5 million env-steps/s at N = 4096 on one core (BLAS is pinned to one thread). That
+table runs the map without node capacities (the baselines do not resolve moves); two more
+tables follow: each env with the map's capacities beside the same env without them (issue 14),
+and the vector env under each action mode (option steps and the primitive steps inside them).
 
     python scripts/bench_env.py [--spec opp_task1] [--map supermarket] [--rounds 3]
                                 [--semantics activation event]
@@ -22,6 +25,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")  # one core; idle BLAS threads also spin on a busy machine
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import time  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
@@ -31,9 +35,16 @@ from rich.table import Table  # noqa: E402
 
 from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, MarketCore, MarketParallelEnv  # noqa: E402
 from hltl_env.envs.core import StartStream, draw_key  # noqa: E402
+from hltl_env.world import WorldMap, load_map  # noqa: E402
 
 VECTOR_TARGET = 5e6
 RATIO_TARGET = 0.75
+
+
+def unlimited(name: str) -> WorldMap:
+    """The map ``name`` with every node capacity dropped (0 = unlimited)."""
+    w = load_map(name)
+    return dataclasses.replace(w, capacity=np.zeros_like(w.capacity)) if w.capacity.any() else w
 
 
 # -- bare baselines: the envs minus the monitor ----------------------------------------------
@@ -74,7 +85,8 @@ class BareJoint(gym.Env):
         return {"observation": self._global(), "action_mask": self.core.mask[self.pos].ravel()}
 
     def _info(self):
-        return {"invalid_move": np.array(self.invalid, dtype=bool), "step": self.t}
+        return {"invalid_move": np.array(self.invalid, dtype=bool),
+                "blocked": np.zeros(self.core.num_agents, dtype=bool), "step": self.t}
 
 
 class BareParallel(BareJoint):
@@ -98,7 +110,7 @@ class BareParallel(BareJoint):
                 for i, (a, p) in enumerate(zip(self.possible_agents, self.pos, strict=True))}
 
     def _info(self):
-        return {a: {"invalid_move": self.invalid[i], "step": self.t}
+        return {a: {"invalid_move": self.invalid[i], "blocked": False, "step": self.t}
                 for i, a in enumerate(self.possible_agents)}
 
 
@@ -140,7 +152,7 @@ class BareVector:
         mask = c.mask[self.pos].reshape(N, A * n)
         trunc = self.t >= c.max_steps
         return ({"observation": obs, "action_mask": mask}, np.zeros(N), np.zeros(N, bool), trunc,
-                {"invalid_move": invalid, "step": self.t.copy()})
+                {"invalid_move": invalid, "blocked": np.zeros((N, A), bool), "step": self.t.copy()})
 
 
 # -- timing ----------------------------------------------------------------------------------
@@ -211,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--semantics", nargs="+", default=["activation"],
                     choices=["activation", "event"], help="one table per semantics")
+    ap.add_argument("--mode-sizes", type=int, nargs="+", default=[256, 4096],
+                    help="sub-envs of the action-mode table")
     ap.add_argument("--no-recording", action="store_true",
                     help="skip the recording-overhead table (scripts/bench_recording.py)")
     args = ap.parse_args(argv)
@@ -219,6 +233,8 @@ def main(argv: list[str] | None = None) -> int:
     ok = True
     for semantics in args.semantics:
         ok &= bench(args, console, semantics)
+    bench_capacity(args, console)
+    bench_modes(args, console)
     if not args.no_recording:  # steps/s with and without the Rerun recorder and rgb frames
         import bench_recording
 
@@ -228,7 +244,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
     """One table: the envs under ``semantics`` beside their bare baselines; True if it passes."""
-    core = MarketCore(args.spec, map=args.map, semantics=semantics)
+    core = MarketCore(args.spec, map=unlimited(args.map), semantics=semantics)
     rng = np.random.default_rng(0)
     A, n = core.num_agents, core.num_actions
     rows = []
@@ -256,8 +272,9 @@ def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
                      mean_episode(steps, sum(len(e) for e in ends) / N),
                      "absolute" if N == 4096 else None))
 
-    table = Table(title=f"env steps/s on {args.spec} / {core.world.name}, semantics="
-                        f"{semantics} (uniform random actions, best of {args.rounds} rounds)")
+    table = Table(title=f"env steps/s on {args.spec} / {core.world.name} without capacities, "
+                        f"semantics={semantics} (uniform random actions, best of {args.rounds} "
+                        f"rounds)")
     for col in ("env", "steps/s", "bare baseline", "ratio", "mean episode", "target", "result"):
         table.add_column(col, justify="left" if col == "env" else "right")
     ok = True
@@ -274,6 +291,103 @@ def bench(args: argparse.Namespace, console: Console, semantics: str) -> bool:
                       target, result)
     console.print(table)
     return ok
+
+
+def bench_capacity(args: argparse.Namespace, console: Console) -> None:
+    """Each env on the map with its node capacities beside the same env without them, on the
+    same actions, rounds alternating; the ratio is the price of resolving moves."""
+    world = load_map(args.map)
+    if not world.capacity.any():
+        console.print(f"(map {args.map} has no node capacities: no capacity table)")
+        return
+    cores = {"capacity": MarketCore(args.spec, map=world),
+             "none": MarketCore(args.spec, map=unlimited(args.map))}
+    A, n = cores["none"].num_agents, cores["none"].num_actions
+    rng = np.random.default_rng(0)
+    actions = list(rng.integers(0, n, (args.steps, A)))
+    N = max(args.sizes)
+    steps = max(20, min(500, args.vec_env_steps // N))
+    vec_actions = list(rng.integers(0, n, (steps, N, A)))
+    kinds = [("parallel env", lambda c: MarketParallelEnv(core=c),
+              lambda e: time_single(e, actions, True)[0], args.steps),
+             ("joint env (HLTLMarket-v0)", lambda c: HLTLMarketEnv(core=c),
+              lambda e: time_single(e, actions, False)[0], args.steps),
+             (f"vector env N={N}", lambda c: HLTLMarketVectorEnv(num_envs=N, core=c),
+              lambda e: time_vector(e, vec_actions)[0], N * steps)]
+    table = Table(title=f"node capacity on {args.spec} / {args.map}: steps/s with the map's "
+                        f"capacities and without (same actions, best of {args.rounds} rounds)")
+    for col in ("env", "no capacity", "capacity", "ratio", "blocked moves"):
+        table.add_column(col, justify="left" if col == "env" else "right")
+    for name, make, run, total in kinds:
+        envs = {k: make(c) for k, c in cores.items()}
+        best = dict.fromkeys(envs, float("inf"))
+        for _ in range(args.rounds):
+            for k, e in envs.items():
+                best[k] = min(best[k], run(e))
+        blocked = blocked_share(envs["capacity"], name.startswith("vector"), actions, vec_actions)
+        table.add_row(name, f"{total / best['none']:,.0f}", f"{total / best['capacity']:,.0f}",
+                      f"{best['none'] / best['capacity']:.0%}", f"{blocked:.1%}")
+    console.print(table)
+
+
+def blocked_share(env, vector: bool, actions, vec_actions) -> float:
+    """The share of robot moves that capacity blocked, on a short replay of the actions."""
+    if vector:
+        env.reset(seed=0)
+        return float(np.mean([env.step(a)[4]["blocked"].mean() for a in vec_actions[:50]]))
+    env.reset(seed=0)
+    out = []
+    agents = list(env.core.agent_ids)
+    for a in actions[:2000]:
+        if hasattr(env, "possible_agents"):
+            if not env.agents:
+                env.reset()
+            info = env.step(dict(zip(agents, a.tolist(), strict=True)))[4]
+            out.append(np.mean([info[x]["blocked"] for x in agents]))
+        else:
+            o, r, term, trunc, info = env.step(a)
+            out.append(info["blocked"].mean())
+            if term or trunc:
+                env.reset()
+    return float(np.mean(out))
+
+
+def run_mode(env, actions) -> tuple[float, int, int]:
+    """Best-of-one timing of ``env`` on ``actions``: (seconds, env-steps, primitive steps)."""
+    env.reset(seed=0)
+    env.step(actions[0])  # (compiled kernels warmed up)
+    primitive = 0
+    t0 = time.perf_counter()
+    for a in actions:
+        info = env.step(a)[4]
+        primitive += int(info["duration"].sum()) if "duration" in info else a.shape[0]
+    return time.perf_counter() - t0, len(actions) * actions[0].shape[0], primitive
+
+
+def bench_modes(args: argparse.Namespace, console: Console) -> None:
+    """The vector env under each action mode, in the same run: option steps and the primitive
+    steps inside them, beside neighbour mode's steps (uniform random actions; a busy robot's
+    action is ignored)."""
+    rows = []
+    for N in args.mode_sizes:
+        steps = max(20, min(500, args.vec_env_steps // N))
+        for mode in ("neighbor", "region", "option"):
+            c = MarketCore(args.spec, map=args.map, action_mode=mode)
+            acts = list(np.random.default_rng(0).integers(0, c.num_actions,
+                                                          (steps, N, c.num_agents)))
+            env = HLTLMarketVectorEnv(num_envs=N, core=c)
+            best = min((run_mode(env, acts) for _ in range(args.rounds)), key=lambda r: r[0])
+            rows.append((N, mode, *best))
+    table = Table(title=f"vector env by action mode on {args.spec} / {args.map} (its node "
+                        f"capacities included; best of {args.rounds} rounds)")
+    for col in ("N", "action_mode", "env-steps/s", "primitive steps/s", "mean duration",
+                "primitive vs neighbor"):
+        table.add_column(col, justify="right")
+    base = {N: prim / sec for N, mode, sec, _, prim in rows if mode == "neighbor"}
+    for N, mode, sec, n_steps, prim in rows:
+        table.add_row(str(N), mode, f"{n_steps / sec:,.0f}", f"{prim / sec:,.0f}",
+                      f"{prim / n_steps:.2f}", f"{prim / sec / base[N]:.0%}")
+    console.print(table)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,9 @@
 The envs are thin adapters (DESIGN.md section 6); this module turns the kwargs they all accept
 into plain numpy tables once, so a step is table look-ups plus one monitor step:
 
-- ``move[node, action] -> node`` and ``mask[node, action] -> int8`` for the chosen action mode;
+- ``move[node, action] -> node`` and ``mask[node, action] -> int8`` for the chosen action mode
+  (``"option"`` moves with the region tables; ``arrived[node, action]`` says when an option
+  ends);
 - ``xy[node] -> (x, y)`` normalised to [0, 1];
 - the global state vector: every agent's (x, y), then ``(active, done, failed, progress)`` per
   spec node, then the elapsed-time fraction. An agent's observation is the same vector with its
@@ -12,6 +14,10 @@ into plain numpy tables once, so a step is table look-ups plus one monitor step:
 Start positions come from a counter-based draw from a key the env's seeded ``np_random`` gives:
 ``sample_one`` in plain Python for the single envs (``StartStream``), and the compiled
 ``envs.kernel.sample_start`` (``sample_starts``, the vector env's resets) draw the same cells.
+
+Node capacity (``world.capacity``; ``limited`` when any node has one): moves go through
+``world.occupancy.resolve_moves`` (``Episode._settle``; ``envs.kernel`` in the vector env) and
+starts draw among the nodes with room.
 """
 
 from __future__ import annotations
@@ -27,8 +33,9 @@ from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
+from hltl_env.world.occupancy import resolve_moves
 
-ACTION_MODES = ("neighbor", "region")
+ACTION_MODES = ("neighbor", "region", "option")
 DEFAULT_MAX_STEPS = 500
 MAX_STEPS_LIMIT = 10**9  # max_steps above this is refused (the vector env counts in int64)
 RESET_OPTIONS = ("start",)  # the keys reset(options=...) reads (the vector env adds reset_mask)
@@ -139,16 +146,22 @@ class MarketCore:
         self.compiled = CompiledSpec(self.spec, self.world, self.semantics)
         self.reward, self.gamma = reward, gamma
         self.max_steps, self.action_mode = max_steps, action_mode
+        self.options = action_mode == "option"
         self.agent_ids: tuple[str, ...] = self.spec.agent_ids
         if not self.agent_ids:
             raise HLTLError(f"spec {self.spec.name!r} has no agents")
         self.node_ids: tuple[str, ...] = self.spec.node_ids
         self.num_agents, self.num_tree_nodes = len(self.agent_ids), len(self.node_ids)
+        # node capacities (0 = unlimited); ``limited``: some node has one, so moves are resolved
+        # by ``world.occupancy.resolve_moves`` and robots start on nodes with room
+        self.capacity = np.ascontiguousarray(self.world.capacity, dtype=np.int32)
+        self.limited = bool(self.capacity.any())
         self._build_actions()
         self._build_layout()
         self._default_groups: list | None = None
         self._default_flat: tuple[np.ndarray, ...] | None = None
         self.start = self.parse_start(start)
+        self.start_groups()  # (checks the start against the capacities)
 
     # -- actions -------------------------------------------------------------------------------
 
@@ -170,10 +183,19 @@ class MarketCore:
             ok = np.asarray(w.region_dist).T >= 0  # reachable (inside: acts as stay)
         self.move = np.concatenate([here[:, None], dest], axis=1).astype(np.int64)
         self.mask = np.concatenate([np.ones((n, 1), bool), ok], axis=1).astype(np.int8)
-        for a in (self.move, self.mask):
+        # option mode: the option of action a, standing on a node, is over (0 = stay lasts one
+        # step; k: the robot is inside region k-1, where the region move stays); ``busy`` is
+        # the mask of a robot whose option runs on
+        inside = np.asarray(w.region_dist).T == 0 if self.action_mode != "neighbor" \
+            else np.zeros((n, self.num_actions - 1), bool)
+        self.arrived = np.concatenate([np.ones((n, 1), bool), inside], axis=1).astype(np.int8)
+        self.busy = np.zeros(self.num_actions, np.int8)
+        self.busy[0] = 1
+        for a in (self.move, self.mask, self.arrived, self.busy):
             a.setflags(write=False)
         self.move_list: list[list[int]] = self.move.tolist()
         self.mask_list: list[list[int]] = self.mask.tolist()
+        self.arrived_list: list[list[int]] = self.arrived.tolist()
 
     def check_action(self, agent: str, action: Any) -> int:
         """``action`` as an int in ``0..num_actions-1``, or ``InvalidActionError``."""
@@ -212,7 +234,8 @@ class MarketCore:
     def describe_actions(self) -> str:
         if self.action_mode == "neighbor":
             return f"0 = stay, k = neighbour slot k-1, k <= {self.num_actions - 1}"
-        return "0 = stay, k = one step toward region k-1: " + ", ".join(
+        what = "go to region k-1 and stay" if self.options else "one step toward region k-1"
+        return f"0 = stay, k = {what}: " + ", ".join(
             f"{k + 1} {r}" for k, r in enumerate(self.world.region_names))
 
     # -- observations --------------------------------------------------------------------------
@@ -256,7 +279,11 @@ class MarketCore:
     def start_option(self, options: Mapping[str, Any]) -> dict[str, tuple[str, Any]] | None:
         """``reset(options={"start": ...})`` parsed (``options`` checked by ``check_options``);
         None (the default starts) when not given."""
-        return self.parse_start(options["start"]) if "start" in options else None
+        if "start" not in options:
+            return None
+        start = self.parse_start(options["start"])
+        self.start_groups(start)  # (checks it against the capacities before anything changes)
+        return start
 
     def parse_start(self, start: Mapping[str, Any] | None) -> dict[str, tuple[str, Any]]:
         """Per agent: ``("node", index)`` or ``("region", name)``; the spec's start by default."""
@@ -301,11 +328,40 @@ class MarketCore:
                 out.append(([i], None, ref))
             else:
                 groups.setdefault(ref, []).append(i)
+        drawn = []
         for region, idx in groups.items():
             cells = (np.flatnonzero(~np.asarray(self.world.corridor)) if region is None
                      else np.asarray(self.world.regions[region]))
-            out.append((idx, cells.astype(np.int64), -1))
-        return out
+            drawn.append((idx, cells.astype(np.int64), -1))
+        if self.limited:
+            # with capacity the groups share the nodes' room: smaller regions draw first
+            drawn.sort(key=lambda g: len(g[1]))
+            self._check_room(out, drawn)
+        return out + drawn
+
+    def _check_room(self, fixed: list, drawn: list) -> None:
+        """An ``HLTLError`` unless the starts fit the capacities: no node given more robots than
+        it holds, and every region group finds room whatever the groups drawn before it chose
+        (the room of its nodes, less the fixed robots on them, covers it and every earlier
+        group of an overlapping region)."""
+        cap, names, ids = self.capacity, self.world.node_names, self.agent_ids
+        load: dict[int, list[str]] = {}
+        for idx, _, node in fixed:
+            load.setdefault(node, []).append(ids[idx[0]])
+        for node, who in load.items():
+            if cap[node] and len(who) > cap[node]:
+                raise HLTLError(f"start: {', '.join(who)} on node {names[node]!r}, which holds "
+                                f"{cap[node]} robot{'s' if cap[node] > 1 else ''} at once")
+        for g, (idx, cells, _) in enumerate(drawn):
+            if (cap[cells] == 0).any():
+                continue
+            room = int(cap[cells].sum()) - sum(len(load.get(int(c), ())) for c in cells)
+            before = [h for h, c, _ in drawn[:g] if np.intersect1d(c, cells).size]
+            need = len(idx) + sum(len(h) for h in before)
+            if room < need:
+                who = ", ".join(ids[i] for h in [idx, *before] for i in h)
+                raise HLTLError(f"start: {who} start in a region of {len(cells)} nodes with "
+                                f"room for {room} robots (node capacity) but need {need}")
 
     def flat_start_groups(self, start: dict[str, tuple[str, Any]] | None = None
                           ) -> tuple[np.ndarray, ...]:
@@ -319,7 +375,9 @@ class MarketCore:
                 np.concatenate(cells).astype(np.int64),
                 np.cumsum([0] + [len(c) for c in cells]).astype(np.int64),
                 np.array([f if c is None else -1 for _, c, f in groups], dtype=np.int64),
-                np.zeros(self.num_agents, dtype=np.int64))
+                np.zeros(self.num_agents, dtype=np.int64),
+                self.capacity if self.limited else np.zeros(0, np.int32),
+                np.zeros(self.world.num_nodes if self.limited else 0, dtype=np.int64))
         if start is None or start is self.start:
             self._default_flat = flat
         return flat
@@ -331,9 +389,11 @@ class MarketCore:
 
         Agents sharing a start region get distinct cells of it (every cell is used once before
         any repeats when the region is smaller than the group), uniformly, as
-        ``world.start_nodes`` draws them. The draw is a counter-based hash of (key, episode,
-        agent), so the vector env resets any set of sub-envs in one compiled pass and still
-        reproduces each sub-env's single-env twin (``sample_one``) exactly.
+        ``world.start_nodes`` draws them. With node capacities (``limited``) each agent draws
+        among the nodes of its region that still have room, smaller regions first. The draw is
+        a counter-based hash of (key, episode, agent), so the vector env resets any set of
+        sub-envs in one compiled pass and still reproduces each sub-env's single-env twin
+        (``sample_one``) exactly.
         """
         keys = np.asarray(keys, dtype=np.uint64).reshape(-1)
         episodes = np.asarray(episodes, dtype=np.int64).reshape(-1)
@@ -350,6 +410,8 @@ class MarketCore:
         A = self.num_agents
         base = key ^ _mix_int((episode * A + _G) & _MASK)
         out = [0] * A
+        if self.limited:
+            return self._sample_room(base, out, start)
         for idx, cells, fixed in self.start_groups(start):
             if cells is None:
                 out[idx[0]] = fixed
@@ -365,6 +427,23 @@ class MarketCore:
                     pick += pick >= c
                 chosen.append(pick)
                 out[agent] = cl[pick]
+        return out
+
+    def _sample_room(self, base: int, out: list[int], start: Any) -> list[int]:
+        """``sample_one`` with capacity: each robot draws uniformly among its region's nodes
+        that still have room (fixed nodes count first)."""
+        cap, load = self.capacity.tolist(), {}
+        for idx, cells, fixed in self.start_groups(start):
+            if cells is None:
+                out[idx[0]] = fixed
+                load[fixed] = load.get(fixed, 0) + 1
+                continue
+            cl = cells.tolist()
+            for agent in idx:
+                free = [c for c in cl if not cap[c] or load.get(c, 0) < cap[c]]
+                c = free[_mix_int((base + (agent + 1) * _G) & _MASK) % len(free)]
+                load[c] = load.get(c, 0) + 1
+                out[agent] = c
         return out
 
 
@@ -408,6 +487,10 @@ class Episode:
     ``HierarchyState``): ``info`` hands out its tuples as they are (immutable, so no copies),
     and the observation template is built once per configuration and kept on it
     (``hstate.cache``).
+
+    With ``action_mode="option"`` a step runs whole options (``step`` documents the rule);
+    ``t`` counts primitive steps, ``duration`` those of the last step, ``option[i]`` is the
+    region action robot i's option repeats and ``choosing[i]`` says whether it picks anew.
     """
 
     def __init__(self, core: MarketCore):
@@ -422,28 +505,108 @@ class Episode:
         self.reward = 0.0
         self.terminated = self.truncated = False
         self.invalid: list[bool] = [False] * A
+        self.options = core.options
+        self.option: list[int] = [0] * A
+        self.choosing: list[bool] = [True] * A
+        self.ignored: list[bool] = [False] * A
+        self.duration = 0
+        self.blocked: list[bool] = [False] * A
+        self.limited = core.limited
+        self._settle_arrays = tuple(np.zeros(A, np.int64) for _ in range(3)) + (
+            np.zeros(A, bool),)
         self._xy = core.xy.tolist()
         self._move, self._mask = core.move_list, core.mask_list
         self._inv_t = 1.0 / core.max_steps
         self._max_steps = core.max_steps
 
     def reset(self, positions: list[int]) -> None:
+        A = self.core.num_agents
         self.positions = list(positions)
         self.t, self.reward = 0, 0.0
-        self.invalid = [False] * self.core.num_agents
+        self.invalid, self.blocked = [False] * A, [False] * A
+        self.option, self.choosing, self.ignored = [0] * A, [True] * A, [False] * A
+        self.duration = 0
         self.monitor.reset(self.positions)
         self._refresh()
 
     def step(self, actions: list[int]) -> float:
         """Move every agent (masked-out actions stay in place), then step the monitor."""
+        if self.options:
+            return self._step_options(actions)
         move, mask = self._move, self._mask
         pos = self.positions  # one action per agent (checked by the env): zip needs no strict=
         self.invalid = [not mask[p][a] for p, a in zip(pos, actions)]  # noqa: B905
-        self.positions = pos = [move[p][a] for p, a in zip(pos, actions)]  # noqa: B905
+        pos = [move[p][a] for p, a in zip(pos, actions)]  # noqa: B905
+        self.positions = pos = self._settle(self.positions, pos) if self.limited else pos
         self.t += 1
         self.reward = r = self.monitor.step(pos)
         self._refresh()
         return r
+
+    def _step_options(self, actions: list[int]) -> float:
+        """One option step: robots that choose start the option of their action (a masked-out
+        one stays for one step, ``invalid``), busy robots keep theirs (a non-zero action is
+        ``ignored``); then region-mode primitive steps, one letter each, until a robot arrives
+        or is blocked (capacity), the hierarchy's configuration (any node's DFA state or
+        status) changes, or the episode ends. Returns ``sum_i gamma**i r_i``. The vector env's
+        ``kernel.option_rows`` is this loop compiled (numba cannot call the monitor), number
+        for number."""
+        mask, arrived, move = self._mask, self.core.arrived_list, self._move
+        pos, option = self.positions, self.option
+        A = len(pos)
+        self.invalid, self.ignored = [False] * A, [False] * A
+        for i, a in enumerate(actions):
+            if not self.choosing[i]:
+                self.ignored[i] = a != 0
+            elif mask[pos[i]][a]:
+                option[i] = a
+            else:
+                option[i], self.invalid[i] = 0, True
+        m, gamma = self.monitor, self.core.gamma
+        ret, disc, d = 0.0, 1.0, 0
+        while True:
+            hs = m.hstate
+            wanted = [move[p][o] for p, o in zip(pos, option)]  # noqa: B905
+            pos = self._settle(pos, wanted) if self.limited else wanted
+            self.t += 1
+            d += 1
+            ret += disc * m.step(pos)
+            disc *= gamma
+            nxt = m.hstate
+            changed = nxt is not hs and (nxt.state != hs.state or nxt.status != hs.status)
+            if changed or nxt.terminated or self.t >= self._max_steps:
+                self.choosing = [True] * A
+                break
+            self.choosing = ends = [arrived[p][o] == 1 or b for p, o, b in
+                                    zip(pos, option, self.blocked)]  # noqa: B905
+            if any(ends):
+                break
+        self.positions, self.duration, self.reward = pos, d, ret
+        self._refresh()
+        return ret
+
+    def _settle(self, pos: list[int], wanted: list[int]) -> list[int]:
+        """Where the robots end when they want ``wanted``: ``world.occupancy.resolve_moves``
+        (sets ``blocked``), called only when two robots want one node or two want to swap,
+        the only ways a move can be blocked (``envs.kernel._clash`` checks the same)."""
+        A = len(pos)
+        moves = {(p, w) for p, w in zip(pos, wanted) if p != w}  # noqa: B905
+        if len(set(wanted)) == A and moves.isdisjoint([(w, p) for p, w in moves]):
+            self.blocked = [False] * A
+            return wanted
+        cur, want, out, blocked = self._settle_arrays
+        cur[:], want[:] = pos, wanted
+        resolve_moves(cur, want, self.core.capacity, out, blocked)
+        self.blocked = blocked.tolist()
+        return out.tolist()
+
+    def action_mask(self) -> np.ndarray:
+        """``(agents, actions)`` int8: the valid actions of every robot; a robot whose option
+        runs on may only pass (0)."""
+        m = self.core.mask[self.positions]
+        if self.options and not all(self.choosing):
+            m[np.logical_not(self.choosing)] = self.core.busy
+        return m
 
     def _refresh(self) -> None:
         hs = self.monitor.hstate
@@ -470,7 +633,9 @@ class Episode:
 
     def info(self) -> dict[str, Any]:
         """The monitor's info (fresh; its per-node tuples are shared, being immutable) and the
-        step count."""
+        step count (primitive steps); in option mode also ``duration``."""
         info = self.monitor.info()
         info["step"] = self.t
+        if self.options:
+            info["duration"] = self.duration
         return info

@@ -5,6 +5,11 @@ auto-reset, as ``MarketCore.sample_one`` draws it); ``hltl_env.spec.kernel.advan
 the letters; ``finish_rows`` writes rewards, episode ends, observations and masks. No numpy
 temporaries: at N = 4096 a step costs about 10% more than the bare movement.
 
+With ``action_mode="option"``, ``option_rows`` replaces the first two passes: it loops
+primitive steps (a move, then ``advance_rows``) until every row's option step is over, all in
+one compiled call, since a row may need dozens of them and each Python-level call of the
+monitor costs more than a quiet row's work.
+
 Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
 ``(active, done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
 """
@@ -14,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hltl_env.spec.kernel import RESET, STEP
+from hltl_env.spec.kernel import RESET, SKIP, STEP, advance_rows
+from hltl_env.world.occupancy import resolve_moves
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
@@ -34,16 +40,36 @@ def sample_start(key, episode, out, starts):  # pragma: no cover - compiled
 
     ``starts`` flattens ``MarketCore.start_groups()``: agents per group (``agents[ptr[g]:
     ptr[g+1]]``), candidate cells per group (``cells[cptr[g]:cptr[g+1]]``, empty for a fixed
-    node), the fixed node per group (-1 for a region), and a scratch array of agents' length.
+    node), the fixed node per group (-1 for a region), and a scratch array of agents' length;
+    then the node capacities (empty: unlimited) and a scratch array of one count per node.
     """
-    agents, ptr, cells, cptr, fixed, chosen = starts
+    agents, ptr, cells, cptr, fixed, chosen, capacity, load = starts
     A = out.shape[0]
     base = key ^ _mix(np.uint64(episode) * np.uint64(A) + _GOLDEN)
+    limited = capacity.shape[0] > 0
     for grp in range(fixed.shape[0]):
         if fixed[grp] >= 0:
             out[agents[ptr[grp]]] = fixed[grp]
+            if limited:
+                load[fixed[grp]] += 1
             continue
         c0, m = cptr[grp], cptr[grp + 1] - cptr[grp]
+        if limited:  # MarketCore._sample_room: uniform among the nodes with room left
+            for j in range(ptr[grp + 1] - ptr[grp]):
+                agent = agents[ptr[grp] + j]
+                free = 0
+                for c in range(c0, c0 + m):
+                    free += capacity[cells[c]] == 0 or load[cells[c]] < capacity[cells[c]]
+                pick = np.int64(_mix(base + np.uint64(agent + 1) * _GOLDEN) % np.uint64(free))
+                for c in range(c0, c0 + m):
+                    v = cells[c]
+                    if capacity[v] == 0 or load[v] < capacity[v]:
+                        if pick == 0:
+                            load[v] += 1
+                            out[agent] = v
+                            break
+                        pick -= 1
+            continue
         count = 0  # picks of this round so far, kept sorted in chosen[:count]
         for j in range(ptr[grp + 1] - ptr[grp]):
             agent = agents[ptr[grp] + j]
@@ -61,6 +87,9 @@ def sample_start(key, episode, out, starts):  # pragma: no cover - compiled
             chosen[c] = pick
             count += 1
             out[agent] = cells[c0 + pick]
+    if limited:
+        for a in range(A):
+            load[out[a]] = 0
 
 
 @njit(cache=True, nogil=True)
@@ -70,15 +99,41 @@ def sample_rows(keys, episodes, out, starts):  # pragma: no cover - compiled
         sample_start(keys[i], episodes[i], out[i], starts)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _clash(positions, i, want):  # pragma: no cover - compiled
+    """Two robots of row ``i`` want one node or two want to swap: the only ways a move can be
+    blocked (otherwise no node ends over capacity, as a stayer's node is its want), so
+    ``world.occupancy.resolve_moves`` runs only then (rarely; ``core.Episode._settle`` checks
+    the same)."""
+    A = want.shape[0]
+    for a in range(A):
+        for b in range(a + 1, A):
+            if want[a] == want[b] or (want[a] == positions[i, b] and want[b] == positions[i, a]):
+                return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _resolve_row(positions, i, want, capacity, scratch, blocked):  # pragma: no cover
+    """Row ``i``'s robots to ``want`` as ``resolve_moves`` lets them (``blocked[i]``). Called
+    only on a ``_clash``: a call that takes arrays (even one numba inlines) costs several
+    times a row's whole move, measured."""
+    for a in range(want.shape[0]):
+        scratch[a] = positions[i, a]
+    resolve_moves(scratch, want, capacity, positions[i], blocked[i])
+
+
 @njit(cache=True, nogil=True)
 def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, what,
-              invalid):  # pragma: no cover - compiled
+              invalid, capacity, blocked):  # pragma: no cover - compiled
     """The first half of a step: returns -1, or the flat index of the first action outside
     ``Discrete(n)`` (then nothing has changed).
 
     A sub-env that ended at the last step (``done``) resets (next-step auto-reset): its next
-    start is drawn, ``t`` restarts and ``what`` says ``RESET``; the others move, count the step
-    and ``what`` says ``STEP`` (``hltl_env.spec.kernel.advance_rows`` reads the letters next).
+    start is drawn, ``t`` restarts and ``what`` says ``RESET``; the others move (resolved by
+    ``world.occupancy.resolve_moves`` under ``capacity``, None when unlimited; ``blocked``),
+    count the step and ``what`` says ``STEP`` (``hltl_env.spec.kernel.advance_rows`` reads
+    the letters next).
     """
     N, A = actions.shape
     n = mask.shape[1]
@@ -86,31 +141,140 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
         for a in range(A):
             if actions[i, a] < 0 or actions[i, a] >= n:
                 return i * A + a
+    want, scratch = np.empty(A, np.int64), np.empty(A, np.int64)
     for i in range(N):
         if done[i]:
             episodes[i] += 1
             sample_start(keys[i], episodes[i], positions[i], starts)
             what[i], t[i] = RESET, 0
             for a in range(A):
-                invalid[i, a] = False
+                invalid[i, a] = blocked[i, a] = False
         else:
             what[i], t[i] = STEP, t[i] + 1
+            if capacity is None:  # (compiled apart: without capacity a move is a look-up)
+                for a in range(A):
+                    p, act = positions[i, a], actions[i, a]
+                    invalid[i, a] = mask[p, act] == 0
+                    positions[i, a], blocked[i, a] = move[p, act], False
+                continue
             for a in range(A):
                 p, act = positions[i, a], actions[i, a]
                 invalid[i, a] = mask[p, act] == 0
-                positions[i, a] = move[p, act]
+                want[a] = move[p, act]
+            if _clash(positions, i, want):
+                _resolve_row(positions, i, want, capacity, scratch, blocked)
+            else:
+                for a in range(A):
+                    positions[i, a], blocked[i, a] = want[a], False
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived, starts,
+                option, choosing, what, invalid, ignored, duration, ret, scratch, max_steps,
+                gamma, monitor, advance, capacity, blocked):  # pragma: no cover - compiled
+    """``move_rows`` and the monitor for option steps (``core.Episode._step_options``, row by
+    row): returns -1 or the flat index of the first action outside ``Discrete(n)``.
+
+    ``option``, ``choosing`` (N, A) carry the running options; ``duration`` and ``ret`` (N,)
+    get each row's primitive steps and discounted reward; ``scratch`` is ``(what of the
+    sub-step (N,) int8, discount (N,) float64, rows still running (N,) int64)``; ``monitor``
+    the ``BatchMonitor``'s ``(reward, terminated, quiet)`` (``quiet``: the last letter changed
+    no node's state or status) and ``advance`` the rest of ``advance_rows``' arguments. Moves
+    are resolved as in ``move_rows`` under ``capacity`` (None: unlimited); a blocked robot's option
+    ends (it chooses again).
+    """
+    sub, disc, live = scratch
+    mon_reward, mon_terminated, quiet = monitor
+    mode, mon_gamma, rows, tables, start_cache = advance
+    N, A = actions.shape
+    n = mask.shape[1]
+    for i in range(N):
+        for a in range(A):
+            if actions[i, a] < 0 or actions[i, a] >= n:
+                return i * A + a
+    m = 0  # the rows still inside their option step: live[:m]
+    for i in range(N):
+        duration[i], ret[i], disc[i] = 0, 0.0, 1.0
+        if done[i]:
+            episodes[i] += 1
+            sample_start(keys[i], episodes[i], positions[i], starts)
+            what[i] = sub[i] = RESET
+            t[i] = 0
+            for a in range(A):
+                invalid[i, a] = ignored[i, a] = blocked[i, a] = False
+                option[i, a], choosing[i, a] = 0, True
+            continue
+        what[i] = sub[i] = STEP
+        live[m] = i
+        m += 1
+        for a in range(A):
+            act = actions[i, a]
+            invalid[i, a] = ignored[i, a] = False
+            if not choosing[i, a]:
+                ignored[i, a] = act != 0
+            elif mask[positions[i, a], act]:
+                option[i, a] = act
+            else:
+                option[i, a], invalid[i, a] = 0, True
+    want, spare = np.empty(A, np.int64), np.empty(A, np.int64)
+    first = True
+    while m or first:
+        for j in range(m):
+            i = live[j]
+            t[i] += 1
+            duration[i] += 1
+            if capacity is None:
+                for a in range(A):
+                    positions[i, a] = move[positions[i, a], option[i, a]]
+                    blocked[i, a] = False
+                continue
+            for a in range(A):
+                want[a] = move[positions[i, a], option[i, a]]
+            if _clash(positions, i, want):
+                _resolve_row(positions, i, want, capacity, spare, blocked)
+            else:
+                for a in range(A):
+                    positions[i, a], blocked[i, a] = want[a], False
+        advance_rows(sub, positions, mode, mon_gamma, rows, tables, start_cache)
+        if first:  # the resets are read: they skip from now on
+            for i in range(N):
+                if sub[i] == RESET:
+                    sub[i] = SKIP
+            first = False
+        left = 0
+        for j in range(m):
+            i = live[j]
+            ret[i] += disc[i] * mon_reward[i]
+            disc[i] *= gamma
+            if not quiet[i] or mon_terminated[i] or t[i] >= max_steps:
+                for a in range(A):
+                    choosing[i, a] = True
+                sub[i] = SKIP
+                continue
+            over = False
+            for a in range(A):
+                choosing[i, a] = arrived[positions[i, a], option[i, a]] != 0 or blocked[i, a]
+                over |= choosing[i, a]
+            if over:
+                sub[i] = SKIP
+            else:
+                live[left] = i
+                left += 1
+        m = left
     return -1
 
 
 @njit(cache=True, nogil=True)
 def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_mask, reward,
-                terminated, truncated, done):  # pragma: no cover - compiled
+                terminated, truncated, done, choosing):  # pragma: no cover - compiled
     """The second half of a step: rewards, episode ends, observation rows and action masks.
 
-    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward and terminated; ``t`` the
-    env's step counts (the monitor stops counting at termination; the env does not).
-    Without ``what`` (None) it only observes (after ``reset``). A reset sub-env gets reward 0
-    and no episode end.
+    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward and terminated (in option
+    mode the option steps' rewards instead); ``t`` the env's step counts (the monitor stops
+    counting at termination; the env does not). Without ``what`` (None) it only observes
+    (after ``reset``). A reset sub-env gets reward 0 and no episode end. ``choosing`` (None
+    but in option mode) marks the robots that may choose: the others' masks allow only 0.
     """
     status, progress, mon_reward, mon_terminated = monitor
     N, A = positions.shape
@@ -130,6 +294,11 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
             p = positions[i, a]
             obs[i, 2 * a] = xy[p, 0]
             obs[i, 2 * a + 1] = xy[p, 1]
+            if choosing is not None and not choosing[i, a]:
+                action_mask[i, a * n] = 1
+                for j in range(1, n):
+                    action_mask[i, a * n + j] = 0
+                continue
             for j in range(n):
                 action_mask[i, a * n + j] = mask[p, j]
         base = 2 * A

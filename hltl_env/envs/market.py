@@ -31,7 +31,7 @@ from hltl_env.envs.core import (
     draw_key,
     reject_unknown,
 )
-from hltl_env.envs.kernel import finish_rows, move_rows
+from hltl_env.envs.kernel import finish_rows, move_rows, option_rows
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
@@ -41,7 +41,7 @@ from hltl_env.envs.render import (
     render_frame,
 )
 from hltl_env.errors import HLTLError
-from hltl_env.spec import BatchMonitor
+from hltl_env.spec import REWARDS, BatchMonitor
 
 MAX_NUM_ENVS = 1 << 20  # sub-envs of one vector env (about 1 GB of state for opp_task1)
 ENV_ARGUMENTS = ("spec", "map", "reward", "gamma", "max_steps", "action_mode", "start",
@@ -141,6 +141,23 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     An action that the mask forbids (no such neighbour, unreachable region) keeps the robot in
     place and sets ``info["invalid_move"]``; one outside the space raises ``InvalidActionError``.
 
+    Node capacity (the map's ``capacity``: 1 per cell on the grid supermarket, unlimited on the
+    regions map): the robots' moves are resolved together by ``world.occupancy.resolve_moves``.
+    A move into a node that stays full, or a swap of two robots along one edge, is blocked: the
+    robot stays and ``info["blocked"]`` says so (lower robot indices win a contested node;
+    following a robot that leaves is allowed). Maps without capacity never block.
+
+    With ``action_mode="option"`` (semi-MDP options, DESIGN.md section 6) the space is the
+    region mode's, but ``k`` means *go to region k-1 along a shortest path and stay there*
+    (``0``: stay for one primitive step). One env step runs primitive steps (each a
+    region-mode step and one letter of the monitor) until some robot's option ends (it is
+    inside its target region; choosing the region it is in ends after one primitive step),
+    any node's DFA state or status changes (an event or an activation: every option ends, as
+    the targets may have become useless), or the episode ends; always at least one. A robot
+    whose move is blocked (capacity) ends its option too, so it chooses again. Robots
+    whose option runs on keep it: their mask allows only ``0``, their action is ignored (a
+    non-zero one sets ``info["ignored"]``), and ``info["choosing"]`` says who chooses now.
+
     ## Observation Space
 
     ``Dict(observation=Box(0, 1, (2 A + 4 K + 1,), float32), action_mask=Box(0, 1, (A n,), int8))``
@@ -173,26 +190,37 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` plus the +1 / -1;
     ``"sparse"`` pays only the +1 / -1.
 
+    In option mode a step pays the discounted sum of its primitive rewards,
+    ``sum_i gamma**i * r_i`` with the env's ``gamma``, and ``info["duration"]`` is the number of
+    primitive steps, so ``gamma ** duration`` bootstraps the next value (SMDP Q-learning).
+
     ## Starting State
 
     Each robot starts on its spec start region (``agents: {r1: {start: dock}}``): robots sharing a
     region get distinct cells of it, drawn from the env's seeded ``np_random``. ``start=`` (or
     ``reset(options={"start": ...})`` for one episode) overrides it per robot with a region name,
-    a node name (``"3,2"`` on the grid) or a node index.
+    a node name (``"3,2"`` on the grid) or a node index. With node capacity every robot starts
+    on a node with room; a start that puts more robots on a node (or into a region) than it
+    holds is an ``HLTLError``.
 
     ## Episode End
 
     1. Termination: the root node of the spec is done (success) or has failed (violation: its
        automaton can no longer accept, e.g. a sub-task finished in the wrong order).
-    2. Truncation: ``max_steps`` steps (default 500) without termination.
+    2. Truncation: ``max_steps`` steps (default 500) without termination (primitive steps in
+       option mode; ``info["step"]`` counts them).
 
     ``info`` (every step and at reset): ``node_ids``; per node, as tuples in that order,
     ``node_state`` (DFA state), ``node_distance`` (effective distance to acceptance, whole
     numbers, ``inf`` once failed), ``node_status`` (0 pending, 1 done, 2 failed, 3 inactive:
     ``hltl_env.spec.STATUS_NAMES``), ``node_active`` (1 while pending, else 0) and
     ``node_progress`` (0 to 1); ``events`` (``((node, "done" | "failed"), ...)`` this step);
-    ``success``; ``violation``; ``invalid_move`` (bool array, per robot); ``step``. The tuples
-    are immutable and shared by every step in the same configuration: kept infos never change.
+    ``success``; ``violation``; ``invalid_move``, ``blocked`` (bool arrays, per robot);
+    ``step``. The tuples are immutable and shared by every step in the same configuration: kept
+    infos never change.
+    Option mode adds ``duration`` (primitive steps of this step, 0 at reset), ``choosing``,
+    ``ignored`` (bool arrays per robot) and ``option`` (per robot the action its option
+    repeats). The observation layout is the same in every mode.
 
     ## Arguments
 
@@ -201,9 +229,9 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | ``spec``      | ``"opp_task1"``| shipped spec name, path, dict or ``Spec`` (``self.hltl_spec``) |
     | ``map``       | the spec's     | shipped map name (``supermarket``, ``supermarket_regions``), path or ``WorldMap`` |
     | ``reward``    | ``"progress"`` | ``progress``, ``potential`` or ``sparse``                |
-    | ``gamma``     | 0.99           | discount of the ``potential`` shaping                    |
+    | ``gamma``     | 0.99           | discount of the ``potential`` shaping and of options     |
     | ``max_steps`` | 500            | truncation length                                        |
-    | ``action_mode``| ``"neighbor"``| ``neighbor`` or ``region``                               |
+    | ``action_mode``| ``"neighbor"``| ``neighbor``, ``region`` or ``option``                   |
     | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
     | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (DESIGN.md section 5)       |
     | ``render_mode``| None          | ``ansi``, ``human``; ``rgb_array``, ``rerun`` (``viz``)  |
@@ -281,17 +309,25 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
         return self._obs(), reward, ep.terminated, ep.truncated, self._info()
 
     def _obs(self) -> dict[str, np.ndarray]:
-        return {"observation": self._episode.global_obs(),
-                "action_mask": self.core.mask[self._episode.positions].ravel()}
+        ep = self._episode
+        mask = ep.action_mask() if ep.options else self.core.mask[ep.positions]
+        return {"observation": ep.global_obs(), "action_mask": mask.ravel()}
 
     def _info(self) -> dict[str, Any]:
-        info = self._episode.info()
-        info["invalid_move"] = np.array(self._episode.invalid, dtype=bool)
+        ep = self._episode
+        info = ep.info()
+        info["invalid_move"] = np.array(ep.invalid, dtype=bool)
+        info["blocked"] = np.array(ep.blocked, dtype=bool) if ep.limited \
+            else np.zeros(len(ep.blocked), dtype=bool)
+        if ep.options:
+            info["choosing"] = np.array(ep.choosing, dtype=bool)
+            info["ignored"] = np.array(ep.ignored, dtype=bool)
+            info["option"] = np.array(ep.option, dtype=np.int64)
         return info
 
     def action_masks(self) -> np.ndarray:
         """The flat boolean mask over ``sum(nvec)`` actions (sb3-contrib ``MaskablePPO``)."""
-        return self.core.mask[self._running("action_masks()").positions].ravel().astype(bool)
+        return self._running("action_masks()").action_mask().ravel().astype(bool)
 
     def render(self):
         if self.render_mode is None:
@@ -355,7 +391,9 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     the events are ``node_event`` (int8 per node: 0, 1 done now, 2 failed now), as a list
     cannot batch; ``node_active`` is an int8 ``(num_envs, K)`` array (always fresh).
     ``copy=False`` skips copying the other per-node arrays (then they are valid until the next
-    step).
+    step). In option mode one compiled call runs every row's primitive steps (rows that
+    finished their option step skip the rest); ``duration``, ``choosing``, ``ignored`` and
+    ``option`` are ``(num_envs,)`` / ``(num_envs, agents)`` arrays.
 
     Arguments are checked as the single env's; ``num_envs`` is an int from 1 to 2**20. ``reset``
     takes ``seed`` None, an int >= 0 or a sequence of ``num_envs`` of them, and ``options`` None
@@ -407,12 +445,25 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self.t = np.zeros(N, dtype=np.int64)  # steps of each sub-env's episode
         self._done = np.zeros(N, dtype=bool)  # ended at the last step: the next step resets it
         self._invalid = np.zeros((N, A), dtype=bool)
+        self._blocked = np.zeros((N, A), dtype=bool)
+        self._capacity = c.capacity if c.limited else None  # (None: the kernels skip the rule)
         self._keys: np.ndarray | None = None  # per sub-env start key and episode counter
         self._episodes = np.zeros(N, dtype=np.int64)
         self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         m = self.monitor
         self._monitor_out = (m.status, m.progress, m.reward, m.terminated)
+        # option mode: the running options, each row's last step and what option_rows reads
+        self._option = np.zeros((N, A), dtype=np.int64)
+        self._choosing = np.ones((N, A), dtype=bool)
+        self._ignored = np.zeros((N, A), dtype=bool)
+        self._duration = np.zeros(N, dtype=np.int64)
+        self._return = np.zeros(N)
+        self._option_out = (m.status, m.progress, self._return, m.terminated)
+        self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
+                                np.zeros(N, dtype=np.int64))
+        self._option_monitor = (m.reward, m.terminated, m.quiet)
+        self._advance = (REWARDS.index(m.reward_mode), m.gamma, m.rows, m.tables, m.start_cache)
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
@@ -449,11 +500,16 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self.monitor.reset(self.positions, which)
         self.t[which] = 0
         self._done[rows] = False
-        self._invalid[rows] = False
+        # (fresh flag arrays: the last step's info holds the old ones)
+        self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
+        self._ignored = self._ignored.copy()
+        self._invalid[rows] = self._blocked[rows] = self._ignored[rows] = False
+        self._option[rows], self._choosing[rows] = 0, True
+        self._duration[rows] = 0
         c = self.core
         obs, mask = self._empty_obs()
         finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
-                    obs, mask, None, None, None, None)
+                    obs, mask, None, None, None, None, self._choosing if c.options else None)
         return {"observation": obs, "action_mask": mask}, self._info()
 
     def _check_seeds(self, seed: Any) -> list[int | None]:
@@ -487,20 +543,33 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                 f"actions must be an int array of shape ({N}, {A}) (one action per env and "
                 f"agent {list(self.agent_ids)}), got {a.dtype} {a.shape}")
         c, mon, what = self.core, self.monitor, self._what
-        invalid = np.empty((N, A), dtype=bool)
-        bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
-                        c.move, c.mask, self._starts, what, invalid)
+        invalid, blocked = np.empty((N, A), dtype=bool), np.empty((N, A), dtype=bool)
+        if c.options:
+            ignored = np.empty((N, A), dtype=bool)
+            bad = option_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
+                              c.move, c.mask, c.arrived, self._starts, self._option,
+                              self._choosing, what, invalid, ignored, self._duration,
+                              self._return, self._option_scratch, c.max_steps, c.gamma,
+                              self._option_monitor, self._advance, self._capacity, blocked)
+        else:
+            bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
+                            c.move, c.mask, self._starts, what, invalid, self._capacity,
+                            blocked)
         if bad >= 0:
             i, j = divmod(bad, A)
             raise InvalidActionError(
                 f"env {i}, agent {self.agent_ids[j]}: action {a[i, j]} is not in Discrete({n}) "
                 f"({c.describe_actions()})")
-        self._invalid = invalid
-        mon.advance(what, self.positions)
+        self._invalid, self._blocked = invalid, blocked
+        if c.options:
+            self._ignored = ignored
+        else:
+            mon.advance(what, self.positions)
         obs, mask = self._empty_obs()
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
-        finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
-                    obs, mask, rewards, terminated, truncated, self._done)
+        finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
+                    self._option_out if c.options else self._monitor_out, obs, mask, rewards,
+                    terminated, truncated, self._done, self._choosing if c.options else None)
         return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
                 self._info())
 
@@ -516,8 +585,12 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             "success": mon.success.copy(),
             "violation": mon.failed.copy(),
             "invalid_move": self._invalid,
+            "blocked": self._blocked,
             "step": self.t.copy(),
         }
+        if self.core.options:
+            info.update(duration=self._duration.copy(), choosing=self._choosing.copy(),
+                        ignored=self._ignored, option=self._option.copy())
         for k in list(info):
             info["_" + k] = self._all
         return info
@@ -527,7 +600,10 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         if self._keys is None:
             raise HLTLError("call reset() before action_masks(): no episode is running yet")
         N, A, K, n = self._dims
-        return self.core.mask[self.positions].reshape(N, A * n).astype(bool)
+        m = self.core.mask[self.positions]
+        if self.core.options:
+            m[~self._choosing] = self.core.busy
+        return m.reshape(N, A * n).astype(bool)
 
     # -- rendering -----------------------------------------------------------------------------
 

@@ -50,9 +50,15 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     Per agent ``Discrete(max_degree + 1)``: ``0`` stays, ``k`` moves to
     ``world.neighbors[node, k - 1]``; with ``action_mode="region"``, ``Discrete(num_regions + 1)``:
-    ``k`` steps toward region ``world.region_names[k - 1]``. A masked-out action keeps the robot
-    in place (``infos[agent]["invalid_move"]``); an action outside the space raises
-    ``InvalidActionError``. An agent missing from the action dict stays.
+    ``k`` steps toward region ``world.region_names[k - 1]``; with ``action_mode="option"``,
+    the same space, ``k`` going all the way to that region (a step lasts until some robot
+    arrives or the hierarchy changes; see ``HLTLMarketEnv``): an agent whose option runs on
+    may only pass ``0`` (its mask), anything else is ignored (``infos[agent]["ignored"]``),
+    and ``infos[agent]["choosing"]`` says whether it chooses now. A masked-out action keeps
+    the robot in place (``infos[agent]["invalid_move"]``); an action outside the space raises
+    ``InvalidActionError``. An agent missing from the action dict stays (or keeps its option).
+    On a map with node capacity, a move into a full node or a swap is blocked
+    (``infos[agent]["blocked"]``; see ``HLTLMarketEnv``).
 
     ## Observation Space
 
@@ -82,7 +88,9 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     every agent; starts on the spec's start regions (distinct seeded cells) or ``start=``; all
     agents terminate together when the root node is done or failed, and are truncated together
     after ``max_steps`` (alias ``max_cycles``). Finished agents leave ``self.agents``.
-    ``infos[agent]``: the joint env's info keys, with ``invalid_move`` for that agent.
+    ``infos[agent]``: the joint env's info keys, with ``invalid_move``, ``blocked`` (and in
+    option mode ``choosing``, ``ignored``, ``option``) for that agent; option steps pay every
+    agent the discounted sum of their primitive rewards and carry ``duration``.
 
     ## Arguments
 
@@ -230,15 +238,21 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     def _observations(self) -> dict[str, dict[str, np.ndarray]]:
         ep, c = self._episode, self.core
         g = ep.global_obs()
-        mask, idx = c.mask, c.agent_index
-        return {a: {"observation": g[idx[i]], "action_mask": mask[p].copy()}
-                for i, (a, p) in enumerate(zip(self.possible_agents, ep.positions, strict=True))}
+        mask, busy, idx = c.mask, c.busy, c.agent_index  # (busy: an option runs on)
+        return {a: {"observation": g[idx[i]], "action_mask": (mask[p] if ch else busy).copy()}
+                for i, (a, p, ch) in enumerate(zip(self.possible_agents, ep.positions,
+                                                   ep.choosing, strict=True))}
 
     def _infos(self, info: dict[str, Any]) -> dict[str, dict[str, Any]]:
-        infos = {}
-        for agent, invalid in zip(self.possible_agents, self._episode.invalid):  # noqa: B905
+        infos, ep = {}, self._episode
+        for agent, invalid, blocked in zip(self.possible_agents, ep.invalid,  # noqa: B905
+                                           ep.blocked):
             infos[agent] = own = info.copy()  # (dict.copy beats {**info, ...} twofold)
-            own["invalid_move"] = invalid
+            own["invalid_move"], own["blocked"] = invalid, blocked
+        if ep.options:
+            for i, own in enumerate(infos.values()):
+                own["choosing"], own["ignored"] = ep.choosing[i], ep.ignored[i]
+                own["option"] = ep.option[i]
         return infos
 
     def render(self):

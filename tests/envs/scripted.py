@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from functools import cache
 from typing import Any
@@ -10,6 +11,7 @@ import networkx as nx
 import numpy as np
 
 from hltl_env.envs import MarketCore
+from hltl_env.world import load_map
 
 SPECS = ("opp_task1", "opp_task2", "opp_task3")
 MAPS = ("supermarket", "supermarket_regions")
@@ -32,11 +34,24 @@ INLINE = {
 }
 
 
+# the grid without node capacities: scripts that walk one robot through the cells of others
+UNLIMITED = "supermarket/unlimited"
+
+
+@cache
+def world(map: str) -> Any:
+    """A shipped map by name, or ``UNLIMITED``."""
+    if map != UNLIMITED:
+        return load_map(map)
+    w = load_map("supermarket")
+    return dataclasses.replace(w, capacity=np.zeros_like(w.capacity))
+
+
 @cache
 def core(spec: str = "opp_task1", map: str = "supermarket", **kwargs: Any) -> MarketCore:
     """One shared (immutable) core per configuration: building one compiles the spec
-    (a shipped spec name, or a key of ``INLINE``)."""
-    return MarketCore(INLINE.get(spec, spec), map=map, **kwargs)
+    (a shipped spec name, or a key of ``INLINE``); ``map`` a shipped name or ``UNLIMITED``."""
+    return MarketCore(INLINE.get(spec, spec), map=world(map), **kwargs)
 
 
 def path_to_region(world, src: int, region: str) -> list[int]:

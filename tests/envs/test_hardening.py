@@ -278,7 +278,7 @@ BAD_KWARGS = [
     ({"map": 5}, "needs a map name or a path"),
     ({"reward": 5}, r"unknown reward int 5 \(allowed: progress, potential, sparse\)"),
     ({"reward": ["progress"]}, "unknown reward list"),
-    ({"action_mode": None}, r"unknown action_mode NoneType None \(allowed: neighbor, region\)"),
+    ({"action_mode": None}, r"unknown action_mode NoneType None \(allowed: neighbor, region, option\)"),
     ({"semantics": 5}, r"unknown semantics int 5 \(allowed: activation, event\)"),
     ({"start": "dock"}, "start must be None or a dict"),
     ({"start": {"r1": [1]}}, "start of agent r1"),

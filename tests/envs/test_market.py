@@ -26,17 +26,19 @@ from hltl_env.spec import INACTIVE, PENDING
 from tests.envs.scripted import (
     COMBOS,
     SEMANTICS,
+    UNLIMITED,
     action_to,
     assert_same,
     core,
     run_phases,
     stay,
+    world,
 )
 
 register_envs()  # until hltl_env/__init__.py calls it
 
 NODE_KEYS = ("node_state", "node_distance", "node_status", "node_active", "node_progress")
-INFO_KEYS = (*NODE_KEYS, "success", "violation", "invalid_move", "step")
+INFO_KEYS = (*NODE_KEYS, "success", "violation", "invalid_move", "blocked", "step")
 
 
 def events_by_step(steps):
@@ -134,11 +136,11 @@ def test_reset_info_and_step_info_carry_the_per_node_breakdown():
 
 def test_masked_out_move_keeps_the_robot_in_place_and_is_flagged():
     env = HLTLMarketEnv(core=core("opp_task1"))
-    env.reset(seed=0, options={"start": {"r1": "0,0", "r2": "0,0", "r3": "0,0"}})
-    w, v = env.world, env.world.node("0,0")
+    env.reset(seed=0, options={"start": {"r1": "0,0", "r2": "3,2", "r3": "5,5"}})
+    w, v, u = env.world, env.world.node("0,0"), env.world.node("3,2")
     bad = int(np.flatnonzero(w.neighbors[v] < 0)[0]) + 1  # a corner lacks two neighbours
     obs, _, _, _, info = env.step(np.array([bad, 1, 0]))
-    assert env.positions[0] == v and env.positions[1] == w.neighbors[v, 0]
+    assert env.positions[0] == v and env.positions[1] == w.neighbors[u, 0]
     assert list(info["invalid_move"]) == [True, False, False]
     assert obs["action_mask"][bad] == 0 and env.action_masks()[bad] == False  # noqa: E712
 
@@ -198,7 +200,7 @@ def node_view(env, info, obs):
 @pytest.mark.parametrize("semantics", SEMANTICS)
 def test_a_sequence_counts_its_second_step_only_after_the_first_under_activation(semantics):
     # t1 = F(t1_1 & F t1_2) & F t1_3: r1 does t1_2's errand (pet, then packing) first
-    env = HLTLMarketEnv(core=core("seq", semantics=semantics))
+    env = HLTLMarketEnv(core=core("seq", UNLIMITED, semantics=semantics))
     obs, info = env.reset(seed=0)
     view = node_view(env, info, obs)
     if semantics == "activation":
@@ -211,24 +213,30 @@ def test_a_sequence_counts_its_second_step_only_after_the_first_under_activation
         assert term and info["violation"] and ("t1_2", "done") in info["events"]
         assert sum(s[0] for s in steps) <= 0.0
         return
-    assert not events_by_step(steps) and not any(s[0] for s in steps)  # neither counts nor harms
+    # neither counts nor harms: no event, t1_2 stays inactive (the reward's travel term follows
+    # r1's distance to grocery, t1_1's region, which the automata do not see)
+    ids = env.hltl_spec.node_ids
+    assert not events_by_step(steps)
+    assert all(s[3]["node_status"][ids.index("t1_2")] == INACTIVE for s in steps)
+    total = sum(s[0] for s in steps)
     steps = run_phases(env, [{"r1": "grocery"}])
     assert events_by_step(steps) == {("t1_1", "done"): len(steps)}
-    assert steps[-1][3]["node_active"][env.hltl_spec.node_ids.index("t1_2")] == 1
+    assert steps[-1][3]["node_active"][ids.index("t1_2")] == 1
     steps += run_phases(env, [{"r1": "pet"}, {"r1": "packing"}, {"r2": "outdoor"}])
     r, term, _, info = steps[-1]
     assert term and info["success"]
     done = {n for (n, what) in events_by_step(steps) if what == "done"}
     assert done == {"t1", "t1_1", "t1_2", "t1_3", "t1_3_1"}
-    # progress telescopes: 1 per node done, +1 success; t1_3_2 was reset and nets 0
-    assert sum(s[0] for s in steps) == pytest.approx(len(done) + 1)
-    k = env.hltl_spec.node_ids.index("t1_3_2")
+    # progress telescopes to R(s_0) + 1 on success: more than 1, at most 1 per node + 1
+    total += sum(s[0] for s in steps)
+    assert 1.0 < total <= len(ids) + 1
+    k = ids.index("t1_3_2")
     assert info["node_status"][k] == INACTIVE and info["node_progress"][k] == 0.0
 
 
 @pytest.mark.parametrize("semantics", SEMANTICS)
 def test_an_alternative_done_resets_the_other_branch_and_pays_its_progress_back(semantics):
-    env = HLTLMarketEnv(core=core("seq", semantics=semantics))
+    env = HLTLMarketEnv(core=core("seq", UNLIMITED, semantics=semantics))
     env.reset(seed=0)
     steps = run_phases(env, [{"r2": "health"}])  # half of t1_3_2
     ids = env.hltl_spec.node_ids
@@ -240,7 +248,11 @@ def test_an_alternative_done_resets_the_other_branch_and_pays_its_progress_back(
     view = node_view(env, info, obs)
     if semantics == "activation":
         assert view["t1_3_2"] == (INACTIVE, 0, 0.0, 0.0)
-        assert sum(s[0] for s in steps) == pytest.approx(2.0)  # t1_3_1 and t1_3; t1_3_2 nets 0
+        # the detour through health nets 0: the reward is what going to outdoor at once pays
+        direct = HLTLMarketEnv(core=core("seq", UNLIMITED, semantics=semantics))
+        direct.reset(seed=0)
+        straight = run_phases(direct, [{"r2": "outdoor"}])
+        assert sum(s[0] for s in steps) == pytest.approx(sum(s[0] for s in straight))
     else:
         assert view["t1_3_2"] == (PENDING, 1, 1.0, 0.5)
 
@@ -248,7 +260,7 @@ def test_an_alternative_done_resets_the_other_branch_and_pays_its_progress_back(
 @pytest.mark.parametrize("semantics", SEMANTICS)
 def test_one_alternative_failing_is_not_the_end_and_both_failing_is(semantics):
     # t1 = F t1_1 | F t1_2 with t1_i = !pet_ri U packing_ri: both active at once as vetoes
-    env = HLTLMarketEnv(core=core("veto", semantics=semantics))
+    env = HLTLMarketEnv(core=core("veto", UNLIMITED, semantics=semantics))
     env.reset(seed=0)
     steps = run_phases(env, [{"r1": "pet"}])
     assert events_by_step(steps) == {("t1_1", "failed"): len(steps)} and not steps[-1][1]
@@ -268,7 +280,7 @@ def test_leaving_a_waiting_region_restarts_the_attempt_without_failing(semantics
     spec = {"name": "wait", "map": "supermarket",
             "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}}, "root": "t1",
             "nodes": {"t1": "F(furniture_r1 & (furniture_r1 U furniture_r2))"}}
-    env = HLTLMarketEnv(spec=spec, semantics=semantics)
+    env = HLTLMarketEnv(core=MarketCore(spec, map=world(UNLIMITED), semantics=semantics))
     env.reset(seed=3)
     steps = run_phases(env, [{"r1": "furniture"}])
     assert steps[-1][3]["node_state"][0] != 0
@@ -299,8 +311,9 @@ def test_regions_map_walking_out_of_the_dock_does_not_count_as_returning_to_it(s
 @pytest.mark.parametrize("reward", ["sparse", "potential"])
 @pytest.mark.parametrize("semantics", SEMANTICS)
 def test_sparse_and_potential_rewards_on_a_scripted_success(reward, semantics):
-    env = HLTLMarketEnv(core=core("seq", reward=reward, gamma=0.9, semantics=semantics))
-    _, info0 = env.reset(seed=3)
+    env = HLTLMarketEnv(core=core("seq", UNLIMITED, reward=reward, gamma=0.9,
+                                  semantics=semantics))
+    env.reset(seed=3)
     steps = run_phases(env, [{"r1": "grocery"}, {"r1": "pet"}, {"r1": "packing"},
                              {"r2": "health"}, {"r2": "outdoor"}])
     assert steps[-1][3]["success"]
@@ -308,13 +321,11 @@ def test_sparse_and_potential_rewards_on_a_scripted_success(reward, semantics):
     if reward == "sparse":
         assert rewards[-1] == 1.0 and not any(rewards[:-1])
         return
-    # r = gamma * Phi(s') - Phi(s) (+1 at success, Phi = 0 there), Phi = -sum of distances
-    # (inactive nodes count with their reset distance, which info shows)
-    phis = [-sum(info0["node_distance"])] + [-sum(s[3]["node_distance"]) for s in steps]
-    phis[-1] = 0.0
-    expected = [0.9 * b - a for a, b in zip(phis, phis[1:], strict=False)]
-    expected[-1] += 1.0
-    assert rewards == pytest.approx(expected, abs=1e-12)
+    # r = gamma * Phi(s') - Phi(s) (+1 at success), Phi = 0 at letter 0 and at termination:
+    # the shaping telescopes away at the env's gamma, so success is worth gamma ** (T - 1)
+    discounted = sum(0.9 ** t * r for t, r in enumerate(rewards))
+    assert discounted == pytest.approx(0.9 ** (len(rewards) - 1), abs=1e-9)
+    assert any(r != 0 for r in rewards[:-1])  # it pays on the way
 
 
 # -- the vector env ----------------------------------------------------------------------------
@@ -327,7 +338,7 @@ def test_sparse_and_potential_rewards_on_a_scripted_success(reward, semantics):
 def test_vector_env_equals_n_single_envs_step_for_step_across_auto_resets(spec, map, reward,
                                                                           semantics):
     c = core(spec, map, max_steps=30, reward=reward, semantics=semantics)
-    assert_vector_env_equals_single_envs(c, N=5, steps=120, reward=reward)
+    assert_vector_env_equals_single_envs(c, N=5, steps=120)
 
 
 @pytest.mark.filterwarnings("ignore::hltl_env.errors.SpecWarning")
@@ -337,12 +348,12 @@ def test_vector_env_equals_single_envs_on_a_spec_of_more_than_63_atoms(reward, s
     # 30 robots, 90 leaves: 78 atoms, a letter of two words in the compiled monitor; half the
     # robots start in the pet section, whose atoms are the second word's
     start = {f"r{i + 1}": "pet" if i % 2 else "grocery" for i in range(30)}
-    c = MarketCore(generate(30, 90, seed=0), map="supermarket", max_steps=25, reward=reward,
-                   semantics=semantics, start=start)
+    c = MarketCore(generate(30, 90, seed=0), map=world(UNLIMITED), max_steps=25,
+                   reward=reward, semantics=semantics, start=start)
     assert len(c.compiled.atoms) > 63 and c.compiled.atoms[64].startswith("pet_")
     seen = []
     vec = assert_vector_env_equals_single_envs(
-        c, N=3, steps=60, reward=reward, each=lambda v: seen.append(v.monitor.atoms[:, 1].copy()))
+        c, N=3, steps=60, each=lambda v: seen.append(v.monitor.atoms[:, 1].copy()))
     assert vec.monitor.atoms.shape == (3, 2)
     letters = {x for xs in seen for x in xs.tolist()}
     if semantics == "activation":
@@ -351,7 +362,7 @@ def test_vector_env_equals_single_envs_on_a_spec_of_more_than_63_atoms(reward, s
         assert letters - {0}
 
 
-def assert_vector_env_equals_single_envs(c, N, steps, reward, each=None):
+def assert_vector_env_equals_single_envs(c, N, steps, each=None):
     """N single envs beside one vector env of N, on random actions, across auto-resets;
     ``each(vec)`` after every step."""
     vec = HLTLMarketVectorEnv(num_envs=N, core=c)
@@ -364,10 +375,7 @@ def assert_vector_env_equals_single_envs(c, N, steps, reward, each=None):
 
     def compare(i, o, r, term, trunc, info, vo, vr, vterm, vtrunc, vi):
         assert_same(o, {k: v[i] for k, v in vo.items()}, f"env {i} obs")
-        if reward == "potential":  # float sums in another order
-            assert r == pytest.approx(vr[i], abs=1e-12)
-        else:
-            assert r == vr[i]
+        assert r == vr[i]  # bit for bit, every reward mode
         assert (term, trunc) == (vterm[i], vtrunc[i])
         for k in NODE_KEYS:  # the single env's tuples, batched in the vector env's dtypes
             assert isinstance(info[k], tuple), k

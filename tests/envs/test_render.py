@@ -8,11 +8,12 @@ import pytest
 from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, parallel_env, register_renderer
 from hltl_env.envs import render as render_module
 from hltl_env.errors import HLTLError
-from tests.envs.scripted import core, run_phases
+from tests.envs.scripted import UNLIMITED, core, run_phases
 
 
 def test_ansi_shows_the_grid_the_robots_and_the_node_table():
-    env = HLTLMarketEnv(core=core("opp_task1"), render_mode="ansi")
+    # (two robots on one cell: the grid without capacities)
+    env = HLTLMarketEnv(core=core("opp_task1", UNLIMITED), render_mode="ansi")
     env.reset(seed=0, options={"start": {"r1": "3,2", "r2": "4,2", "r3": "3,2"}})
     text = env.render()
     lines = text.splitlines()
