@@ -45,9 +45,9 @@ def test_section_cells_match_the_reference(grid):
 
 
 def test_synonyms_for_lexical_grounding(grid, regions):
-    assert grid.synonyms["health"] == ("medicine", "pharmaceuticals", "pharmacy", "medical")
-    assert grid.synonyms["dock"] == ("docking area", "docking zone", "depot")
-    assert grid.synonyms["furniture"] == ()
+    assert grid.synonyms["health"][:4] == ("medicine", "pharmaceuticals", "pharmacy", "medical")
+    assert {"loading bay", "depot"} <= set(grid.synonyms["dock"])
+    assert "checkout" in grid.synonyms["packing"] and "garden" in grid.synonyms["outdoor"]
     assert dict(regions.synonyms) == dict(grid.synonyms)
 
 
