@@ -56,6 +56,24 @@ def _letter_words(bits: np.ndarray, num_atoms: int, words: int) -> np.ndarray:
     return out
 
 
+def _norms(distance: np.ndarray) -> list[float]:
+    """The norms a leaf's remaining fraction can have: its reset distance (a distance of one
+    of its states, as the float32 the rows keep) when finite and positive, else 1."""
+    d = np.asarray(distance, dtype=np.float32).astype(np.float64)
+    return sorted({1.0, *d[(d > 0) & np.isfinite(d)].tolist()})
+
+
+def _rho_blocks(f: np.ndarray, distance: np.ndarray, agents: np.ndarray,
+                norms: list[float]) -> np.ndarray:
+    """A travelling leaf's ``min(1, (d - 1 + f) / norm)`` per (norm, state, agent, map node),
+    the kernel's float64 operations (``f`` the travel table, ``d`` per state); one agent of
+    ``f = 0`` when ``agents`` is empty."""
+    d1 = np.asarray(distance, dtype=np.float32).astype(np.float64) - 1.0
+    own = f[:, agents, :] if len(agents) else np.zeros((f.shape[0], 1, f.shape[2]))
+    x = np.array([(d1[:, None, None] + own) / norm for norm in norms])
+    return np.where(x < 1.0, x, 1.0).reshape(-1, f.shape[2])
+
+
 class BatchMonitor:
     """``Monitor`` for N episodes at once, over numpy arrays; same numbers, row for row.
 
@@ -132,18 +150,30 @@ class BatchMonitor:
             if start_status[k] == PENDING:
                 j = int(walk_position[k])
                 start_pending[j // 64] |= np.int64(1) << np.int64(j % 64)
-        # the travel tables, flat, where the reward reads them (not in sparse mode)
-        travel = c.travel() if self.reward_mode != "sparse" else [None] * K
-        foff = np.cumsum([0] + [0 if f is None else f.size for f in travel])[:-1]
+        # per node, the agents whose positions set its atoms (the others' shares are 0, and
+        # their f is 0): per (node, such agent) pair e, its share on every map node at
+        # letters[e * M:]; per travelling leaf its rho blocks (``kernel.TABLES``)
         involved = [np.flatnonzero(c.node_letters[:, :, k].any(axis=1)) for k in range(K)]
+        travel = c.travel() if self.reward_mode != "sparse" else [None] * K
+        M = c.node_letters.shape[1]
+        norms = [_norms(c.distances[k][0]) if f is not None else [] for k, f in enumerate(travel)]
+        blocks = [np.zeros((0, M)) if f is None else _rho_blocks(f, c.distances[k][0], involved[k],
+                                                                 norms[k])
+                  for k, f in enumerate(travel)]
+        foff = np.cumsum([0] + [len(b) for b in blocks])[:-1]
+        # the legs a row can have: per leaf with a table, one per agent (at least one)
+        P = sum(max(len(involved[k]), 1) for k in range(K) if travel[k] is not None)
         tables = dict(
-            fraction=np.concatenate([np.zeros(0)] + [f.ravel() for f in travel if f is not None]),
+            rho=np.concatenate(blocks).ravel(),
             foff=np.where([f is None for f in travel], -1, foff).astype(np.int64),
-            fagent_ptr=np.cumsum([0] + [len(a) for a in involved]).astype(np.int64),
-            fagent=np.concatenate([np.zeros(0, np.int64)] + involved).astype(np.int64),
+            norm_ptr=np.cumsum([0] + [len(n) for n in norms]).astype(np.int64),
+            norms=np.concatenate([np.zeros(0)] + [np.array(n) for n in norms]),
+            agent_ptr=np.cumsum([0] + [len(a) for a in involved]).astype(np.int64),
+            agent=np.concatenate([np.zeros(0, np.int64)] + involved).astype(np.int64),
+            letters=np.concatenate([np.zeros(0, np.int32)] + [
+                c.node_letters[a, :, k].astype(np.int32) for k in range(K) for a in involved[k]]),
             agent_bits=_letter_words(c.agent_bits, len(c.atoms), V),
             readers=readers, walk_position=walk_position,
-            node_letters=np.ascontiguousarray(c.node_letters, dtype=np.int32),
             order=np.array(c.order, dtype=np.int64),
             child_ptr=np.cumsum([0] + [len(cb) for cb in kids]).astype(np.int64),
             child_idx=np.array([ch for cb in kids for _, ch in cb], dtype=np.int64),
@@ -175,9 +205,13 @@ class BatchMonitor:
         # the last letter
         self.pending = np.zeros((num_envs, W), dtype=np.int64)
         self.moved = np.zeros((num_envs, W), dtype=np.int64)
-        # per row: travelling leaves (walk-position bits); the sum of the remaining fractions
-        # now, of the nodes that do not travel, and after letter 0; the potential now
-        self.travel = np.zeros((num_envs, W), dtype=np.int64)
+        # per row: its travelling leaves, one leg per agent (``kernel.ROW_ARRAYS``); the sum
+        # of the remaining fractions now, of the nodes that do not travel, and after letter 0;
+        # the potential now
+        self.leg_at = np.zeros((num_envs, P), dtype=np.int32)
+        self.leg_agent = np.zeros((num_envs, P), dtype=np.int32)
+        self.leg_end = np.zeros((num_envs, P), dtype=bool)
+        self.legs = np.zeros(num_envs, dtype=np.int64)
         self.remaining = np.zeros(num_envs)
         self.base = np.zeros(num_envs)
         self.start_remaining = np.zeros(num_envs)
@@ -194,7 +228,7 @@ class BatchMonitor:
         self.start_cache = (np.zeros((C, V), np.int64), np.zeros(1, np.int64)) + tuple(
             np.zeros((C,) + a.shape[1:], a.dtype) for a in (
                 self.state, self.status, self.frozen, self.distance, self.progress, self.event,
-                self.pending, self.moved, self.travel, self.base, self.quiet))
+                self.pending, self.moved, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
 
     @property

@@ -21,13 +21,16 @@ changes nothing again):
 - a reset from a letter 0 met before copies the row that reset produced (``START_CACHE``).
 
 The shaped rewards (``Monitor``'s remaining fractions) are summed as ``Monitor`` sums them: the
-nodes that do not travel in node order (``base``, recomputed only after a letter that changed
-the automata), then the travelling leaves (``travel``, bits over the walk order), whose table
-lookups depend on the positions and so are the only per-step cost of a quiet row.
+nodes that do not travel in node order (``base``), then the travelling leaves in walk order.
+Both change only with the automata, so after a reset or a letter that changed them the row
+gets ``base`` and its *legs*: per travelling leaf and agent, where in ``rho`` its fraction
+lies; a quiet row then pays one table read per leg and one addition per leaf (the fractions
+are tabulated, with no division), a cost that grows with the travelling leaves alone.
 
 A letter (the atoms true at the agents' positions) is V int64 words, V = ceil(atoms / 64);
 the first word is kept in a register, so a spec of at most 64 atoms costs what it did when a
-letter was one int64. A node reads its own letter from ``node_letters`` (its local bits).
+letter was one int64. A node reads its own letter (its local bits) from ``letters``, only
+from the agents that set them.
 
 The whole row is one loop body on purpose: numba calls (even ``inline="always"``) that take the
 arrays cost several times the work of a quiet row.
@@ -47,22 +50,30 @@ SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
 # the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row, except ``atoms``: the
 # last letter, (N, V) words (V = ceil(atoms / 64); a letter of any width)
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
-              "pending", "moved", "travel",
+              "pending", "moved", "leg_at", "leg_agent", "leg_end",
               "remaining", "base", "start_remaining", "phi", "reward", "atoms", "quiet",
-              "terminated", "success", "failed", "t")
+              "terminated", "success", "failed", "t", "legs")
+# ``leg_*`` (N, P), P the (travelling leaf, agent) pairs a row can have: the row's travelling
+# leaves in walk order, one entry per agent (see ``advance_rows``), ``legs`` (N,) of them used
 # the rows after a reset, by letter 0: its atoms ((C, V) words), how many are used, then the
 # arrays a reset sets
 START_CACHE = ("keys", "count", "state", "status", "frozen", "distance", "progress", "event",
-               "pending", "moved", "travel", "base", "quiet")
+               "pending", "moved", "quiet")
 # compiled-spec arrays, in the order of the ``tables`` tuple; ``agent_bits`` is (A, map nodes, V):
 # the words of the atoms an agent makes true standing on a map node
-TABLES = ("agent_bits", "readers", "walk_position", "node_letters", "order", "child_ptr",
+TABLES = ("agent_bits", "readers", "walk_position", "letters", "order", "child_ptr",
           "child_idx", "child_bit", "parent", "bit_in_parent", "table", "toff", "width",
           "accepting", "aoff", "distance", "doff", "num_states", "initial_distance", "root",
-          "activity", "fraction", "foff", "fagent_ptr", "fagent")
-# ``fraction`` holds the leaves' travel tables (``hltl_env.spec.travel``), leaf ``k``'s
-# (states, agents, map nodes) block flat from ``foff[k]`` (-1: no table); the agents with atoms
-# in it from ``fagent_ptr[k]`` to ``fagent_ptr[k + 1]`` in ``fagent`` (the others have f = 0)
+          "activity", "rho", "foff", "norm_ptr", "norms", "agent_ptr", "agent")
+# node ``k``'s agents (those whose positions set its atoms) are ``agent[e]`` for ``e`` from
+# ``agent_ptr[k]`` to ``agent_ptr[k + 1]``; pair ``e``'s share of the node's letter on map node
+# ``n`` is ``letters[e * M + n]`` (M map nodes). ``rho`` holds a travelling leaf's remaining
+# fraction ``min(1, (d - 1 + f) / norm)`` (``hltl_env.spec.travel``'s f of one agent, the
+# others' f taken as 0) per (norm, DFA state, agent), in blocks of M from block ``foff[k]``
+# (-1: no table), the norms the leaf can have listed from ``norm_ptr[k]`` in ``norms``; a leaf
+# that no agent moves has one block (of agent 0). Rounding is monotone, so the maximum over
+# the agents of these is the fraction of the maximum f, bit for bit: a step reads one value
+# per agent and adds, with no division, from tables small enough to stay in cache.
 # ``activity`` packs the activation tables into one int64 array (each array argument costs the
 # compiled call's dispatch about 0.2 us): a header of ACTIVITY_FIELDS, then the parts. ``on`` is
 # 1 under activation semantics; the others are offsets into ``activity`` of: per (node, DFA
@@ -83,17 +94,17 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     ``starts`` (see ``START_CACHE``) keeps the rows that resets from the first few letters 0
     produced; a reset from one of those letters copies its row.
     """
-    (state, status, frozen, distance, reset_distance, progress, event, pending, moved, travel,
-     remaining, base, start_remaining, phi, reward, atoms, quiet, terminated, success, failed,
-     t) = rows
-    (agent_bits, readers, walk_position, node_letters, order, child_ptr, child_idx, child_bit,
+    (state, status, frozen, distance, reset_distance, progress, event, pending, moved, leg_at,
+     leg_agent, leg_end, remaining, base, start_remaining, phi, reward, atoms, quiet,
+     terminated, success, failed, t, legs) = rows
+    (agent_bits, readers, walk_position, letters, order, child_ptr, child_idx, child_bit,
      parent, bit_in_parent, table, toff, width, accepting, aoff, dist_table, doff, num_states,
-     initial_distance, root, activity, fraction, foff, fagent_ptr, fagent) = tables
+     initial_distance, root, activity, rho, foff, norm_ptr, norms, agent_ptr, agent) = tables
     activation = activity[0] != 0
     relevant, has_children, start_pending = activity[1], activity[2], activity[3]
     start_status, subtree = activity[4], activity[5]
     (keys, count, c_state, c_status, c_frozen, c_distance, c_progress, c_event, c_pending,
-     c_moved, c_travel, c_base, c_quiet) = starts
+     c_moved, c_quiet) = starts
     N, A = positions.shape
     K, W, V = order.shape[0], pending.shape[1], atoms.shape[1]
     M = agent_bits.shape[1]  # map nodes
@@ -137,10 +148,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     event[i, k] = c_event[hit, k]
                 for w in range(W):
                     pending[i, w], moved[i, w] = c_pending[hit, w], c_moved[hit, w]
-                    travel[i, w] = c_travel[hit, w]
                 end = status[i, root]
                 terminated[i], success[i], failed[i] = end != 0, end == 1, end == 2
-                base[i], quiet[i] = c_base[hit], c_quiet[hit]
+                quiet[i] = c_quiet[hit]
                 for v in range(V):
                     atoms[i, v] = g[v]
                 t[i] = 0
@@ -184,11 +194,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                             break
                     if same:  # the automata stay: only the travelling leaves can pay
                         walk = False
-                        idle = True
-                        for w in range(W):
-                            if travel[i, w] != 0:
-                                idle = False
-                        if not shaped or idle:
+                        if not shaped or legs[i] == 0:
                             # (the formulas below with nothing changed, bit for bit)
                             reward[i] = 0.0 + gamma * phi[i] - phi[i] if mode == POTENTIAL \
                                 else 0.0
@@ -224,8 +230,8 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                             touched = True
                             if ev == 1:
                                 letter |= child_bit[e]
-                    for a in range(A):
-                        letter |= node_letters[a, positions[i, a], k]
+                    for e in range(agent_ptr[k], agent_ptr[k + 1]):
+                        letter |= letters[e * M + positions[i, agent[e]]]
                     q0 = state[i, k]
                     q = table[toff[k] + q0 * width[k] + letter]
                     if q == q0 and not touched:
@@ -316,7 +322,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
         end = status[i, root]
         s_now = 0.0  # the sum of the remaining fractions (``monitor.remaining``)
         if shaped:
-            if first and walk or changed:
+            if first or changed:
                 # rho of the nodes that do not travel, in node order; the travelling leaves
                 for j in range(K - 1, -1, -1):  # top-down: the topmost frozen node decides
                     k = order[j]
@@ -324,8 +330,6 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     above = settled[up] if up >= 0 else 0
                     sk = status[i, k]
                     settled[k] = above if above != 0 else (sk if sk == 1 or sk == 2 else 0)
-                for w in range(W):
-                    travel[i, w] = 0
                 total = 0.0
                 for k in range(K):
                     sk = status[i, k]
@@ -333,32 +337,42 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                         total += 0.0
                     elif settled[k] == 2 or sk == INACTIVE:
                         total += 1.0
-                    elif foff[k] >= 0:
-                        pk = walk_position[k]
-                        travel[i, pk >> 6] |= np.int64(1) << (pk & 63)
-                    else:
+                    elif foff[k] < 0:
                         rd = np.float64(reset_distance[i, k])
                         x = np.float64(distance[i, k]) / (rd if 0.0 < rd < np.inf else 1.0)
                         total += x if x < 1.0 else 1.0
                 base[i] = total
-            s_now = base[i]
-            for w in range(W):
-                word = travel[i, w]
-                while word:
-                    b = trailing_zeros(word)
-                    word &= word - 1
-                    k = order[64 * w + b]
-                    at = foff[k] + state[i, k] * A * M
-                    f = 0.0
-                    for e in range(fagent_ptr[k], fagent_ptr[k + 1]):
-                        a = fagent[e]
-                        v = fraction[at + a * M + positions[i, a]]
-                        if v > f:
-                            f = v
+                # the legs: per travelling leaf in walk order, per agent the ``rho`` block of
+                # its norm and state (a pending leaf's distance is its state's), the last
+                # marked ``leg_end``
+                n = 0
+                for j in range(K):
+                    k = order[j]
+                    if settled[k] != 0 or status[i, k] != PENDING or foff[k] < 0:
+                        continue
                     rd = np.float64(reset_distance[i, k])
-                    x = (np.float64(distance[i, k]) - 1.0 + f) / (rd if 0.0 < rd < np.inf
-                                                                    else 1.0)
-                    s_now += x if x < 1.0 else 1.0
+                    norm = rd if 0.0 < rd < np.inf else 1.0
+                    r = norm_ptr[k]
+                    while norms[r] != norm:  # (every norm a reset can give is listed)
+                        r += 1
+                    e0, e1 = agent_ptr[k], agent_ptr[k + 1]
+                    span = e1 - e0 if e1 > e0 else 1
+                    at = (foff[k] + ((r - norm_ptr[k]) * num_states[k] + state[i, k]) * span) * M
+                    for e in range(span):
+                        leg_at[i, n] = at + e * M
+                        leg_agent[i, n] = agent[e0 + e] if e1 > e0 else 0
+                        leg_end[i, n] = e == span - 1
+                        n += 1
+                legs[i] = n
+            s_now = base[i]
+            x = 0.0
+            for j in range(legs[i]):
+                v = rho[leg_at[i, j] + positions[i, leg_agent[i, j]]]
+                if v > x:
+                    x = v
+                if leg_end[i, j]:
+                    s_now += x
+                    x = 0.0
         if first:
             reward[i] = 0.0
             remaining[i] = start_remaining[i] = s_now
@@ -374,8 +388,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                     c_progress[c, k], c_event[c, k] = progress[i, k], event[i, k]
                 for w in range(W):
                     c_pending[c, w], c_moved[c, w] = pending[i, w], moved[i, w]
-                    c_travel[c, w] = travel[i, w]
-                c_base[c], c_quiet[c] = base[i], quiet[i]
+                c_quiet[c] = quiet[i]
             continue
         if mode == PROGRESS:
             terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)

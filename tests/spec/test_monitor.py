@@ -394,6 +394,22 @@ def test_batch_monitor_matches_monitors_on_random_hierarchies(reward, semantics)
         assert total["activated"] == total["deactivated"] == total["lost_done"] == 0
 
 
+@pytest.mark.parametrize("reward", ["progress", "potential"])
+def test_batch_monitor_counts_a_leaf_no_robot_can_move_as_monitor_does(reward):
+    """A travelling leaf whose proposition no robot can make true (f = 0 wherever they are)
+    beside one a robot walks to, both with travel tables: the compiled loop gives the first one
+    a leg of constant fractions, and agrees with ``Monitor`` bit for bit."""
+    world = load_map("supermarket_regions")
+    spec = load_spec({"name": "t", "map": "supermarket_regions",
+                      "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}},
+                      "propositions": {"bell": {"region": "grocery", "agents": []}},
+                      "root": "t1", "nodes": {"t1": "F t1_1 & F t1_2", "t1_1": "F bell",
+                                              "t1_2": "F(grocery_r1 & F dock_r2)"}}, world)
+    seen = walk_batch_and_monitors(spec, world, "activation", reward, n=8, steps=120, seed=1,
+                                   stay=0.5, reset_p=0.05)
+    assert seen["resets"] > 8
+
+
 def _one_robot(nodes):
     return load_spec({"name": "t", "map": "supermarket_regions",
                       "agents": {"r1": {"start": "dock"}}, "root": "t1", "nodes": nodes})
