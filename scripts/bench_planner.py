@@ -1,22 +1,24 @@
 """Benchmark the planners on the order-picking tasks against the published H-LTL numbers.
 
 For each task (designated robots, and the 6-robot role versions with allocation) on the 40x15
-grid, over 20 seeded random dock starts: fast-planner runtime (mean ± std), makespan, total
-travel; the exact planner's makespan and travel where it finishes within its budget (on the
-grid it is optimal over plans entering regions by their entry cells, see
-``planning.abstraction``); on the regions map from the dock.n starts, the fast plan and the
-exact optimum (makespan / travel); the published H-LTL numbers (Table I of the reference) beside
-them. A scale row plans generated specs with 30 robots and 30 leaves. Targets (the exit code):
-each task < 1 s, scale < 10 s. The published "horizon" is what H-LTL v1's code prints: the sum of
-every robot's moves, so it is compared with our total travel (like for like), shown as the
-difference; beating it is the target of the collision-free planning issue, not of this script.
+grid (capacity 1 per cell: every plan is collision-free, no two robots on a cell, no swaps),
+over 20 seeded random dock starts, both planners under ``--objective`` (default ``travel``,
+what the anchor minimises): total travel (the sum of every robot's moves, what H-LTL v1's
+published "horizon" measures, so compared like for like with it), makespan (steps until the
+root is done) beside it, runtime; the exact planner where it finishes within its budget (on the
+grid: optimal on the entry-cell abstraction without collisions, made collision-free, never
+worse than the fast plan it starts from, see the README). On the regions map from the dock.n
+starts: fast and exact travel / makespan. A scale row plans generated specs with 30 robots and
+30 leaves. Targets (the exit code): fast travel <= published, fast runtime <= published / 100
+(the published runtimes are on an Apple M2 Pro; this machine differs and may be shared).
 
 Plans are made and checked under ``--semantics`` (default ``activation``, DESIGN.md section 5:
 "a, then b" counts b only after a is done). ``event`` is the Hierarchical-LTL-STAP reading; the
 shipped specs are written for activation (a plain ``F dock_rX`` is done at reset under event),
 so under ``event`` those rows show "-".
 
-    .venv/bin/python scripts/bench_planner.py [--seeds 20] [--exact-budget 15] [--semantics event]
+    .venv/bin/python scripts/bench_planner.py [--seeds 20] [--exact-budget 60]
+                                              [--objective travel] [--semantics event]
 """
 
 from __future__ import annotations
@@ -50,43 +52,49 @@ def ms(xs: list[float], fmt: str = ".1f") -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--exact-budget", type=float, default=15.0,
-                    help="seconds per exact run on the grid (runs over budget show as '-')")
+    ap.add_argument("--exact-budget", type=float, default=60.0,
+                    help="seconds per exact run on the grid")
+    ap.add_argument("--no-exact", action="store_true", help="skip the exact planner on the grid")
     ap.add_argument("--scale-seeds", type=int, default=5)
+    ap.add_argument("--objective", choices=("travel", "makespan"), default="travel")
     ap.add_argument("--semantics", choices=("activation", "event"), default="activation")
     args = ap.parse_args()
-    sem = args.semantics
+    sem, obj = args.semantics, args.objective
     console = Console()
     grid, regions = load_map("supermarket"), load_map("supermarket_regions")
     cases = []
     for t in (1, 2, 3):
         cases.append((t, "designated", f"opp_task{t}"))
         cases.append((t, "6 robots, roles", str(ROOT / "specs" / "roles" / f"opp_task{t}_roles.yaml")))
-    table = Table(title=f"Planner benchmark ({sem} semantics): supermarket grid 40x15, "
-                        f"{args.seeds} seeded random dock starts (fast planner unless noted)")
-    for col in ("task", "robots", "runtime s", "makespan", "travel", "exact (grid)",
-                "exact travel (grid)", "fast (regions)", "exact (regions)",
-                "published runtime s", "published horizon (travel)", "< 1 s",
-                "travel vs published"):
-        table.add_column(col, justify="right" if col not in ("robots",) else "left")
+    table = Table(title=f"Planner benchmark ({sem} semantics, objective {obj}): supermarket grid "
+                        f"40x15, capacity 1 per cell, {args.seeds} seeded random dock starts")
+    for col in ("task", "robots", "fast travel", "fast makespan", "fast s", "exact travel",
+                "exact makespan", "exact s", "regions fast / exact (travel, makespan)",
+                "published horizon (= travel)", "published s", "fast travel vs published",
+                "fast s <= published / 100"):
+        table.add_column(col, justify="left" if col == "robots" else "right")
     ok_all = True
     with Progress(console=console, transient=True) as progress:
         job = progress.add_task("planning", total=len(cases) * args.seeds + args.scale_seeds)
         for t, kind, name in cases:
             spec = load_spec(name, grid)
-            rt, mk, tr, ex, ext = [], [], [], [], []
+            designated = kind == "designated"
+            rt, mk, tr, ert, emk, etr, notes = [], [], [], [], [], [], set()
             try:
                 for seed in range(args.seeds):
-                    p = plan(spec, grid, "fast", seed=seed, semantics=sem)
+                    p = plan(spec, grid, "fast", seed=seed, semantics=sem, objective=obj)
                     rt.append(p.runtime_s)
                     mk.append(p.makespan)
                     tr.append(p.total_travel)
-                    if kind == "designated":
+                    if designated and not args.no_exact:
                         try:
                             e = plan(spec, grid, "exact", seed=seed, budget=args.exact_budget,
-                                     semantics=sem)
-                            ex.append(e.makespan)
-                            ext.append(e.total_travel)
+                                     semantics=sem, objective=obj)
+                            ert.append(e.runtime_s)
+                            emk.append(e.makespan)
+                            etr.append(e.total_travel)
+                            if e.planner != "exact":
+                                notes.add("a")
                         except PlanError:
                             pass
                     progress.advance(job)
@@ -100,41 +108,51 @@ def main() -> int:
             for planner in ("fast", "exact"):
                 try:
                     r = plan(load_spec(name, regions), regions, planner, starts=starts,
-                             budget=60, semantics=sem)
-                    on_regions.append(f"{r.makespan} / {r.total_travel}")
+                             budget=60, semantics=sem, objective=obj)
+                    on_regions.append(f"{r.total_travel}, {r.makespan}")
                 except PlanError:
                     on_regions.append("-")
             pr, prs, ph, phs = PUBLISHED[t]
-            fast_ok = st.mean(rt) < 1.0
+            fast_ok = st.mean(rt) <= pr / 100
             gap = st.mean(tr) - ph
-            ok_all &= fast_ok
-            designated = kind == "designated"
-            table.add_row(str(t), kind, ms(rt, ".3f"), ms(mk), f"{st.mean(tr):.1f}",
-                          f"{ms(ex)} ({len(ex)}/{args.seeds})" if designated else "-",
-                          ms(ext) if designated else "-", *on_regions, f"{pr} ± {prs}",
-                          f"{ph} ± {phs}", "PASS" if fast_ok else "FAIL",
-                          f"{gap:+.1f} ({'better' if gap < 0 else 'worse'})")
-        rt, mk, tr = [], [], []
+            ok_all &= fast_ok and gap <= 0
+            ex = designated and not args.no_exact
+            table.add_row(str(t), kind, ms(tr), ms(mk), ms(rt, ".3f"),
+                          (ms(etr) + (f" ({len(etr)}/{args.seeds})" if len(etr) < args.seeds
+                                      else "") + (" *" if notes else "")) if ex else "-",
+                          ms(emk) if ex else "-", ms(ert, ".2f") if ex else "-",
+                          " / ".join(on_regions), f"{ph} ± {phs}", f"{pr} ± {prs}",
+                          f"{gap:+.1f} ({'better' if gap <= 0 else 'worse'})",
+                          "PASS" if fast_ok else "FAIL")
+        rt, mk, tr, failed = [], [], [], 0
         for seed in range(args.scale_seeds):
             d = generate(30, 30, seed=seed)
             t0 = time.perf_counter()
-            p = plan(d, grid, "fast", seed=seed, semantics=sem)
+            try:
+                p = plan(d, grid, "fast", seed=seed, semantics=sem, objective=obj)
+            except PlanError as e:
+                console.print(f"[yellow]scale seed {seed}: {e}[/yellow]")
+                failed += 1
+            else:
+                mk.append(p.makespan)
+                tr.append(p.total_travel)
             rt.append(time.perf_counter() - t0)
-            mk.append(p.makespan)
-            tr.append(p.total_travel)
             progress.advance(job)
-    scale_ok = max(rt) < 10.0
+    scale_ok = max(rt) < 10.0 and not failed
     ok_all &= scale_ok
-    table.add_row("scale", f"30 robots, 30 leaves ({args.scale_seeds} generated specs)",
-                  ms(rt, ".3f"), ms(mk), f"{st.mean(tr):.1f}", "-", "-", "-", "-", "-", "-",
-                  "PASS (< 10 s)" if scale_ok else "FAIL (< 10 s)", "-")
+    table.add_row("scale", f"30 robots, 30 leaves ({args.scale_seeds} generated specs"
+                  + (f", {failed} without a plan" if failed else "") + ")",
+                  ms(tr), ms(mk), ms(rt, ".3f"), "-", "-", "-", "-", "-", "-", "-",
+                  "PASS (< 10 s)" if scale_ok else "FAIL")
     console.print(table)
     console.print("Published: H-LTL (Luo, Xu, Liu), Table I, hierarchical MILP with Gurobi on an "
                   "Apple M2 Pro, 20 runs with random dock starts; its horizon is the sum of "
-                  "every robot's moves. Ours: makespan = steps until the root is done "
-                  f"under DESIGN.md section 5 ({sem} semantics), travel = every robot's moves; "
-                  "every plan replayed through the monitor under the same semantics. Regions "
-                  "columns: makespan / travel from the dock.n starts.")
+                  "every robot's moves, i.e. our travel. Ours: in-process wall clock on this "
+                  "machine (shared; not an M2 Pro); makespan = steps until the root is done "
+                  f"under DESIGN.md section 5 ({sem} semantics); every plan replayed through "
+                  "the monitor and the env's move rule (collision-free). * some exact runs "
+                  "returned the fast plan (anytime: the abstraction's optimum had no "
+                  "collision-free version with the same labels, or was not better).")
     return 0 if ok_all else 1
 
 

@@ -4,12 +4,14 @@
 For robots x leaves (``hltl_env.planning.generate.generate``, seed 0, on the 40 x 15 grid by
 default), uniformly random actions on one core: env-steps/s and robot-steps/s of the single
 joint env and of the vector env (N sub-envs), the vector env's memory per sub-env (the
-monitor's per-row arrays and one step's observation, mask and info), and optionally the fast
-planner's runtime. Every cell runs: the compiled monitor reads letters of any number of atoms.
-Timings are the best of ``--rounds`` (the machine may be busy).
+monitor's per-row arrays and one step's observation, mask and info), and the fast planner's
+runtime (``--planner-budget`` seconds per cell, 60 by default; a cell over budget says so, the
+planner returns a clear budget message instead of hanging). Every cell runs: the compiled
+monitor reads letters of any number of atoms. Env timings are the best of ``--rounds`` (the
+machine may be busy); planner timings are one run, wall clock.
 
     python scripts/bench_scale.py [--robots 3 10 30 100] [--leaves 6 30 90 300]
-                                  [--num-envs 1024] [--planner] [--csv out.csv]
+                                  [--num-envs 1024] [--no-planner] [--csv out.csv]
                                   [--plot docs/scale.png]
 """
 
@@ -99,16 +101,17 @@ def bench_vector(core: MarketCore, N: int, seconds: float, rounds: int):
     return rate, per_row / N
 
 
-def bench_planner(spec: dict, world_name: str, budget: float) -> tuple[float, bool]:
-    """(seconds, whether the fast planner returned a plan: it gives up after its budget)."""
+def bench_planner(spec: dict, world_name: str, budget: float) -> tuple[float, str]:
+    """(seconds, outcome): "ok" (a verified, collision-free plan), "budget" (no plan within
+    the budget) or "no plan" (another diagnosis)."""
     from hltl_env.planning import plan
 
     t0 = time.perf_counter()
     try:
         plan(spec, world_name, "fast", seed=0, budget=budget)
-    except HLTLError:
-        return time.perf_counter() - t0, False
-    return time.perf_counter() - t0, True
+    except HLTLError as e:
+        return time.perf_counter() - t0, "budget" if "budget" in str(e) else "no plan"
+    return time.perf_counter() - t0, "ok"
 
 
 def main() -> None:
@@ -120,9 +123,9 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=0.5, help="per timed round")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--no-single", action="store_true", help="skip the single env")
-    ap.add_argument("--planner", action="store_true", help="time the fast planner too")
-    ap.add_argument("--planner-budget", type=float, default=30.0,
-                    help="seconds the fast planner may search")
+    ap.add_argument("--no-planner", action="store_true", help="skip the fast planner")
+    ap.add_argument("--planner-budget", type=float, default=60.0,
+                    help="seconds the fast planner may take per cell (default 60)")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--plot", help="write a log-log plot (cost per env-step) here")
     args = ap.parse_args()
@@ -141,8 +144,8 @@ def main() -> None:
                        atoms=len(core.compiled.atoms), single_steps_s=single,
                        vector_steps_s=vec, vector_robot_steps_s=vec * r,
                        us_per_env_step=1e6 / vec, bytes_per_sub_env=mem,
-                       planner_s=float("nan"), planner_ok=False)
-            if args.planner:
+                       planner_s=float("nan"), planner_ok="-")
+            if not args.no_planner:
                 row["planner_s"], row["planner_ok"] = bench_planner(spec, args.map,
                                                                     args.planner_budget)
             rows.append(row)
@@ -166,9 +169,8 @@ def main() -> None:
                       fmt(row["vector_robot_steps_s"], ",.0f"),
                       fmt(row["us_per_env_step"], ".3f"),
                       fmt(row["bytes_per_sub_env"] / 1024, ".1f"),
-                      fmt(row["planner_s"], ".2f") + ("" if row["planner_ok"]
-                                                      or row["planner_s"] != row["planner_s"]
-                                                      else " (no plan)"))
+                      fmt(row["planner_s"], ".2f") + ("" if row["planner_ok"] in ("ok", "-")
+                                                      else f" ({row['planner_ok']})"))
     Console(width=max(console.width, 150)).print(table)
     if args.csv:
         with open(args.csv, "w", newline="") as f:
@@ -180,15 +182,16 @@ def main() -> None:
 
 
 def plot(rows: list[dict], path: str, N: int) -> None:
-    """Cost per env-step against robots + nodes, log-log: one line per team size, solid for
-    the vector env, dashed for the single env."""
+    """Log-log against robots + nodes, one line per team size. Left: cost per env-step (solid
+    the vector env, dashed the single env). Right: the fast planner's runtime (hollow markers:
+    over budget, plotted at the budget)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
     for j, r in enumerate(sorted({row["robots"] for row in rows})):
         mine = sorted((x for x in rows if x["robots"] == r), key=lambda x: x["nodes"])
         size = [r + x["nodes"] for x in mine]
@@ -208,6 +211,22 @@ def plot(rows: list[dict], path: str, N: int) -> None:
     ax.set_ylabel("us per env-step (one core)")
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=7, ncol=2)
+    for j, r in enumerate(sorted({row["robots"] for row in rows})):
+        mine = sorted((x for x in rows if x["robots"] == r and x["planner_s"] == x["planner_s"]),
+                      key=lambda x: x["nodes"])
+        if not mine:
+            continue
+        size = [r + x["nodes"] for x in mine]
+        bx.loglog(size, [x["planner_s"] for x in mine], "-", color=f"C{j}", label=f"{r} robots")
+        for x, sz in zip(mine, size, strict=True):
+            ok = x["planner_ok"] == "ok"
+            bx.loglog([sz], [x["planner_s"]], "o", color=f"C{j}",
+                      markerfacecolor=f"C{j}" if ok else "none")
+    bx.xaxis.set_minor_formatter(NullFormatter())
+    bx.set_xlabel("robots + spec nodes")
+    bx.set_ylabel("fast planner, s (hollow: no plan within budget)")
+    bx.grid(True, which="both", lw=0.3)
+    bx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 

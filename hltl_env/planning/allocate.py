@@ -64,6 +64,12 @@ def _estimate(spec: Spec, world, starts: dict[str, int], binding: dict[str, str]
     return total
 
 
+def _cost(paths: dict[str, list[int]], objective: str) -> tuple[int, int]:
+    T = max(len(p) for p in paths.values()) - 1
+    travel = sum(sum(1 for a, b in zip(p, p[1:], strict=False) if a != b) for p in paths.values())
+    return (T, travel) if objective == "makespan" else (travel, T)
+
+
 def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, deadline: float,
                 **kw) -> tuple[dict[str, str], Spec, dict[str, list[int]]]:
     """Best (binding, bound spec, paths) over the allocations tried."""
@@ -86,7 +92,7 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
         except PlanError as e:
             errors.append(e)
             continue
-        T = max(len(p) for p in paths.values()) - 1
+        T = _cost(paths, kw.get("objective", "makespan"))
         if best is None or best[0] > T:
             best = (T, b, bound, paths)
     if best is None:
@@ -94,6 +100,6 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
         raise PlanError(f"no allocation of robots to roles works: {e}", node=e.node)
     if two_phase and time.perf_counter() < deadline:
         paths = solver(best[2], world, starts, deadline=deadline, **kw)
-        if max(len(p) for p in paths.values()) - 1 <= best[0]:
+        if _cost(paths, kw.get("objective", "makespan")) <= best[0]:
             best = (best[0], best[1], best[2], paths)
     return best[1], best[2], best[3]

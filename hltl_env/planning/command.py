@@ -1,4 +1,5 @@
-"""``hltl plan SPEC [--map M] [--planner exact|fast] [--seed S] [--json OUT]``.
+"""``hltl plan SPEC [--map M] [--planner exact|fast] [--objective makespan|travel] [--seed S]
+[--json OUT]``.
 
 The lead wires it into ``hltl_env/cli.py``::
 
@@ -19,7 +20,7 @@ from rich.table import Table
 from hltl_env.argtypes import BUDGET, SEED, add_semantics
 from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable
-from hltl_env.planning.plan import PLANNERS, Plan, plan
+from hltl_env.planning.plan import OBJECTIVES, PLANNERS, Plan, plan
 
 
 def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -36,9 +37,12 @@ def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--map", dest="map", default=None,
                    help="map name or path (default: the spec's map)")
     p.add_argument("--planner", choices=PLANNERS, default="fast")
+    p.add_argument("--objective", choices=OBJECTIVES, default="makespan",
+                   help="what to minimise: makespan (steps) or travel (every robot's moves, "
+                        "what H-LTL v1 minimises); the other breaks ties")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the random start cells")
     p.add_argument("--budget", type=BUDGET, default=30.0,
-                   help="seconds the exact search may run (default 30)")
+                   help="seconds the planning may take (default 30)")
     add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
     p.add_argument("--json", dest="json_out", default=None, metavar="OUT",
                    help="write the plan as JSON to OUT")
@@ -52,7 +56,7 @@ def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
         check_writable(args.json_out)  # before planning, not after
     try:
         result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget,
-                      semantics=args.semantics)
+                      semantics=args.semantics, objective=args.objective)
     except HLTLError as e:
         console.print(f"[red]no plan:[/red] {e}")
         return 1

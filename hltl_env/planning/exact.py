@@ -26,15 +26,15 @@ import itertools
 import time
 from collections.abc import Sequence
 
+import numpy as np
+
 from hltl_env.errors import PlanError
 from hltl_env.planning.abstraction import AgentGraph, agent_graph
-from hltl_env.planning.model import DONE, FAILED, INF, Model, State
+from hltl_env.planning.model import DONE, FAILED, INF, Budget, Model, State
+
+__all__ = ["Budget", "solve", "solve_spec"]
 
 Pos = tuple[int, int]  # (key node, r): r == 0 at the node, r >= 1 in transit with r steps to go
-
-
-class Budget(PlanError):
-    """The search ran out of expansions or time (the spec may still be satisfiable)."""
 
 
 def _options(g: AgentGraph, p: Pos) -> list[tuple[Pos, bool]]:
@@ -57,16 +57,21 @@ class _Relaxed:
     activated at the earliest, so it needs more than the best entry of its initial state.
     """
 
-    def __init__(self, model: Model, graphs: dict[int, AgentGraph]):
-        self.model, self.graphs = model, graphs
+    def __init__(self, model: Model, graphs: dict[int, AgentGraph], moves: bool = False,
+                 until: float = float("inf")):
+        self.model, self.graphs, self.moves = model, graphs, moves
         self.pairs: list[tuple[int, int, dict, float, bool]] = []
         for k in range(model.K):
+            if time.perf_counter() > until:
+                raise Budget("no plan found within the budget (still building the exact "
+                             "search's heuristic)", node=model.node_ids[model.root])
             if not model.required[k] or not model.node_atoms[k]:
                 continue
             for i, g in graphs.items():
                 if any(b & model.node_atoms[k] for b in set(g.bits)):
                     tab = self._table(k, i)
-                    fresh = 1 + min((v for (q, _), v in tab.items() if q == 0), default=INF)
+                    fresh = (not moves) + min((v for (q, _), v in tab.items() if q == 0),
+                                              default=INF)
                     self.pairs.append((k, i, tab, fresh, model.resettable[k],
                                        _left_closed(model.tables[k], model.accepting[k])))
 
@@ -91,7 +96,7 @@ class _Relaxed:
         table = m.tables[k]
         nq = len(table)
         acc = m.accepting[k]
-        rev: dict[tuple[int, Pos], list[tuple[int, Pos]]] = {}
+        rev: dict[tuple[int, Pos], list[tuple[int, Pos, int]]] = {}
         for p in positions:
             nxt = [np for np, _ in _options(g, p)]
             for q in range(nq):
@@ -100,8 +105,9 @@ class _Relaxed:
                 row = table[q]
                 for np_ in nxt:
                     s = share[np_[0]] if np_[1] == 0 else 0
+                    w = 0 if self.moves and np_ == p else 1  # moves: staying is free
                     for q2 in {row[s | o] for o in others}:
-                        rev.setdefault((q2, np_), []).append((q, p))
+                        rev.setdefault((q2, np_), []).append((q, p, w))
         dist: dict[tuple[int, Pos], int] = {}
         heap = [(0, q, p) for q in range(nq) if acc[q] for p in positions]
         for _, q, p in heap:
@@ -111,14 +117,17 @@ class _Relaxed:
             d, q, p = heapq.heappop(heap)
             if dist.get((q, p), INF) < d:
                 continue
-            for q0, p0 in rev.get((q, p), ()):
-                if d + 1 < dist.get((q0, p0), INF):
-                    dist[(q0, p0)] = d + 1
-                    heapq.heappush(heap, (d + 1, q0, p0))
+            for q0, p0, w in rev.get((q, p), ()):
+                if d + w < dist.get((q0, p0), INF):
+                    dist[(q0, p0)] = d + w
+                    heapq.heappush(heap, (d + w, q0, p0))
         return dist
 
     def __call__(self, s: State, rho: dict[int, Pos]) -> float:
+        """Makespan: the largest table value; travel (moves): per robot its largest, summed
+        (the robots' moves add up)."""
         h = 0.0
+        per: dict[int, float] = {}
         for k, i, tab, fresh, resettable, closed in self.pairs:
             q = s[k]
             if q < 0:
@@ -134,9 +143,13 @@ class _Relaxed:
                 if resettable:
                     f = max(fresh, tab.get((0, rho[i]), INF)) if closed else fresh
                     v = min(v, f)
+            if v == INF:
+                return INF
+            if v > per.get(i, 0.0):
+                per[i] = v
             if v > h:
                 h = v
-        return h
+        return sum(per.values()) if self.moves else h
 
 
 def _left_closed(table: list[list[int]], accepting: list[bool]) -> bool:
@@ -169,9 +182,14 @@ def _left_closed(table: list[list[int]], accepting: list[bool]) -> bool:
 
 def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
           max_expansions: int = 400_000, time_limit: float = 60.0,
-          upper_bound: int | None = None) -> tuple[int, list[list[int]]]:
-    """Makespan-optimal joint paths (one list of nodes per agent, equal lengths)."""
+          upper_bound: int | None = None,
+          objective: str = "makespan") -> tuple[int, list[list[int]]]:
+    """Joint paths optimal for ``objective`` on the abstraction (one list of nodes per agent,
+    equal lengths): ``"makespan"`` (steps) or ``"travel"`` (every robot's moves; waiting is
+    free). ``upper_bound`` bounds that cost. The clock is read inside expansions too (a joint
+    move of many robots is a large product), so ``time_limit`` holds within a few percent."""
     t0 = time.perf_counter()
+    travel = objective == "travel"
     A = len(model.agents)
     active = [i for i in range(A) if any(model.agent_bits[i])]
     graphs = {i: agent_graph(model.world, model.agent_bits[i], starts[i], restrict)
@@ -187,7 +205,7 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
     if model.failed(s0):
         raise PlanError(f"no plan: node {model.pending_path(s0)} fails at the start positions",
                         node=model.pending_path(s0))
-    h = _Relaxed(model, graphs)
+    h = _Relaxed(model, graphs, moves=travel, until=t0 + time_limit)
     rho0 = tuple((starts[i], 0) for i in active)
     idx = {i: n for n, i in enumerate(active)}
 
@@ -207,6 +225,11 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
         node = _unreachable_node(model, h, s0, {i: rho0[idx[i]] for i in active})
         raise PlanError(f"no plan: node {node} cannot be satisfied from the start positions "
                         "(a region it needs is unreachable)", node=node)
+    def out_of_budget(expansions: int, s: State) -> Budget:
+        node = model.pending_path(s)
+        return Budget(f"no plan found within the budget ({expansions - 1} expansions, "
+                      f"{time.perf_counter() - t0:.1f} s; node {node} was pending)", node=node)
+
     best = {start: 0}
     came: dict = {start: None}
     counter = itertools.count()
@@ -225,22 +248,23 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
             break
         expansions += 1
         if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
-            raise Budget(f"no plan found within the budget ({expansions - 1} expansions, "
-                         f"{time.perf_counter() - t0:.1f} s); pending: node "
-                         f"{model.pending_path(deepest[1])}", node=model.pending_path(deepest[1]))
+            raise out_of_budget(expansions, deepest[1])
         ndone = sum(1 for x in s if x == -1)
         if ndone > deepest[0]:
             deepest = (ndone, s)
         succ = []
         opts = [_options(graphs[i], p) for i, p in zip(active, rho, strict=True)]
-        for combo in itertools.product(*opts):
+        for n_combo, combo in enumerate(itertools.product(*opts)):
+            if n_combo & 1023 == 1023 and time.perf_counter() - t0 > time_limit:
+                raise out_of_budget(expansions, deepest[1])
             nrho = tuple(p for p, _ in combo)
             ns = model.step(s, label(nrho))
             # nobody's label changes: worth a step only when the repeated letter moves the
             # hierarchy (a child activated by the last letter reads this one)
             if ns == s and not any(c for _, c in combo):
                 continue
-            succ.append((ns, nrho, 1))
+            cost = sum(1 for a, b in zip(rho, nrho, strict=True) if a != b) if travel else 1
+            succ.append((ns, nrho, 1, cost))
         jumps = [r - 1 for _, r in rho if r > 1]
         if jumps:
             k = min(jumps)
@@ -252,11 +276,13 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
                 if n2 == ns:
                     break
                 ns = n2
-            succ.append((ns, nrho, k))
-        for ns, nrho, c in succ:
+            succ.append((ns, nrho, k, k * len([r for _, r in rho if r > 1]) if travel else k))
+        for n_succ, (ns, nrho, c, cost) in enumerate(succ):
+            if n_succ & 255 == 255 and time.perf_counter() - t0 > time_limit:
+                raise out_of_budget(expansions, deepest[1])
             if model.failed(ns):
                 continue
-            ng = g + c
+            ng = g + cost
             if upper_bound is not None and ng > upper_bound:
                 continue
             nst = (ns, nrho)
@@ -270,6 +296,9 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
             heapq.heappush(heap, (ng + hv, -ng, next(counter), nst))
     if goal is None:
         node = model.pending_path(deepest[1])
+        if upper_bound is not None:
+            raise Budget(f"no plan with {objective} at most {upper_bound} on the abstraction "
+                         f"(node {node} was pending)", node=node)
         raise PlanError(f"no plan: node {node} cannot be satisfied (searched all "
                         f"{expansions} reachable states)", node=node)
     chain = []
@@ -322,17 +351,32 @@ def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int,
                restrict: bool | None = None, upper_bound: int | None = None,
-               semantics: str = "activation") -> dict[str, list[int]]:
-    """Exact plan for a bound spec: independent root parts are solved separately, then joined."""
+               semantics: str = "activation",
+               objective: str = "makespan") -> dict[str, list[int]]:
+    """Exact plan for a bound spec: independent root parts are solved separately, then joined;
+    with capacities the joined paths are made collision-free keeping every robot's labels
+    (``mapf.repair``: letters and makespan unchanged), then the travel polish."""
     from hltl_env.planning.decompose import agent_of_atom, join, split
+    from hltl_env.planning.fast import polish
+    from hltl_env.planning.mapf import repair
 
     parts = split(spec, world, agent_of_atom(spec))
     results = []
     for part in parts:
         model = Model(part, world, semantics)
         st = [starts[a] for a in part.agent_ids]
-        left = max(0.5, deadline - time.perf_counter())
+        left = max(0.05, deadline - time.perf_counter())
         _, paths = solve(model, st, restrict=restrict, max_expansions=max_expansions,
-                         time_limit=left, upper_bound=upper_bound)
+                         time_limit=left, upper_bound=upper_bound, objective=objective)
         results.append(dict(zip(part.agent_ids, paths, strict=True)))
-    return join(results, spec.agent_ids, starts)
+    joined = join(results, spec.agent_ids, starts)
+    if world.capacity.any():
+        agents = spec.agent_ids
+        bits = np.asarray(Model(spec, world, semantics).agent_bits)
+        fixed = repair([joined[a] for a in agents], bits, world,
+                       lambda: time.perf_counter() < deadline)
+        if fixed is None:
+            raise Budget("the exact plan has collisions and no collision-free version with the "
+                         "same labels was found within the budget", node=spec.root)
+        joined = dict(zip(agents, fixed, strict=True))
+    return polish(spec, world, joined, parts, semantics, objective, deadline)

@@ -34,15 +34,18 @@ from collections import deque
 import numpy as np
 
 from hltl_env.errors import PlanError
-from hltl_env.planning.model import DONE, FAILED, INACTIVE, INF, Model, State
+from hltl_env.planning.mapf import pibt_step
+from hltl_env.planning.model import DONE, FAILED, INACTIVE, INF, Budget, Model, State
+from hltl_env.world.occupancy import plan_conflicts
 
 _OFF = 1 << 20
 POLISH_EXPANSIONS = 25_000  # fixed, so plans do not depend on the machine's speed
 
 
 class _Dispatch:
-    def __init__(self, model: Model, starts: list[int]):
+    def __init__(self, model: Model, starts: list[int], hard: float = float("inf")):
         self.m = m = model
+        self.hard = hard  # the budget's end: checked every step of a rollout
         self.world = w = model.world
         self.starts = starts
         A = len(m.agents)
@@ -52,6 +55,7 @@ class _Dispatch:
         self.nbr = w.neighbors
         self.deg = w.degree
         self.fields: dict = {}
+        self.capacity = w.capacity if w.capacity.any() else None
         self.activation = model.activation
         # per node: agent masks of its local atom bits and realizable-letter distances
         self.atom_nodes = [k for k in range(m.K) if m.node_atoms[k]]
@@ -277,27 +281,79 @@ class _Dispatch:
                 return True
         return False
 
+    def candidates(self, i: int, v: int, g) -> list[int]:
+        """Robot ``i``'s next nodes, best first: toward its goal (staying before a sideways
+        step), or, holding or idle, staying, then where it keeps its label (when pushed)."""
+        around = [int(self.nbr[v, j]) for j in range(self.deg[v])]
+        if g is None:
+            b = self.bits[i]
+            return [v] + sorted(around, key=lambda x: (b[x] != b[v], x))
+        _, _, _, k, share = g
+        f = self.field(i, k, share)
+        if int(self.nl[i, v, k]) == share and (share != 0 or self.bits[i][v] == 0):
+            return [v] + sorted(around, key=lambda x: (f[x], x))  # there: hold
+        return sorted([v] + around, key=lambda x: (f[x], x != v, x))
+
+    def joint_move(self, s: State, pos: list[int], cands: list[list[int]], goal: list,
+                   age: list[int]) -> tuple[list[int], State]:
+        """Everyone's next node and the hierarchy state it leads to. Robots whose label change
+        would make a node regress or fail keep their label (they hold, or step aside within it)
+        -- the timing repair; with capacities the moves come from PIBT (``mapf.pibt_step``)."""
+        m, bits = self.m, self.bits
+        keep: set[int] = set()
+        while True:
+            cs = [c if i not in keep else [x for x in c if bits[i][x] == bits[i][pos[i]]]
+                  for i, c in enumerate(cands)]
+            if self.capacity is None:
+                nxt = [c[0] if c else pos[i] for i, c in enumerate(cs)]
+            else:
+                # robots on their way first (the longest on the way first), then holders
+                order = sorted(range(self.A), key=lambda i: (not cs[i] or cs[i][0] == pos[i],
+                                                             goal[i] is None, -age[i], i))
+                nxt = pibt_step(pos, cs, self.capacity, order)
+            s2 = m.step(s, m.label(nxt))
+            if s2 == s or not self.harmful(s, s2):
+                return nxt, s2
+            # let label-changing moves in one at a time, keeping those that do no harm
+            movers = [i for i in range(self.A) if i not in keep and nxt[i] != pos[i]
+                      and bits[i][nxt[i]] != bits[i][pos[i]]]
+            if not movers:
+                return nxt, s2
+            trial = list(nxt)
+            for i in movers:
+                trial[i] = pos[i]
+            for i in movers:
+                trial[i] = nxt[i]
+                s3 = m.step(s, m.label(trial))
+                if s3 != s and self.harmful(s, s3):
+                    trial[i] = pos[i]
+                    keep.add(i)
+            if self.capacity is None:
+                return trial, m.step(s, m.label(trial))
+
     def rollout(self, forced: dict[int, int], horizon: int, record: list | None = None):
         m = self.m
         pos = list(self.starts)
         s = m.initial(m.label(pos))
         paths = [[v] for v in pos]
         goal: list = [None] * self.A
+        age = [0] * self.A
         decision = 0
         stall = 0
         s_prev = None
         for t in range(1, horizon + 1):
             if s[m.root] == DONE:
                 return t - 1, paths
+            if time.perf_counter() > self.hard:
+                raise Budget(f"no plan found within the budget (the dispatch was at step {t}, "
+                             f"node {m.pending_path(s)} pending)", node=m.pending_path(s))
             changed = s != s_prev
             s_prev = s
             if changed:
                 want = self.wanted(s)
-            nxt = list(pos)
+            cands: list[list[int]] = []
             for i in range(self.A):
                 g = goal[i]
-                if g is None and not changed:
-                    continue
                 if g is not None and changed:
                     _, _, _, k, share = g
                     if s[k] >= 0:
@@ -309,44 +365,22 @@ class _Dispatch:
                                          for o in self.prepositions(s, want, pos, i)))
                     if not valid:
                         goal[i] = g = None
-                if g is None:
+                if g is None and changed:
                     opts = self.options(s, want, pos, i)
                     if not opts and self.activation:
                         opts = self.prepositions(s, want, pos, i)
-                    if not opts:
-                        continue
-                    choice = forced.get(decision, 0) if len(opts) > 1 else 0
-                    choice = min(choice, len(opts) - 1)
-                    if record is not None and len(opts) > 1:
-                        record.append((decision, len(opts)))
-                    if len(opts) > 1:
-                        decision += 1
-                    goal[i] = g = opts[choice]
-                _, _, _, k, share = g
-                f = self.field(i, k, share)
-                v = pos[i]
-                if int(self.nl[i, v, k]) == share and (share != 0 or self.bits[i][v] == 0):
-                    continue  # there: hold
-                best = v
-                for j in range(self.deg[v]):
-                    x = int(self.nbr[v, j])
-                    if f[x] < f[best]:
-                        best = x
-                nxt[i] = best
-            s2 = m.step(s, m.label(nxt))
-            if s2 != s and self.harmful(s, s2):
-                # let label-changing moves in one at a time, keeping those that do no harm
-                movers = [i for i in range(self.A) if nxt[i] != pos[i]
-                          and self.bits[i][nxt[i]] != self.bits[i][pos[i]]]
-                want_pos = list(nxt)
-                for i in movers:
-                    nxt[i] = pos[i]
-                for i in movers:
-                    nxt[i] = want_pos[i]
-                    s3 = m.step(s, m.label(nxt))
-                    if s3 != s and self.harmful(s, s3):
-                        nxt[i] = pos[i]
-                s2 = m.step(s, m.label(nxt))
+                    if opts:
+                        choice = forced.get(decision, 0) if len(opts) > 1 else 0
+                        choice = min(choice, len(opts) - 1)
+                        if record is not None and len(opts) > 1:
+                            record.append((decision, len(opts)))
+                        if len(opts) > 1:
+                            decision += 1
+                        goal[i] = g = opts[choice]
+                        age[i] = 0
+                cands.append(self.candidates(i, pos[i], g))
+                age[i] += 1
+            nxt, s2 = self.joint_move(s, pos, cands, goal, age)
             if s2[m.root] == FAILED:
                 raise PlanError(f"no plan found: node {m.pending_path(s)} could not be "
                                 "satisfied without breaking another", node=m.pending_path(s))
@@ -368,13 +402,22 @@ class _Dispatch:
                         node=node)
 
 
-def solve_model(model: Model, starts: list[int], *, deadline: float,
-                width: int = 8, max_rollouts: int = 40) -> tuple[int, list[list[int]]]:
-    d = _Dispatch(model, starts)
+def cost(T: int, paths, objective: str) -> tuple[int, int]:
+    """The sort key of a plan of makespan ``T``: (makespan, travel) or (travel, makespan)."""
+    travel = sum(sum(1 for t in range(1, min(len(p), T + 1)) if p[t] != p[t - 1])
+                 for p in paths)
+    return (T, travel) if objective == "makespan" else (travel, T)
+
+
+def solve_model(model: Model, starts: list[int], *, deadline: float, width: int = 8,
+                max_rollouts: int = 40, objective: str = "makespan",
+                hard: float = float("inf")) -> tuple[int, list[list[int]]]:
+    d = _Dispatch(model, starts, hard)
     w = model.world
     horizon = int(4 * (w.dist.max() + 1) * max(4, len(d.atom_nodes))) + 10
     record: list = []
     T, paths = d.rollout({}, horizon, record)
+    best = cost(T, paths, objective)
     forced: dict[int, int] = {}
     # pilot: change one decision (to each of its other options), keep the first improvement,
     # start over; stop when a full pass finds nothing, after ``max_rollouts`` rollouts (so the
@@ -393,10 +436,16 @@ def solve_model(model: Model, starts: list[int], *, deadline: float,
                 trial[dec] = alt
                 rec2: list = []
                 try:
-                    T2, p2 = d.rollout(trial, T - 1, rec2)
+                    T2, p2 = d.rollout(trial, T - 1 if objective == "makespan" else horizon,
+                                       rec2)
+                except Budget:
+                    break
                 except PlanError:
                     continue
-                T, paths, forced, record, improved = T2, p2, trial, rec2, True
+                c2 = cost(T2, p2, objective)
+                if c2 >= best:
+                    continue
+                T, paths, forced, record, improved, best = T2, p2, trial, rec2, True, c2
                 break
             if improved:
                 break
@@ -404,12 +453,87 @@ def solve_model(model: Model, starts: list[int], *, deadline: float,
 
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int = 0,
-               restrict: bool | None = None, pilot: bool = True,
-               semantics: str = "activation") -> dict[str, list[int]]:
-    """Fast plan for a bound spec (independent root parts are planned separately)."""
-    from hltl_env.planning.decompose import agent_of_atom, join, split
+               restrict: bool | None = None, pilot: bool = True, semantics: str = "activation",
+               objective: str = "makespan", hard: float | None = None) -> dict[str, list[int]]:
+    """Fast plan for a bound spec. Independent root parts are planned separately; with
+    capacities their joined paths are made collision-free by ``mapf.repair`` (or, when that
+    fails, the spec is planned whole). Then the travel polish (``shorten``)."""
+    from hltl_env.planning.decompose import agent_of_atom, split
 
     parts = split(spec, world, agent_of_atom(spec))
+    hard = deadline if hard is None else hard
+    paths = _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard)
+    if len(parts) > 1 and world.capacity.any():
+        fixed = _collision_free(spec, world, paths, semantics, deadline)
+        if fixed is None:
+            parts = [spec]
+            fixed = _solve_parts(parts, spec, world, starts, deadline, pilot, semantics,
+                                 objective, hard)
+        paths = fixed
+    return polish(spec, world, paths, parts, semantics, objective, deadline)
+
+
+def polish(spec, world, paths: dict[str, list[int]], parts, semantics: str,
+           objective: str, deadline: float) -> dict[str, list[int]]:
+    """Fewer moves, never a worse cost: robots alone in their part take the fewest-moves path
+    with the same labels (``shorten.shortest_same_labels``), then robots stop as early as the
+    plan allows (``shorten.trim``). Every candidate is replayed through the model (and checked
+    for conflicts) before it is kept."""
+    from hltl_env.planning.decompose import agent_of_atom
+    from hltl_env.planning.mapf import repair
+    from hltl_env.planning.shorten import shortest_same_labels, trim
+
+    model = Model(spec, world, semantics)
+    agents = list(spec.agent_ids)
+    bits = np.asarray(model.agent_bits)
+    cap = world.capacity
+
+    def score(ps: list[list[int]]):
+        H = max(len(p) for p in ps)
+        ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
+        s = model.initial(model.label([p[0] for p in ps]))
+        T = 0
+        while not model.done(s):
+            T += 1
+            if T >= H or model.failed(s):
+                return None
+            s = model.step(s, model.label([p[T] for p in ps]))
+        if cap.any() and plan_conflicts([p[:T + 1] for p in ps], cap, limit=1):
+            return None
+        return cost(T, ps, objective)
+
+    ps = [list(paths[a]) for a in agents]
+    best = score(ps)
+    if best is None:
+        return paths
+    who_moves = agent_of_atom(spec)
+    for part in parts:
+        if time.perf_counter() > deadline:
+            break
+        who = {who_moves.get(ap) for n in part.node_ids for ap in part.atoms(n)}
+        if len(who) != 1 or not who <= set(agents):
+            continue
+        i = agents.index(who.pop())
+        trial = list(ps)
+        trial[i] = shortest_same_labels(world, ps[i], bits[i])
+        sc = score(trial)
+        if sc is None and cap.any():  # the shorter route meets another robot: re-route them
+            H = max(len(p) for p in trial)
+            fixed = repair([list(p) + [p[-1]] * (H - len(p)) for p in trial], bits, world,
+                           lambda: time.perf_counter() < deadline)
+            if fixed is not None:
+                trial, sc = fixed, score(fixed)
+        if sc is not None and sc < best:
+            ps, best = trial, sc
+    if len(agents) > 1:
+        ps = trim(ps, bits, score, lambda: time.perf_counter() < deadline)
+    H = max(len(p) for p in ps)
+    return {a: list(p) + [p[-1]] * (H - len(p)) for a, p in zip(agents, ps, strict=True)}
+
+
+def _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard):
+    from hltl_env.planning.decompose import join
+
     results = []
     for n, part in enumerate(parts):
         model = Model(part, world, semantics)
@@ -418,11 +542,28 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
         share = now + (deadline - now) / (len(parts) - n) if pilot else now
         single = sum(1 for b in model.agent_bits if any(b)) == 1
         # one robot: its first plan, then the bounded exact search; several: pilot rounds
-        T, paths = solve_model(model, st, deadline=now if single else share)
+        T, paths = solve_model(model, st, deadline=now if single else share,
+                               objective=objective, hard=max(hard, deadline))
         if single and pilot:
             paths = _polish_single(model, st, T, paths, share)
-        results.append(dict(zip(part.agent_ids, paths, strict=True)))
+        # robots a part does not involve may have been pushed aside in it: their paths come
+        # from their own part (``join``), and collisions between parts from ``mapf.repair``
+        results.append({a: p for a, p, b in zip(part.agent_ids, paths, model.agent_bits,
+                                                strict=True) if any(b) or len(parts) == 1})
     return join(results, spec.agent_ids, starts)
+
+
+def _collision_free(spec, world, paths: dict[str, list[int]], semantics: str,
+                    deadline: float) -> dict[str, list[int]] | None:
+    """``paths`` made collision-free keeping every robot's label at every step (None: no such
+    repair found in time)."""
+    from hltl_env.planning.mapf import repair
+
+    model = Model(spec, world, semantics)
+    agents = spec.agent_ids
+    out = repair([paths[a] for a in agents], np.asarray(model.agent_bits), world,
+                 lambda: time.perf_counter() < deadline + 0.5)
+    return None if out is None else dict(zip(agents, out, strict=True))
 
 
 def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: float):
@@ -438,7 +579,9 @@ def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: flo
                              max_expansions=POLISH_EXPANSIONS)
     except PlanError:
         return paths
-    return p2 if T2 < T else paths
+    if T2 >= T or plan_conflicts(p2, model.world.capacity, limit=1):
+        return paths  # the exact search does not see robots standing in the way
+    return p2
 
 
 solve_spec.anytime = True  # type: ignore[attr-defined]  # allocate: first plans, then improve

@@ -73,10 +73,24 @@ def generate(n_robots: int, n_leaves: int, *, coop: float = 0.2, precedence: flo
         "name": f"opp_gen_{n_robots}r_{2 * k}l_s{seed}",
         "instruction": f"Generated order picking: {n_robots} robots, {k} orders.",
         "map": map,
-        "agents": {r: {"start": "dock"} for r in robots},
+        "agents": {r: {"start": s} for r, s in zip(robots, _starts(n_robots, map), strict=True)},
         "root": "t",
         "nodes": ordered,
     }
+
+
+ROOM = (("dock", 24), ("packing", 16)) + tuple((sec, 10) for sec in SECTIONS)  # grid cells
+
+
+def _starts(n: int, map: str) -> list[str]:
+    """Start region of each robot: the dock; on the grid (one robot per cell) the robots the
+    dock has no room for start in the packing area, then in the sections (up to 100 robots)."""
+    if map != "supermarket":
+        return ["dock"] * n
+    out = [region for region, room in ROOM for _ in range(room)]
+    if n > len(out):
+        raise ValueError(f"the grid has start room for {len(out)} robots, not {n}")
+    return out[:n]
 
 
 def _conj(children: list[str], rng: np.random.Generator, precedence: float) -> str:

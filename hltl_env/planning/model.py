@@ -17,6 +17,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+from hltl_env.errors import PlanError
 from hltl_env.spec import CompiledSpec, Spec, advance_nodes
 from hltl_env.spec.monitor import DONE as M_DONE
 from hltl_env.spec.monitor import FAILED as M_FAILED
@@ -27,6 +28,10 @@ DONE, FAILED, INACTIVE = -1, -2, -3
 INF = math.inf
 
 State = tuple[int, ...]
+
+
+class Budget(PlanError):
+    """A search ran out of expansions or time (the spec may still be satisfiable)."""
 
 # monitor status -> the code a planner state holds for a node that is not pending
 _CODE = {M_DONE: DONE, M_FAILED: FAILED, M_INACTIVE: INACTIVE}

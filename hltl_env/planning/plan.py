@@ -20,8 +20,10 @@ from hltl_env.errors import HLTLError, PlanError
 from hltl_env.files import write_text_atomic
 from hltl_env.spec import Monitor, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
+from hltl_env.world.occupancy import replay_blocked
 
 PLANNERS = ("fast", "exact")
+OBJECTIVES = ("makespan", "travel")
 
 
 @dataclass
@@ -122,6 +124,15 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
     for region, agents in by_region.items():
         for a, v in zip(agents, world.start_nodes(region, len(agents), rng), strict=True):
             out[a] = v
+    cap = world.capacity
+    if cap.any():
+        count: dict[int, list[str]] = {}
+        for a, v in out.items():
+            count.setdefault(v, []).append(a)
+        for v, who in count.items():
+            if cap[v] and len(who) > cap[v]:
+                raise PlanError(f"start: {', '.join(sorted(who))} start on node "
+                                f"{world.node_names[v]}, which holds {cap[v]} robot(s)")
     unknown = set(starts) - set(spec.agents)
     if unknown:
         raise PlanError(f"starts given for unknown agent(s) {sorted(unknown)} "
@@ -132,26 +143,36 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
          budget: float = 30.0, improve: float = 2.0, max_expansions: int = 400_000,
-         restrict: bool | None = None, semantics: str = "activation") -> Plan:
+         restrict: bool | None = None, semantics: str = "activation",
+         objective: str = "makespan") -> Plan:
     """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
 
-    ``planner``: ``"fast"`` (hierarchical dispatch, for big maps and many robots) or ``"exact"``
-    (A*, makespan-optimal on the regions map). ``starts``: agent -> node (index or name); the
-    rest start on seeded random distinct cells of their start region. ``budget``: seconds for
-    the exact search, which never runs longer; ``improve``: cap in seconds on the fast planner's
-    improvement rounds (otherwise bounded by counts, so plans do not depend on machine speed).
-    Specs with ``roles`` are bound to robots (``Plan.binding``, ``Plan.spec`` is the bound spec).
-    ``semantics``: ``"activation"`` (default: a child starts when its parent needs it, so "a,
-    then b" means b's visits count only after a is done) or ``"event"`` (every node runs from
-    the start); both planners plan under it and the monitor replay checks it.
+    ``planner``: ``"fast"`` (hierarchical dispatch, collision-free moves by PIBT, for big maps
+    and many robots) or ``"exact"`` (A* on the abstraction, optimal for ``objective`` on the
+    regions map, starting from the fast plan as its incumbent). ``objective``: ``"makespan"``
+    (steps until the root is done) or ``"travel"`` (every robot's moves, what H-LTL v1
+    minimises); the other is the tie-break. ``starts``: agent -> node (index or name); the rest
+    start on seeded random distinct cells of their start region. ``budget``: wall-clock seconds
+    for the whole call, checked inside the searches (anytime: out of time, the exact planner
+    returns the fast plan, ``Plan.planner`` says so; without any plan the error says "within
+    the budget", never that the spec is unsatisfiable); ``improve``: cap in seconds on the
+    fast planner's improvement rounds (otherwise bounded by counts, so plans do not depend on
+    machine speed). On maps with node capacities every plan is collision-free (DESIGN.md
+    section 6; the replay also runs the env's move rule). Specs with ``roles`` are bound to
+    robots (``Plan.binding``, ``Plan.spec`` is the bound spec). ``semantics``:
+    ``"activation"`` (default) or ``"event"``; both planners plan under it and the monitor
+    replay checks it.
     """
     from hltl_env.planning import allocate, exact, fast
+    from hltl_env.planning.diagnose import diagnose_static
     from hltl_env.spec.monitor import check_semantics
 
     t0 = time.perf_counter()
     check_semantics(semantics)
     if planner not in PLANNERS:
         raise HLTLError(f"unknown planner {planner!r} (allowed: {', '.join(PLANNERS)})")
+    if objective not in OBJECTIVES:
+        raise HLTLError(f"unknown objective {objective!r} (allowed: {', '.join(OBJECTIVES)})")
     if world is None or isinstance(world, str | Path):
         name = world
         if name is None:
@@ -162,39 +183,54 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
         world = load_map(name)
     spec = load_spec(spec, world)
     start_nodes = resolve_starts(spec, world, starts, seed)
-    solver = exact.solve_spec if planner == "exact" else fast.solve_spec
-    deadline = t0 + (budget if planner == "exact" else min(budget, improve))
+    static = diagnose_static(spec, world, start_nodes, semantics)
+    if static is not None:
+        raise static
+    hard = t0 + budget
     used = planner
 
-    def run(solve, until: float):
+    def run(solve, until: float, **extra):
+        kw = dict(max_expansions=max_expansions, restrict=restrict, semantics=semantics,
+                  objective=objective, **extra)
         if spec.roles:
-            return allocate.solve_roles(spec, world, start_nodes, solve, deadline=until,
-                                        max_expansions=max_expansions, restrict=restrict,
-                                        semantics=semantics)
-        return None, spec, solve(spec, world, start_nodes, deadline=until,
-                                 max_expansions=max_expansions, restrict=restrict,
-                                 semantics=semantics)
+            return allocate.solve_roles(spec, world, start_nodes, solve, deadline=until, **kw)
+        return None, spec, solve(spec, world, start_nodes, deadline=until, **kw)
 
-    try:
-        binding, bound, paths = run(solver, deadline)
-    except PlanError as e:
-        if isinstance(e, exact.Budget):
-            raise
-        first = e
+    def attempt(solve, until: float, **extra):
+        try:
+            return run(solve, until, **extra)
+        except PlanError as e:
+            return e
+
+    # the fast plan first: the answer of "fast", the incumbent (and the anytime answer) of
+    # "exact"
+    result = attempt(fast.solve_spec, t0 + min(budget, improve), hard=hard)
+    if planner == "exact":
+        inc = result
+        extra = {}
+        if not isinstance(inc, PlanError) and not spec.roles:
+            extra["upper_bound"] = _cost(inc[2], objective)[0]
+        result = attempt(exact.solve_spec, hard, **extra)
+        if isinstance(result, PlanError) and not isinstance(inc, PlanError):
+            # the spec has a plan (the incumbent): whatever stopped the search, return it
+            result, used = inc, "exact (anytime: the fast plan; " + _short(result) + ")"
+        elif not isinstance(inc, PlanError) and _cost(inc[2], objective) < \
+                _cost(result[2], objective):
+            result, used = inc, "exact (the fast plan, better than the abstraction's optimum)"
+    elif isinstance(result, PlanError) and not isinstance(result, exact.Budget) and \
+            time.perf_counter() < hard:
         # the fast planner is not complete: the exact search (same budget) gets a try
-        if planner == "fast":
-            try:
-                binding, bound, paths = run(exact.solve_spec, t0 + budget)
-                used = "fast (exact fallback)"
-            except PlanError as e2:
-                first = e2
-            else:
-                first = None
-        if first is not None:
-            if isinstance(first, exact.Budget):
-                raise first from None
-            raise _diagnose(spec, world, start_nodes, first, t0 + budget,
-                            semantics) from None
+        second = attempt(exact.solve_spec, hard)
+        if not isinstance(second, PlanError):
+            result, used = second, "fast (exact fallback)"
+        elif not isinstance(second, exact.Budget):
+            result = second
+    if isinstance(result, PlanError):
+        if isinstance(result, exact.Budget) or time.perf_counter() >= hard:
+            raise PlanError(f"no plan found within the budget of {budget:g} s "
+                            f"({_short(result)})", node=result.node) from None
+        raise _diagnose(spec, world, start_nodes, result, hard, semantics) from None
+    binding, bound, paths = result
     m = verify(bound, world, paths, semantics)
     if not m.success:
         raise PlanError(f"internal error: the {planner} planner produced a plan the monitor "
@@ -204,9 +240,24 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     paths = {a: list(map(int, p[:T + 1])) + [int(p[-1])] * max(0, T + 1 - len(p))
              for a, p in paths.items()}
     travel = sum(sum(1 for t in range(1, len(p)) if p[t] != p[t - 1]) for p in paths.values())
+    bad = replay_blocked([paths[a] for a in bound.agent_ids], world.capacity)
+    if bad is not None:
+        raise PlanError(f"internal error: the {planner} planner produced a plan in which the env "
+                        f"blocks {bound.agent_ids[bad[1]]} at step {bad[0]} (a collision)",
+                        node=bound.root)
     return Plan(paths=paths, makespan=T, total_travel=travel, done_step=dict(m.done_step),
                 binding=binding, spec=bound, planner=used,
                 runtime_s=time.perf_counter() - t0, world=world, semantics=semantics)
+
+
+def _cost(paths: Mapping[str, list[int]], objective: str) -> tuple[int, int]:
+    from hltl_env.planning.fast import cost
+
+    return cost(max(len(p) for p in paths.values()) - 1, list(paths.values()), objective)
+
+
+def _short(e: PlanError) -> str:
+    return str(e).removeprefix("no plan found within the budget ").strip("()")
 
 
 def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanError,

@@ -53,12 +53,22 @@ def test_exact_planner_solves_designated_spec_on_grid_with_entry_cells(name, gri
     assert_valid(p, grid)
 
 
-def test_exact_planner_solves_role_spec_on_grid_with_shared_starts(grid):
-    # robots on the same start cell are interchangeable, so one binding per type pattern
-    spec = load_spec(ROLES[1], grid)
-    p = plan(spec, grid, "exact", starts={a: "5,5" for a in spec.agents})
-    assert_valid(p, grid)
+def test_exact_planner_solves_role_spec_with_shared_starts(regions):
+    # robots on the same start node are interchangeable, so one binding per type pattern (a
+    # grid cell holds one robot, so this is on the regions map)
+    spec = load_spec(ROLES[1], regions)
+    p = plan(spec, regions, "exact", starts={a: "dock.n" for a in spec.agents})
+    assert_valid(p, regions)
     assert p.binding == {"a": "r1"}
+
+
+def test_starts_over_capacity_are_an_error(grid):
+    import pytest as _pytest
+
+    from hltl_env.errors import PlanError
+
+    with _pytest.raises(PlanError, match="holds 1 robot"):
+        plan("opp_task1", grid, starts={a: "5,5" for a in ("r1", "r2", "r3")})
 
 
 @pytest.mark.parametrize("name", TASKS)
