@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from hltl_env.spec.kernel import RESET, SKIP, STEP, advance_rows
-from hltl_env.world.occupancy import resolve_moves
+from hltl_env.world.occupancy import resolve_into
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
@@ -100,27 +100,41 @@ def sample_rows(keys, episodes, out, starts):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _clash(positions, i, want):  # pragma: no cover - compiled
+def _clash(positions, i, want, owner):  # pragma: no cover - compiled
     """Two robots of row ``i`` want one node or two want to swap: the only ways a move can be
     blocked (otherwise no node ends over capacity, as a stayer's node is its want), so
-    ``world.occupancy.resolve_moves`` runs only then (rarely; ``core.Episode._settle`` checks
-    the same)."""
+    ``_settle`` runs only then (``core.Episode._settle`` checks the same). O(robots):
+    ``owner`` (map nodes,) is -1 everywhere and is left so; it maps a wanted node to the robot
+    that wants it, so a mover's swap partner is the robot that wants the mover's node."""
+    A = want.shape[0]
+    clash = False
+    for a in range(A):
+        clash |= owner[want[a]] >= 0
+        owner[want[a]] = a
+    if not clash:
+        for a in range(A):
+            p = positions[i, a]
+            b = owner[p]
+            if want[a] != p and b >= 0 and positions[i, b] == want[a]:
+                clash = True
+                break
+    for a in range(A):
+        owner[want[a]] = -1
+    return clash
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link,
+            stack):  # pragma: no cover - compiled
+    """Row ``i``'s robots to ``want`` as ``world.occupancy.resolve_moves`` lets them
+    (``blocked[i]``), in O(robots), on scratch arrays allocated once per call: a row view, a
+    tuple unpacked or a compiled call per row each cost more than the resolution, measured."""
     A = want.shape[0]
     for a in range(A):
-        for b in range(a + 1, A):
-            if want[a] == want[b] or (want[a] == positions[i, b] and want[b] == positions[i, a]):
-                return True
-    return False
-
-
-@njit(cache=True, nogil=True)
-def _resolve_row(positions, i, want, capacity, scratch, blocked):  # pragma: no cover
-    """Row ``i``'s robots to ``want`` as ``resolve_moves`` lets them (``blocked[i]``). Called
-    only on a ``_clash``: a call that takes arrays (even one numba inlines) costs several
-    times a row's whole move, measured."""
-    for a in range(want.shape[0]):
-        scratch[a] = positions[i, a]
-    resolve_moves(scratch, want, capacity, positions[i], blocked[i])
+        current[a] = positions[i, a]
+    resolve_into(current, want, capacity, want, bl, head, hold, link, stack)
+    for a in range(A):
+        positions[i, a], blocked[i, a] = want[a], bl[a]
 
 
 @njit(cache=True, nogil=True)
@@ -141,7 +155,11 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
         for a in range(A):
             if actions[i, a] < 0 or actions[i, a] >= n:
                 return i * A + a
-    want, scratch = np.empty(A, np.int64), np.empty(A, np.int64)
+    M = move.shape[0]
+    want, current, link, stack = (np.empty(A, np.int64), np.empty(A, np.int64),
+                                  np.empty(A, np.int64), np.empty(A, np.int64))
+    bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
+    owner = np.full(M, -1, np.int64)
     for i in range(N):
         if done[i]:
             episodes[i] += 1
@@ -161,8 +179,9 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
                 p, act = positions[i, a], actions[i, a]
                 invalid[i, a] = mask[p, act] == 0
                 want[a] = move[p, act]
-            if _clash(positions, i, want):
-                _resolve_row(positions, i, want, capacity, scratch, blocked)
+            if _clash(positions, i, want, owner):
+                _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link,
+                        stack)
             else:
                 for a in range(A):
                     positions[i, a], blocked[i, a] = want[a], False
@@ -217,7 +236,11 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 option[i, a] = act
             else:
                 option[i, a], invalid[i, a] = 0, True
-    want, spare = np.empty(A, np.int64), np.empty(A, np.int64)
+    M = move.shape[0]
+    want, current, link, stack = (np.empty(A, np.int64), np.empty(A, np.int64),
+                                  np.empty(A, np.int64), np.empty(A, np.int64))
+    bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
+    owner = np.full(M, -1, np.int64)
     first = True
     while m or first:
         for j in range(m):
@@ -231,8 +254,9 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 continue
             for a in range(A):
                 want[a] = move[positions[i, a], option[i, a]]
-            if _clash(positions, i, want):
-                _resolve_row(positions, i, want, capacity, spare, blocked)
+            if _clash(positions, i, want, owner):
+                _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link,
+                        stack)
             else:
                 for a in range(A):
                     positions[i, a], blocked[i, a] = want[a], False

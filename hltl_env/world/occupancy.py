@@ -40,38 +40,72 @@ def resolve_moves(current, wanted, capacity, out, blocked):  # pragma: no cover 
     ``blocked`` bool (robots,). Deterministic; see the module docstring for the rule. Callable
     from plain Python with numpy arrays and from other compiled kernels.
     """
+    M, A = capacity.shape[0], current.shape[0]
+    resolve_into(current, wanted, capacity, out, blocked, np.empty(M, np.int64),
+                 np.empty(M, np.int64), np.empty(A, np.int64), np.empty(A, np.int64))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def resolve_into(current, wanted, capacity, out, blocked, head, hold, link,
+                 stack):  # pragma: no cover - compiled
+    """:func:`resolve_moves` in O(robots), its scratch passed in (a hot loop allocates nothing):
+    ``head``, ``hold`` int64 (nodes,), ``link``, ``stack`` int64 (robots,), of any content
+    (only the entries of nodes the robots stand on or want are read, each written first).
+    ``out`` may be ``wanted``.
+
+    The fixed point of rule 3 in one pass: a node admits the first movers (by index) while it
+    has room, so when a robot is blocked its node gains a holder and, if that node is now over
+    capacity, its last admitted mover is blocked in turn (a chain, followed on ``stack``).
+    Blocking only grows, so this is the least fixed point, the one the rule's repeated passes
+    reach. ``head``/``link`` list the robots wanting each node in index order (for swaps and
+    to find a node's last admitted mover).
+    """
     A = current.shape[0]
     for i in range(A):
-        blocked[i] = False
-    # 2. swaps along one edge
+        head[current[i]] = head[wanted[i]] = -1
+        hold[current[i]] = hold[wanted[i]] = 0
+    for i in range(A - 1, -1, -1):
+        link[i] = head[wanted[i]]
+        head[wanted[i]] = i
+    # 2. swaps along one edge: a mover at u to v is blocked by a robot at v wanting u
     for i in range(A):
         u, v = current[i], wanted[i]
-        if u == v or (capacity[u] == 0 and capacity[v] == 0):
+        hit = False
+        j = head[u]
+        while j >= 0:
+            hit |= current[j] == v
+            j = link[j]
+        blocked[i] = hit and u != v and (capacity[u] != 0 or capacity[v] != 0)
+    # 3. capacity: holders first, then movers in index order; the blocked ones go on the stack
+    # (without branches: these outcomes are random to the branch predictor)
+    for i in range(A):
+        hold[current[i]] += (current[i] == wanted[i]) | blocked[i]
+    top = 0
+    for i in range(A):
+        v = wanted[i]
+        mover = (current[i] != v) & (not blocked[i]) & (capacity[v] != 0)
+        room = hold[v] < capacity[v]
+        hold[v] += mover & room
+        full = mover & (not room)
+        blocked[i] |= full
+        stack[top] = i
+        top += full
+    while top:  # a blocked robot holds its node: that node's last admitted mover may go
+        top -= 1
+        u = current[stack[top]]
+        hold[u] += 1
+        if capacity[u] == 0 or hold[u] <= capacity[u]:
             continue
-        for j in range(i + 1, A):
-            if current[j] == v and wanted[j] == u:
-                blocked[i] = True
-                blocked[j] = True
-    # 3. capacity, to a fixed point
-    hold = np.zeros(capacity.shape[0], np.int64)
-    changed = True
-    while changed:
-        changed = False
-        for i in range(A):
-            hold[current[i]] = 0
-            hold[wanted[i]] = 0
-        for i in range(A):
-            if current[i] == wanted[i] or blocked[i]:
-                hold[current[i]] += 1
-        for i in range(A):
-            v = wanted[i]
-            if current[i] == v or blocked[i] or capacity[v] == 0:
-                continue
-            if hold[v] < capacity[v]:
-                hold[v] += 1
-            else:
-                blocked[i] = True
-                changed = True
+        last, j = -1, head[u]
+        while j >= 0:
+            if current[j] != u and not blocked[j]:
+                last = j
+            j = link[j]
+        if last >= 0:
+            hold[u] -= 1
+            blocked[last] = True
+            stack[top] = last
+            top += 1
     for i in range(A):
         out[i] = current[i] if blocked[i] else wanted[i]
 

@@ -10,6 +10,7 @@ import pytest
 from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, MarketCore, parallel_env
 from hltl_env.envs.kernel import sample_start
 from hltl_env.errors import HLTLError
+from hltl_env.world.occupancy import resolve_moves
 from tests.envs.scripted import UNLIMITED, action_to, assert_same, core
 
 
@@ -194,3 +195,46 @@ def test_in_option_mode_a_blocked_robot_chooses_again_and_the_others_keep_their_
     assert info["duration"] == 1 and info["blocked"].tolist() == [False, True, False]
     assert info["choosing"].tolist() == [False, True, False]  # only the blocked one chooses
     assert e.positions[1] == nodes[1] and e.positions[0] != nodes[0]
+
+
+def _rule(current, wanted, capacity):
+    """The occupancy rule as its module docstring states it, pair by pair and pass by pass."""
+    A = len(current)
+    blocked = [False] * A
+    for i in range(A):
+        for j in range(A):
+            u, v = current[i], wanted[i]
+            if i != j and u != v and (capacity[u] or capacity[v]) and current[j] == v \
+                    and wanted[j] == u:
+                blocked[i] = True
+    changed = True
+    while changed:
+        changed = False
+        hold = {}
+        for i in range(A):
+            if current[i] == wanted[i] or blocked[i]:
+                hold[current[i]] = hold.get(current[i], 0) + 1
+        for i in range(A):
+            v = wanted[i]
+            if current[i] == v or blocked[i] or not capacity[v]:
+                continue
+            if hold.get(v, 0) < capacity[v]:
+                hold[v] = hold.get(v, 0) + 1
+            else:
+                blocked[i] = changed = True
+    return [current[i] if blocked[i] else wanted[i] for i in range(A)], blocked
+
+
+def test_the_one_pass_resolution_equals_the_rule_applied_to_a_fixed_point():
+    """``resolve_into`` follows chains of blocks in one pass; capacities 0 to 2, crowded
+    nodes, swaps and starts over capacity included."""
+    rng = np.random.default_rng(7)
+    for _ in range(3000):
+        M, A = int(rng.integers(1, 7)), int(rng.integers(1, 9))
+        capacity = rng.integers(0, 3, M).astype(np.int32)
+        current = rng.integers(0, M, A)
+        wanted = np.where(rng.random(A) < 0.3, current, rng.integers(0, M, A))
+        out, blocked = np.empty(A, np.int64), np.empty(A, bool)
+        resolve_moves(current, wanted, capacity, out, blocked)
+        want_out, want_blocked = _rule(current.tolist(), wanted.tolist(), capacity.tolist())
+        assert out.tolist() == want_out and blocked.tolist() == want_blocked
