@@ -294,13 +294,18 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
                 terminated, truncated, done, choosing):  # pragma: no cover - compiled
     """The second half of a step: rewards, episode ends, observation rows and action masks.
 
-    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward and terminated (in option
-    mode the option steps' rewards instead); ``t`` the env's step counts (the monitor stops
-    counting at termination; the env does not). Without ``what`` (None) it only observes
+    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward, terminated (in option
+    mode the option steps' rewards instead) and quiet; ``t`` the env's step counts (the monitor
+    stops counting at termination; the env does not). Without ``what`` (None) it only observes
     (after ``reset``). A reset sub-env gets reward 0 and no episode end. ``choosing`` (None
     but in option mode) marks the robots that may choose: the others' masks allow only 0.
+
+    ``obs`` is the env's own buffer, kept from step to step: the monitor writes a row's
+    statuses and progress only at a reset or when a node changes (the row is not ``quiet``;
+    in option mode the row's last sub-step is its only loud one), so only those rows rewrite
+    their node block, the bulk of the row.
     """
-    status, progress, mon_reward, mon_terminated = monitor
+    status, progress, mon_reward, mon_terminated, quiet = monitor
     N, A = positions.shape
     K, n = status.shape[1], mask.shape[1]
     inv_max_steps = 1.0 / max_steps
@@ -326,10 +331,11 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
             for j in range(n):
                 action_mask[i, a * n + j] = mask[p, j]
         base = 2 * A
-        for k in range(K):  # (no branches: statuses are random to the branch predictor)
-            s = status[i, k]
-            obs[i, base + 4 * k] = np.float32(s == 0)
-            obs[i, base + 4 * k + 1] = np.float32(s == 1)
-            obs[i, base + 4 * k + 2] = np.float32(s == 2)
-            obs[i, base + 4 * k + 3] = progress[i, k]
+        if what is None or what[i] == RESET or not quiet[i]:
+            for k in range(K):  # (no branches: statuses are random to the branch predictor)
+                s = status[i, k]
+                obs[i, base + 4 * k] = np.float32(s == 0)
+                obs[i, base + 4 * k + 1] = np.float32(s == 1)
+                obs[i, base + 4 * k + 2] = np.float32(s == 2)
+                obs[i, base + 4 * k + 3] = progress[i, k]
         obs[i, base + 4 * K] = min(t[i] * inv_max_steps, 1.0)

@@ -390,10 +390,11 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     attribute ``self.node_ids``), each with its ``_key`` mask as Gymnasium's vector infos have;
     the events are ``node_event`` (int8 per node: 0, 1 done now, 2 failed now), as a list
     cannot batch; ``node_active`` is an int8 ``(num_envs, K)`` array (always fresh).
-    ``copy=False`` skips copying the other per-node arrays (then they are valid until the next
-    step). In option mode one compiled call runs every row's primitive steps (rows that
-    finished their option step skip the rest); ``duration``, ``choosing``, ``ignored`` and
-    ``option`` are ``(num_envs,)`` / ``(num_envs, agents)`` arrays.
+    ``copy=False`` skips copying the observations (a read-only view of the env's buffer) and
+    the other per-node arrays (then they are valid until the next step). In option mode one
+    compiled call runs every row's primitive steps (rows that finished their option step skip
+    the rest); ``duration``, ``choosing``, ``ignored`` and ``option`` are ``(num_envs,)`` /
+    ``(num_envs, agents)`` arrays.
 
     Arguments are checked as the single env's; ``num_envs`` is an int from 1 to 2**20. ``reset``
     takes ``seed`` None, an int >= 0 or a sequence of ``num_envs`` of them, and ``options`` None
@@ -452,14 +453,17 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         m = self.monitor
-        self._monitor_out = (m.status, m.progress, m.reward, m.terminated)
+        self._monitor_out = (m.status, m.progress, m.reward, m.terminated, m.quiet)
+        # the observations, kept from step to step: ``finish_rows`` rewrites a row's per-node
+        # block only when the monitor changed it
+        self._obs = np.zeros((N, c.obs_size), dtype=np.float32)
         # option mode: the running options, each row's last step and what option_rows reads
         self._option = np.zeros((N, A), dtype=np.int64)
         self._choosing = np.ones((N, A), dtype=bool)
         self._ignored = np.zeros((N, A), dtype=bool)
         self._duration = np.zeros(N, dtype=np.int64)
         self._return = np.zeros(N)
-        self._option_out = (m.status, m.progress, self._return, m.terminated)
+        self._option_out = (m.status, m.progress, self._return, m.terminated, m.quiet)
         self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
                                 np.zeros(N, dtype=np.int64))
         self._option_monitor = (m.reward, m.terminated, m.quiet)
@@ -507,10 +511,10 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._option[rows], self._choosing[rows] = 0, True
         self._duration[rows] = 0
         c = self.core
-        obs, mask = self._empty_obs()
+        mask = np.empty((N, c.mask_size), dtype=np.int8)
         finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
-                    obs, mask, None, None, None, None, self._choosing if c.options else None)
-        return {"observation": obs, "action_mask": mask}, self._info()
+                    self._obs, mask, None, None, None, None, self._choosing if c.options else None)
+        return {"observation": self._observation(), "action_mask": mask}, self._info()
 
     def _check_seeds(self, seed: Any) -> list[int | None]:
         """One seed (or None) per sub-env: ``seed + i`` for an int, the entries of a sequence."""
@@ -528,10 +532,14 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             raise HLTLError(f"reset: {len(seeds)} seeds for {N} envs")
         return seeds
 
-    def _empty_obs(self) -> tuple[np.ndarray, np.ndarray]:
-        N, c = self.num_envs, self.core
-        return (np.empty((N, c.obs_size), dtype=np.float32),
-                np.empty((N, c.mask_size), dtype=np.int8))
+    def _observation(self) -> np.ndarray:
+        """A fresh copy of the observations, or (``copy=False``) a read-only view of the buffer:
+        the next step rewrites it, and a caller's writes would leak into the rows it keeps."""
+        if self.copy:
+            return self._obs.copy()
+        view = self._obs.view()
+        view.flags.writeable = False
+        return view
 
     def step(self, actions: Any):
         if self._keys is None:
@@ -565,13 +573,14 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             self._ignored = ignored
         else:
             mon.advance(what, self.positions)
-        obs, mask = self._empty_obs()
+        mask = np.empty((N, c.mask_size), dtype=np.int8)
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
         finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
-                    self._option_out if c.options else self._monitor_out, obs, mask, rewards,
-                    terminated, truncated, self._done, self._choosing if c.options else None)
-        return ({"observation": obs, "action_mask": mask}, rewards, terminated, truncated,
-                self._info())
+                    self._option_out if c.options else self._monitor_out, self._obs, mask,
+                    rewards, terminated, truncated, self._done,
+                    self._choosing if c.options else None)
+        return ({"observation": self._observation(), "action_mask": mask}, rewards, terminated,
+                truncated, self._info())
 
     def _info(self) -> dict[str, Any]:
         mon, cp = self.monitor, self.copy

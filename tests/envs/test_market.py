@@ -462,6 +462,29 @@ def test_vector_env_reset_mask_resets_only_the_masked_envs_and_seeds_lists_work(
     assert info["step"].tolist() == [3, 0, 3, 3]
 
 
+def test_vector_env_observations_are_fresh_arrays_and_copy_false_hands_out_a_read_only_view():
+    # the env keeps one observation buffer and rewrites only the rows the monitor changed: a
+    # kept observation must not change under later steps, nor a caller's write leak into them
+    c = core("opp_task1", max_steps=20)
+    fresh, shared = (HLTLMarketVectorEnv(num_envs=4, core=c, copy=cp) for cp in (True, False))
+    kept = []
+    rng = np.random.default_rng(0)
+    for step in range(60):
+        if step % 25 == 0:
+            mask = None if step == 0 else {"reset_mask": np.array([True, False, True, False])}
+            (fo, _), (so, _) = fresh.reset(seed=0, options=mask), shared.reset(seed=0,
+                                                                                options=mask)
+        else:
+            a = rng.integers(0, c.num_actions, (4, c.num_agents))
+            fo, so = fresh.step(a)[0], shared.step(a)[0]
+        assert fo["observation"].flags.writeable and not so["observation"].flags.writeable
+        assert_same(fo, so, f"step {step}")
+        fo["observation"][:] = -1.0  # the caller's array: the env does not read it back
+        kept.append((fo["observation"], so["observation"].copy()))
+    assert all((o == -1.0).all() for o, _ in kept)
+    assert not all((kept[0][1] == x).all() for _, x in kept[1:])  # the view did move on
+
+
 def test_vector_env_rejects_actions_outside_the_space():
     vec = HLTLMarketVectorEnv(num_envs=2, core=core("opp_task1"))
     vec.reset(seed=0)
