@@ -8,7 +8,9 @@ published "horizon" measures, so compared like for like with it), makespan (step
 root is done) beside it, runtime; the exact planner where it finishes within its budget (on the
 grid: optimal on the entry-cell abstraction without collisions, made collision-free, never
 worse than the fast plan it starts from, see the README). On the regions map from the dock.n
-starts: fast and exact travel / makespan. A scale row plans generated specs with 30 robots and
+starts: fast and exact travel / makespan. Task 3 has a row for ``opp_task3_table4``, the
+published (Table IV) formulas, the one that compares like for like with the published task 3
+(the shipped ``opp_task3`` also makes the redundant robot visit outdoor). A scale row plans generated specs with 30 robots and
 30 leaves. Targets (the exit code): fast travel <= published, fast runtime <= published / 100
 (the published runtimes are on an Apple M2 Pro; this machine differs and may be shared).
 
@@ -62,10 +64,13 @@ def main() -> int:
     sem, obj = args.semantics, args.objective
     console = Console()
     grid, regions = load_map("supermarket"), load_map("supermarket_regions")
-    cases = []
+    cases = []  # (task, robots, spec, designated: the exact planner runs too)
     for t in (1, 2, 3):
-        cases.append((t, "designated", f"opp_task{t}"))
-        cases.append((t, "6 robots, roles", str(ROOT / "specs" / "roles" / f"opp_task{t}_roles.yaml")))
+        cases.append((t, "designated", f"opp_task{t}", True))
+        cases.append((t, "6 robots, roles",
+                      str(ROOT / "specs" / "roles" / f"opp_task{t}_roles.yaml"), False))
+    # the published task 3 formulas (Table IV), without the instruction's "both must attempt"
+    cases.append((3, "designated, Table IV formulas", "opp_task3_table4", True))
     table = Table(title=f"Planner benchmark ({sem} semantics, objective {obj}): supermarket grid "
                         f"40x15, capacity 1 per cell, {args.seeds} seeded random dock starts")
     for col in ("task", "robots", "fast travel", "fast makespan", "fast s", "exact travel",
@@ -76,9 +81,8 @@ def main() -> int:
     ok_all = True
     with Progress(console=console, transient=True) as progress:
         job = progress.add_task("planning", total=len(cases) * args.seeds + args.scale_seeds)
-        for t, kind, name in cases:
+        for t, kind, name, designated in cases:
             spec = load_spec(name, grid)
-            designated = kind == "designated"
             rt, mk, tr, ert, emk, etr, notes = [], [], [], [], [], [], set()
             try:
                 for seed in range(args.seeds):
@@ -152,7 +156,8 @@ def main() -> int:
                   f"under DESIGN.md section 5 ({sem} semantics); every plan replayed through "
                   "the monitor and the env's move rule (collision-free). * some exact runs "
                   "returned the fast plan (anytime: the abstraction's optimum had no "
-                  "collision-free version with the same labels, or was not better).")
+                  "collision-free version with the same labels even with waits, or was "
+                  "not better).")
     return 0 if ok_all else 1
 
 

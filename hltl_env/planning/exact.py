@@ -355,10 +355,12 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
                objective: str = "makespan") -> dict[str, list[int]]:
     """Exact plan for a bound spec: independent root parts are solved separately, then joined;
     with capacities the joined paths are made collision-free keeping every robot's labels
-    (``mapf.repair``: letters and makespan unchanged), then the travel polish."""
+    (``mapf.repair_with_waits``: the letters, with some repeated where everybody waits while
+    one robot gets past another; without the waits the abstraction's optimum often has no
+    collision-free version), then the travel polish."""
     from hltl_env.planning.decompose import agent_of_atom, join, split
     from hltl_env.planning.fast import polish
-    from hltl_env.planning.mapf import repair
+    from hltl_env.planning.mapf import repair_with_waits
 
     parts = split(spec, world, agent_of_atom(spec))
     results = []
@@ -372,11 +374,20 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
     joined = join(results, spec.agent_ids, starts)
     if world.capacity.any():
         agents = spec.agent_ids
-        bits = np.asarray(Model(spec, world, semantics).agent_bits)
-        fixed = repair([joined[a] for a in agents], bits, world,
-                       lambda: time.perf_counter() < deadline)
+        whole = Model(spec, world, semantics)
+
+        def accepted(ps: list[list[int]]) -> bool:
+            s = whole.initial(whole.label([p[0] for p in ps]))
+            for t in range(1, len(ps[0])):
+                if whole.done(s) or whole.failed(s):
+                    break
+                s = whole.step(s, whole.label([p[t] for p in ps]))
+            return whole.done(s)
+
+        fixed = repair_with_waits([joined[a] for a in agents], np.asarray(whole.agent_bits),
+                                  world, lambda: time.perf_counter() < deadline, accepted)
         if fixed is None:
             raise Budget("the exact plan has collisions and no collision-free version with the "
-                         "same labels was found within the budget", node=spec.root)
+                         "same labels (waits allowed) was found within the budget", node=spec.root)
         joined = dict(zip(agents, fixed, strict=True))
     return polish(spec, world, joined, parts, semantics, objective, deadline)

@@ -283,15 +283,17 @@ class _Dispatch:
 
     def candidates(self, i: int, v: int, g) -> list[int]:
         """Robot ``i``'s next nodes, best first: toward its goal (staying before a sideways
-        step), or, holding or idle, staying, then where it keeps its label (when pushed)."""
+        step), or, idle, staying, then where it keeps its label (when pushed). A robot at its
+        goal holds and, pushed, steps only to nodes that meet the goal too: pushed out, a
+        robot waiting for a partner would take turns with it leaving the region (a livelock)."""
         around = [int(self.nbr[v, j]) for j in range(self.deg[v])]
         if g is None:
             b = self.bits[i]
             return [v] + sorted(around, key=lambda x: (b[x] != b[v], x))
         _, _, _, k, share = g
         f = self.field(i, k, share)
-        if int(self.nl[i, v, k]) == share and (share != 0 or self.bits[i][v] == 0):
-            return [v] + sorted(around, key=lambda x: (f[x], x))  # there: hold
+        if f[v] == 0:  # there: hold
+            return [v] + sorted(x for x in around if f[x] == 0)
         return sorted([v] + around, key=lambda x: (f[x], x != v, x))
 
     def joint_move(self, s: State, pos: list[int], cands: list[list[int]], goal: list,
@@ -476,11 +478,13 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
 def polish(spec, world, paths: dict[str, list[int]], parts, semantics: str,
            objective: str, deadline: float) -> dict[str, list[int]]:
     """Fewer moves, never a worse cost: robots alone in their part take the fewest-moves path
-    with the same labels (``shorten.shortest_same_labels``), then robots stop as early as the
-    plan allows (``shorten.trim``). Every candidate is replayed through the model (and checked
-    for conflicts) before it is kept."""
+    with the same labels (``shorten.shortest_same_labels``); every robot, around the others,
+    the fewest-moves path with the same timing in regions, passing through regions in transit
+    if that does no harm (``mapf.reroute``); then robots stop as early as the plan allows
+    (``shorten.trim``). Every candidate is replayed through the model (and checked for
+    conflicts) before it is kept."""
     from hltl_env.planning.decompose import agent_of_atom
-    from hltl_env.planning.mapf import repair
+    from hltl_env.planning.mapf import repair, reroute
     from hltl_env.planning.shorten import shortest_same_labels, trim
 
     model = Model(spec, world, semantics)
@@ -525,8 +529,24 @@ def polish(spec, world, paths: dict[str, list[int]], parts, semantics: str,
                 trial, sc = fixed, score(fixed)
         if sc is not None and sc < best:
             ps, best = trial, sc
+
+    def in_time() -> bool:
+        return time.perf_counter() < deadline
+
+    H = max(len(p) for p in ps)
+    ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
+    moves = [sum(1 for a, b in zip(p, p[1:], strict=False) if a != b) for p in ps]
+    # each robot's fewest moves around the others: first passing through regions in transit
+    # (what the abstraction and the dispatch's routes avoid), else with the same labels
+    for i in sorted(range(len(ps)), key=lambda i: (-moves[i], i)):
+        for through in (True, False):
+            p = reroute(ps, i, bits, world, in_time, through)
+            if p is not None and (sc := score(ps[:i] + [p] + ps[i + 1:])) is not None \
+                    and sc < best:
+                ps[i], best = p, sc
+                break
     if len(agents) > 1:
-        ps = trim(ps, bits, score, lambda: time.perf_counter() < deadline)
+        ps = trim(ps, bits, score, in_time)
     H = max(len(p) for p in ps)
     return {a: list(p) + [p[-1]] * (H - len(p)) for a, p in zip(agents, ps, strict=True)}
 

@@ -183,6 +183,10 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
         world = load_map(name)
     spec = load_spec(spec, world)
     start_nodes = resolve_starts(spec, world, starts, seed)
+    if world.capacity.any():
+        # the final replay's move rule is compiled on its first call (up to a second): now,
+        # so that the searches' deadlines account for it
+        replay_blocked([[v, v] for v in start_nodes.values()], world.capacity)
     static = diagnose_static(spec, world, start_nodes, semantics)
     if static is not None:
         raise static

@@ -12,7 +12,8 @@ from hltl_env.logic import parse
 from hltl_env.planning import plan
 from hltl_env.planning.diagnose import ordering_cycle
 from hltl_env.planning.generate import generate
-from hltl_env.planning.mapf import pibt_step, repair
+from hltl_env.planning.mapf import pibt_step, repair, repair_with_waits, reroute
+from hltl_env.planning.shorten import labels_in_order
 from hltl_env.world.occupancy import plan_conflicts, replay_blocked
 
 TASKS = ["opp_task1", "opp_task2", "opp_task3"]
@@ -85,6 +86,35 @@ def test_repair_keeps_labels_and_removes_conflicts(map_from_text):
     assert plan_conflicts(paths, w.capacity)
     fixed = repair(paths, bits, w, lambda: True)
     assert fixed is not None and plan_conflicts(fixed, w.capacity) == []
+
+
+def test_repair_with_waits_lets_one_robot_pass_another(map_from_text):
+    w = map_from_text
+    # robots swap ends of the 3x2 grid's bottom row in two steps: no route with that timing;
+    # with everybody pausing (twice) one goes round through the top row
+    left, mid, right = w.node("0,0"), w.node("1,0"), w.node("2,0")
+    bits = np.zeros((2, w.num_nodes), np.int64)
+    bits[0, left], bits[0, right], bits[1, right], bits[1, left] = 1, 2, 1, 2
+    paths = [[left, mid, right], [right, mid, left]]
+    assert repair(paths, bits, w, lambda: True) is None
+    fixed = repair_with_waits(paths, bits, w, lambda: True, lambda ps: True)
+    assert fixed is not None and plan_conflicts(fixed, w.capacity) == []
+    for i in (0, 1):  # the same labels in the same order, ends included
+        assert labels_in_order(fixed[i], bits[i]) == labels_in_order(paths[i], bits[i])
+    assert repair_with_waits(paths, bits, w, lambda: True, lambda ps: False) is None
+
+
+def test_reroute_may_pass_through_a_region_in_transit(map_from_text):
+    w = map_from_text
+    # the path goes round the middle cell (another region of the robot) through the top row
+    left, mid, right = w.node("0,0"), w.node("1,0"), w.node("2,0")
+    bits = np.zeros((1, w.num_nodes), np.int64)
+    bits[0, left], bits[0, mid], bits[0, right] = 1, 4, 2
+    path = [left, w.node("0,1"), w.node("1,1"), w.node("2,1"), right]
+    assert reroute([path], 0, bits, w, lambda: True) == path  # same labels: no shortcut
+    short = reroute([path], 0, bits, w, lambda: True, through=True)
+    assert mid in short and short[-1] == right and len(short) == len(path)
+    assert sum(a != b for a, b in zip(short, short[1:], strict=False)) == 2
 
 
 @pytest.fixture

@@ -77,3 +77,16 @@ def test_exact_equals_brute_force_on_task2(regions):
     starts = {"r1": "dock.n"}
     assert plan(s, regions, "exact", starts=starts).makespan \
         == bfs_optimum(s, regions, starts, "activation") == 110
+
+
+def test_task3_both_attempt_costs_exactly_the_second_outdoor_trip(regions):
+    # opp_task3 = the Table IV formulas (opp_task3_table4) and "F outdoor_r2 & F outdoor_r3":
+    # any opp_task3 plan without the robot that does not finish is a Table IV plan, so its
+    # travel is at least the Table IV optimum plus that robot's trip to outdoor; the exact
+    # travel optima meet the bound
+    starts = {a: "dock.n" for a in ("r1", "r2", "r3")}
+    shipped, table4 = (plan(n, regions, "exact", starts=starts, objective="travel").total_travel
+                       for n in ("opp_task3", "opp_task3_table4"))
+    trip = regions.region_distance("dock.n", "outdoor")
+    assert (shipped, table4, trip) == (153, 140, 13)
+    assert shipped == table4 + trip

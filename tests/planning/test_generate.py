@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import pytest
-
 from hltl_env.planning import plan
 from hltl_env.planning.generate import generate
 from hltl_env.spec import load_spec
 from hltl_env.world import load_map
+from hltl_env.world.occupancy import replay_blocked
 
 
 def test_generator_makes_valid_specs_with_requested_leaves():
@@ -31,14 +30,14 @@ def test_generator_makes_cooperative_and_ordered_orders():
     assert "F(o1 & F o2)" in text              # partial order between orders
 
 
-@pytest.mark.xfail(reason="known: on the grid (capacity 1) the fast dispatch livelocks on a "
-                   "cooperative pick of seed 1 (two robots take turns leaving the section); "
-                   "the planner then reports no plan within the budget", strict=False)
 def test_thirty_robots_thirty_leaves_planned_and_verified():
+    # seed 1 once livelocked on the grid: idle robots parked in the outdoor aisle pushed the
+    # two robots of the cooperative pick o3_2 out of it in turn
     w = load_map("supermarket")
     p = plan(generate(30, 30, seed=1), w, "fast", seed=1)
     assert p.done_step["t"] == p.makespan
     assert len(p.paths) == 30
+    assert replay_blocked([p.paths[a] for a in p.spec.agent_ids], w.capacity) is None
 
 
 def test_small_generated_spec_fast_matches_exact_on_regions_map():
