@@ -433,7 +433,10 @@ def _make_policy(args: argparse.Namespace, env: Any) -> Any:
     if not path.exists():
         raise HLTLError(f"--policy {args.policy!r}: not 'planner' or 'random', and no such "
                         "file (give a Stable-Baselines3 checkpoint .zip)")
-    return _SB3Policy(env, path)
+    from hltl_env.rl.policies import load_policy
+
+    saved = load_policy(path, env)  # a model of scripts/train_*.py (it has a .json)
+    return saved if saved is not None else _SB3Policy(env, path)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -453,6 +456,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         kwargs["map"] = args.map
     if args.max_steps is not None:
         kwargs["max_steps"] = args.max_steps
+    if args.policy not in ("planner", "random") and Path(args.policy).is_file():
+        from hltl_env.rl.policies import run_env_kwargs
+
+        kwargs = run_env_kwargs(args.policy, kwargs)  # e.g. an option-mode model's action mode
     env = gym.make(envs.ENV_ID, **kwargs)
     if rrd:
         from hltl_env.viz.rerun import RerunRecorder

@@ -93,7 +93,14 @@ class FlatObsParallelEnv(_Wrapper):
 
 
 class RLlibObsParallelEnv(_Wrapper):
-    """Per-agent ``Dict(observations=Box, action_mask=Box)``, the keys RLlib's masking wants."""
+    """Per-agent ``Dict(observations=Box, action_mask=Box)``, the keys RLlib's masking wants.
+
+    ``primitive_steps`` (a class counter: RLlib builds the envs itself) adds up every step's
+    ``duration`` (1 without options), so a driver that samples in its own process
+    (``num_env_runners=0``) can budget and report primitive env steps.
+    """
+
+    primitive_steps = 0
 
     def __init__(self, env: Any = None, **kwargs: Any):
         super().__init__(env, **kwargs)
@@ -106,6 +113,13 @@ class RLlibObsParallelEnv(_Wrapper):
 
     def observation_space(self, agent: str) -> spaces.Dict:
         return self._spaces[agent]
+
+    def step(self, actions: dict[str, Any]):
+        out = super().step(actions)
+        infos = out[-1]
+        first = next(iter(infos.values()), {}) if infos else {}
+        RLlibObsParallelEnv.primitive_steps += int(first.get("duration", 1))
+        return out
 
     def _map(self, obs: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, np.ndarray]]:
         return {a: {"observations": o["observation"],

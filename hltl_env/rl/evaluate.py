@@ -1,4 +1,6 @@
-"""Evaluation shared by every learner: greedy episodes in ``HLTLMarket-v0`` on seeded starts.
+"""Evaluation shared by every learner: episodes in ``HLTLMarket-v0`` on seeded starts.
+
+The policy decides greedy or sampled (the scripts report both); steps are primitive steps.
 
 Every learner is evaluated in the same joint env, episode ``i`` reset with ``seed + i``, so the
 starts are the same for all learners and can be handed to a planner (the scripts compare with
@@ -17,6 +19,7 @@ from typing import Any
 import numpy as np
 
 Policy = Callable[[dict[str, np.ndarray], Any], Any]
+BatchPolicy = Callable[[dict[str, np.ndarray], np.ndarray], np.ndarray]
 
 
 @dataclass
@@ -64,7 +67,11 @@ class EvalResult:
 
 
 def evaluate(env: Any, policy: Policy, episodes: int = 10, seed: int = 10_000) -> EvalResult:
-    """Run ``episodes`` greedy episodes; ``policy(obs, env)`` returns the joint action."""
+    """Run ``episodes`` episodes; ``policy(obs, env)`` returns the joint action.
+
+    Steps are primitive steps: an option action (``action_mode="option"``) counts its
+    ``info["duration"]``, so every mode is measured against the planner's makespan alike.
+    """
     steps, success, violation, truncated, returns, starts = [], [], [], [], [], []
     agent_ids = env.unwrapped.agent_ids
     for i in range(episodes):
@@ -74,7 +81,7 @@ def evaluate(env: Any, policy: Policy, episodes: int = 10, seed: int = 10_000) -
         while True:
             obs, r, term, trunc, info = env.step(policy(obs, env))
             total += float(r)
-            t += 1
+            t += int(info.get("duration", 1))
             if term or trunc:
                 break
         steps.append(t)
@@ -89,6 +96,45 @@ def evaluate(env: Any, policy: Policy, episodes: int = 10, seed: int = 10_000) -
                       mean_steps=float(np.mean(ok)) if ok else math.nan,
                       mean_return=float(np.mean(returns)), steps=steps, success=success,
                       starts=starts)
+
+
+def evaluate_vec(act: BatchPolicy, kwargs: dict[str, Any], episodes: int = 20,
+                 seed: int = 10_000) -> EvalResult:
+    """``evaluate`` for a batched policy, all episodes at once in ``HLTLMarketVectorEnv``.
+
+    Sub-env ``i`` is reset with ``seed + i``, which gives the single env's starts for that seed
+    (the vector env's contract), so the numbers are those of ``evaluate`` on the same starts;
+    only each sub-env's first episode counts. ``act(obs, masks)`` maps the batched ``Dict``
+    observation and the ``(episodes, sum(nvec))`` bool masks to ``(episodes, num_agents)``
+    actions. Used for the learning curves, where the single env would dominate training time.
+    """
+    from hltl_env.envs.market import HLTLMarketVectorEnv
+
+    venv = HLTLMarketVectorEnv(episodes, **kwargs)
+    obs, _ = venv.reset(seed=seed)
+    ids = venv.agent_ids
+    starts = [dict(zip(ids, map(int, p), strict=True)) for p in venv.positions]
+    E = episodes
+    live = np.ones(E, dtype=bool)
+    steps, returns = np.zeros(E, dtype=np.int64), np.zeros(E)
+    success, violation, truncated = (np.zeros(E, dtype=bool) for _ in range(3))
+    while live.any():
+        obs, r, term, trunc, info = venv.step(np.asarray(act(obs, obs["action_mask"] > 0)))
+        dur = np.asarray(info.get("duration", np.ones(E)), dtype=np.int64)
+        steps[live] += dur[live]
+        returns[live] += r[live]
+        end = live & (term | trunc)
+        success[end], violation[end] = info["success"][end], info["violation"][end]
+        truncated[end] = trunc[end] & ~term[end]
+        live &= ~end
+    venv.close()
+    ok = steps[success]
+    return EvalResult(episodes=E, success_rate=float(success.mean()),
+                      violation_rate=float(violation.mean()),
+                      truncation_rate=float(truncated.mean()),
+                      mean_steps=float(ok.mean()) if ok.size else math.nan,
+                      mean_return=float(returns.mean()), steps=steps.tolist(),
+                      success=success.tolist(), starts=starts)
 
 
 def agent_views(obs: dict[str, np.ndarray], env: Any) -> list[dict[str, np.ndarray]]:

@@ -73,11 +73,13 @@ def env_steps(result: dict[str, Any]) -> int:
     return int(result.get("num_env_steps_sampled_lifetime", 0))
 
 
-def greedy_policy(algo: Any) -> Policy:
-    """Greedy joint action in the joint env: the shared module's masked argmax per robot."""
+def greedy_policy(algo: Any, deterministic: bool = True, seed: int = 0) -> Policy:
+    """Joint action in the joint env: the shared module's masked argmax per robot (or a sample
+    of its masked softmax with ``deterministic=False``)."""
     import torch
 
     module = algo.get_module(POLICY)
+    gen = torch.Generator().manual_seed(seed)
 
     def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
         views = agent_views(obs, env)
@@ -87,5 +89,8 @@ def greedy_policy(algo: Any) -> Policy:
                                            .astype(np.float32))}}
         with torch.no_grad():
             logits = module.forward_inference(batch)["action_dist_inputs"]
-        return logits.argmax(dim=-1).numpy().astype(np.int64)
+        if deterministic:
+            return logits.argmax(dim=-1).numpy().astype(np.int64)
+        probs = torch.softmax(logits, dim=-1)
+        return torch.multinomial(probs, 1, generator=gen).reshape(-1).numpy().astype(np.int64)
     return act

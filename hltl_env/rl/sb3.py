@@ -10,7 +10,12 @@
   enforced (``MaskablePPO`` does not run on SuperSuit's vector envs), and a masked-out move is a
   "stay".
 
-Both evaluate in the joint env (``hltl_env.rl.evaluate``) so the results are comparable with
+``train_vec_ppo`` is the fast path for both: ``MaskablePPO`` on ``vec.MarketVecEnv`` (hundreds
+of sub-envs of the compiled vector env in one process), joint (``per_agent=False``) or with one
+shared policy over every robot's own view and mask (``per_agent=True``), SMDP-correct for
+option actions (``smdp``), budgeted in primitive env steps, with a learning curve.
+
+All evaluate in the joint env (``hltl_env.rl.evaluate``) so the results are comparable with
 each other and with the tabular learner. Torch runs single-threaded by default (``threads``),
 so two trainings can share a 2-core machine.
 """
@@ -27,7 +32,14 @@ import numpy as np
 
 from hltl_env.files import write_text_atomic
 from hltl_env.rl.adapters import FlatObsParallelEnv, flat_obs
-from hltl_env.rl.evaluate import EvalResult, Policy, agent_views, evaluate
+from hltl_env.rl.evaluate import (
+    BatchPolicy,
+    EvalResult,
+    Policy,
+    agent_views,
+    evaluate,
+    evaluate_vec,
+)
 
 PPO_DEFAULTS: dict[str, Any] = {"n_steps": 256, "batch_size": 256, "n_epochs": 4,
                                 "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 3e-4,
@@ -111,12 +123,97 @@ def load_maskable_ppo(path: str | Path):
     return MaskablePPO.load(Path(path).with_suffix(".zip"), device="cpu")
 
 
-def maskable_policy(model: Any) -> Policy:
-    """Greedy joint action of a ``MaskablePPO`` model, masked by the env."""
+def maskable_policy(model: Any, deterministic: bool = True) -> Policy:
+    """Joint action of a ``MaskablePPO`` model (greedy, or sampled), masked by the env."""
     def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
-        a, _ = model.predict(obs, action_masks=env.unwrapped.action_masks(), deterministic=True)
+        a, _ = model.predict(obs, action_masks=env.unwrapped.action_masks(),
+                             deterministic=deterministic)
         return np.asarray(a, dtype=np.int64)
     return act
+
+
+def shared_masked_policy(model: Any, deterministic: bool = True) -> Policy:
+    """Joint action of a per-robot ``MaskablePPO`` model (``train_vec_ppo(per_agent=True)``):
+    the shared policy on every robot's own view and mask."""
+    def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
+        views = agent_views(obs, env)
+        batch = {k: np.stack([v[k] for v in views]) for k in ("observation", "action_mask")}
+        a, _ = model.predict(batch, action_masks=batch["action_mask"] > 0,
+                             deterministic=deterministic)
+        return np.asarray(a, dtype=np.int64).reshape(-1)
+    return act
+
+
+def batch_policy(model: Any, core: Any, per_agent: bool = False,
+                 deterministic: bool = True) -> BatchPolicy:
+    """A ``MaskablePPO`` model as ``evaluate_vec`` wants it (``core``: the env's ``MarketCore``)."""
+    gather = np.stack(core.agent_index)
+    A, n = core.num_agents, core.num_actions
+
+    def act(obs: dict[str, np.ndarray], masks: np.ndarray) -> np.ndarray:
+        E = masks.shape[0]
+        if per_agent:
+            obs = {"observation": obs["observation"][:, gather].reshape(E * A, -1),
+                   "action_mask": obs["action_mask"].reshape(E * A, n)}
+            masks = masks.reshape(E * A, n)
+        a, _ = model.predict(obs, action_masks=masks, deterministic=deterministic)
+        return np.asarray(a, dtype=np.int64).reshape(E, A)
+    return act
+
+
+# -- MaskablePPO on the compiled vector env (fast path) ------------------------------------------
+
+VEC_PPO_DEFAULTS: dict[str, Any] = {"n_steps": 64, "batch_size": 256, "n_epochs": 10,
+                                    "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 3e-4,
+                                    "ent_coef": 0.01, "clip_range": 0.2}
+
+
+def train_vec_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: int = 0,
+                  n_envs: int = 32, per_agent: bool = False, ppo: dict[str, Any] | None = None,
+                  threads: int = 1, verbose: int = 0, eval_every: int = 0,
+                  eval_episodes: int = 20, eval_seed: int = 10_000,
+                  patience: int = 3) -> TrainResult:
+    """``MaskablePPO`` on ``MarketVecEnv(n_envs)`` for ``steps`` *primitive* env steps.
+
+    SMDP discounting (``smdp``) with the env's ``gamma`` (set ``kwargs["gamma"]`` to the PPO
+    one). Every ``eval_every`` primitive steps, greedy and sampled success on ``eval_episodes``
+    seeded starts go into the saved ``curve``; training stops early once ``patience`` points in a
+    row are at 100% greedy success (``smdp.SMDPCallback``; 0: use the whole budget). Saves ``path`` (.zip) and ``path``.json, which
+    holds the env kwargs ``hltl run --policy`` rebuilds the env from.
+    """
+    from sb3_contrib import MaskablePPO
+
+    from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
+    from hltl_env.rl.vec import MarketVecEnv
+
+    _torch_threads(threads)
+    params = {**VEC_PPO_DEFAULTS, **(ppo or {})}
+    kwargs = {**kwargs, "gamma": params["gamma"]}
+    venv = MarketVecEnv(n_envs, per_agent=per_agent, **kwargs)
+    venv.seed(seed)
+    model = MaskablePPO("MultiInputPolicy", venv, seed=seed, verbose=verbose, device="cpu",
+                        rollout_buffer_class=SMDPDictRolloutBuffer, **params)
+
+    def curve_point(m: Any) -> tuple[float, float]:
+        return tuple(evaluate_vec(batch_policy(m, venv.core, per_agent, det), kwargs,
+                                  eval_episodes, eval_seed).success_rate
+                     for det in (True, False))
+
+    cb = SMDPCallback(steps, curve_point if eval_every else None, eval_every, verbose, patience)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=10**12, callback=cb)
+    seconds = time.perf_counter() - t0
+    path = Path(path).with_suffix(".zip")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    venv.close()
+    learner = "shared_ppo" if per_agent else "maskable_ppo"
+    _save_meta(path, {"learner": learner, "per_agent": per_agent, "env": kwargs,
+                      "steps": venv.primitive_steps, "decisions": int(model.num_timesteps),
+                      "episodes": venv.episodes, "seconds": seconds, "seed": seed,
+                      "n_envs": n_envs, "ppo": params, "patience": patience,
+                      "curve": cb.curve})
+    return TrainResult(learner, venv.primitive_steps, seconds, path)
 
 
 # -- parameter-sharing PPO through SuperSuit -----------------------------------------------------
@@ -185,17 +282,23 @@ def train_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed:
     return TrainResult("shared_ppo", done, seconds, path)
 
 
+def train_vec_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path,
+                         **kw: Any) -> TrainResult:
+    """``train_vec_ppo(per_agent=True)``: one shared masked policy over every robot's view."""
+    return train_vec_ppo(kwargs, steps, path, per_agent=True, **kw)
+
+
 def load_shared_ppo(path: str | Path):
     from stable_baselines3 import PPO
 
     return PPO.load(Path(path).with_suffix(".zip"), device="cpu")
 
 
-def shared_policy(model: Any) -> Policy:
-    """Greedy joint action: the shared policy applied to every robot's own view."""
+def shared_policy(model: Any, deterministic: bool = True) -> Policy:
+    """Joint action: the shared (SuperSuit-trained) policy applied to every robot's own view."""
     def act(obs: dict[str, np.ndarray], env: Any) -> np.ndarray:
         batch = np.stack([flat_obs(v) for v in agent_views(obs, env)])
-        a, _ = model.predict(batch, deterministic=True)
+        a, _ = model.predict(batch, deterministic=deterministic)
         return np.asarray(a, dtype=np.int64).reshape(-1)
     return act
 

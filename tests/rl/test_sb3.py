@@ -59,7 +59,7 @@ def test_shared_vec_env_has_one_row_per_robot_and_box_observations(two_robots):
     venv.close()
 
 
-@pytest.mark.parametrize("script", ["train_ppo", "train_ppo_shared", "train_crm"])
+@pytest.mark.parametrize("script", ["train_ppo", "train_ppo_shared", "train_crm", "train_dqn"])
 def test_script_trains_then_evaluates_its_checkpoint(tmp_path, monkeypatch, script):
     monkeypatch.syspath_prepend(str(SCRIPTS))
     mod = __import__(script)
@@ -68,7 +68,8 @@ def test_script_trains_then_evaluates_its_checkpoint(tmp_path, monkeypatch, scri
                     "agents: {r1: {start: dock}, r2: {start: dock}}\nroot: t1\n"
                     "nodes: {t1: 'F t1_1 & F t1_2', t1_1: 'F grocery_r1', t1_2: 'F health_r2'}\n")
     common = ["--spec", str(spec), "--max-steps", "20", "--eval-episodes", "2", "--seed", "1"]
-    extra = [] if script == "train_crm" else ["--n-envs", "1"]
+    extra = {"train_crm": [], "train_dqn": ["--reward", "sparse", "--action-mode", "region"]}.get(
+        script, ["--n-envs", "1", "--action-mode", "option"])
     out = tmp_path / "ckpt"
     m = mod.main([*common, *extra, "--steps", "64", "--out", str(out),
                   "--json", str(tmp_path / "m.json")])
