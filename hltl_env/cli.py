@@ -478,16 +478,18 @@ def cmd_run(args: argparse.Namespace) -> int:
         bar = progress.add_task(f"{spec.name} / {args.policy}", total=args.episodes, note="")
         try:
             for ep in range(args.episodes):
-                steps, ret, info = 0, 0.0, None
+                steps = shown = 0
+                ret, info = 0.0, None
                 obs, info = env.reset(seed=None if args.seed is None else args.seed + ep)
                 policy.reset()
                 done = False
                 while not done:
                     obs, r, term, trunc, info = env.step(policy(obs))
                     ret += float(r)
-                    steps += 1
+                    steps = int(info["step"])  # primitive steps (an option counts its duration)
                     done = term or trunc
-                    if steps % 50 == 0:
+                    if steps // 50 > shown // 50:
+                        shown = steps
                         progress.update(bar, note=f"episode {ep}: step {steps}")
                 outcome = ("success" if info["success"] else
                            "violation" if info["violation"] else "truncated")
