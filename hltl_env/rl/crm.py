@@ -20,7 +20,9 @@ the product state.
 Actions are joint (one move per robot, as ``HLTLMarket-v0``): only the moves the mask allows are
 in the table, enumerated per position tuple. Exploration is epsilon-greedy with seeded ties, so
 training with a fixed seed is deterministic. Intended for the regions map (85 nodes); the grid
-works for one robot.
+works for one robot. Two simplifications the learner makes (it is evaluated in the real env):
+moves ignore node capacity, which only matters for several robots on the grid, and the shaped
+rewards are the automaton's alone (``AutomataStepper`` without positions: no travel term).
 """
 
 from __future__ import annotations
