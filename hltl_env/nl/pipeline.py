@@ -116,6 +116,16 @@ class _Run:
             if self.on_event is not None:
                 self.on_event(ev)
 
+    def once(self, stage: str, target: str, work: Callable[[], T]) -> T:
+        """A rule-based stage: one attempt, logged as it ended (a failure is re-raised)."""
+        try:
+            out = work()
+        except TranslationError as e:
+            self.event(stage, target, 1, False, str(e))
+            raise
+        self.event(stage, target, 1, True)
+        return out
+
     def ask(self, request: ChatRequest, read: Callable[[str], T], feedback: str | None = None) -> T:
         """Ask, validate with ``read``, feed errors back; at most ``max_attempts`` answers."""
         assert self.llm is not None
@@ -239,13 +249,8 @@ def relate(run: _Run, tree: TaskTree, parent: str, use_llm: bool,
            ledger: Ledger | None = None) -> ParentRelations:
     """Stage 3 for one parent."""
     if not use_llm:
-        try:
-            rel = outline_relations(tree, parent, lex, ledger)
-        except TranslationError as e:
-            run.event("relations", f"Task_{parent}", 1, False, str(e))
-            raise
-        run.event("relations", f"Task_{parent}", 1, True)
-        return rel
+        return run.once("relations", f"Task_{parent}",
+                        lambda: outline_relations(tree, parent, lex, ledger))
     return run.ask(prompts.relations_request(tree, parent),
                    lambda a: _read_relations(tree, parent, a), feedback)
 
@@ -255,15 +260,8 @@ def ground(run: _Run, tree: TaskTree, leaves: Sequence[str], lex: Lexicon, use_l
            ) -> dict[str, LeafGrounding]:
     """Stage 4 for the leaves of one parent."""
     if not use_llm:
-        out = {}
-        for n in leaves:
-            try:
-                out[n] = ground_leaf(tree, n, lex, ledger)
-            except TranslationError as e:
-                run.event("grounding", f"Task_{n}", 1, False, str(e))
-                raise
-            run.event("grounding", f"Task_{n}", 1, True)
-        return out
+        return {n: run.once("grounding", f"Task_{n}",
+                            lambda n=n: ground_leaf(tree, n, lex, ledger)) for n in leaves}
     req = prompts.grounding_request(tree, leaves, lex)
     return run.ask(req, lambda a: _read_grounding(tree, leaves, lex, a), feedback)
 
@@ -319,23 +317,13 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     if outline is None and llm is None:
         from hltl_env.nl.splitter import split_text
 
-        try:
-            outline = split_text(instruction)
-        except TranslationError as e:
-            run.event("decompose", "splitter", 1, False, str(e))
-            raise
-        run.event("decompose", "splitter", 1, True)
+        outline = run.once("decompose", "splitter", lambda: split_text(instruction))
     if outline is None:
         if not instruction.strip():
             raise TranslationError("nothing to translate: the instruction is empty")
         outline, tree = decompose(run, instruction, lex)
     else:
-        try:
-            tree = structure(outline)
-        except OutlineError as e:
-            run.event("structure", "outline", 1, False, str(e))
-            raise
-        run.event("structure", "outline", 1, True)
+        tree = run.once("structure", "outline", lambda: structure(outline))
 
     ledger = Ledger() if not (use_rel or use_gnd) else None
     if ledger is not None:
