@@ -15,10 +15,11 @@ from hltl_env.spec.monitor import (
     Monitor,
     advance_nodes,
 )
+from hltl_env.spec.source import SpecList, SpecSource
 
 __all__ = [
     "DONE", "FAILED", "INACTIVE", "PENDING", "REWARDS", "SEMANTICS", "STATUS_NAMES", "Agent",
     "BatchMonitor",
-    "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecWarning",
+    "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecList", "SpecSource", "SpecWarning",
     "load_spec", "save_spec", "validate",
 ]
