@@ -15,5 +15,7 @@ otherwise (``diagnose``).
 
 from hltl_env.errors import PlanError
 from hltl_env.planning.plan import OBJECTIVES, PLANNERS, Plan, plan, resolve_starts, verify
+from hltl_env.planning.sample import SpecSampler
 
-__all__ = ["OBJECTIVES", "PLANNERS", "Plan", "PlanError", "plan", "resolve_starts", "verify"]
+__all__ = ["OBJECTIVES", "PLANNERS", "Plan", "PlanError", "SpecSampler", "plan", "resolve_starts",
+           "verify"]
