@@ -14,6 +14,7 @@ ENV_ID = "HLTLMarket-v0"
 
 _LAZY = {
     "ACTION_MODES": "core", "InvalidActionError": "core", "MarketCore": "core",
+    "OBSERVATION_MODES": "core", "SpecPool": "pool",
     "HLTLMarketEnv": "market", "HLTLMarketVectorEnv": "market",
     "MarketParallelEnv": "parallel", "env": "parallel", "parallel_env": "parallel",
     "raw_env": "parallel", "MarketAECEnv": "parallel", "NotResetError": "parallel",

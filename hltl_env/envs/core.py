@@ -22,7 +22,10 @@ starts draw among the nodes with room.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
+from collections import OrderedDict
 from collections.abc import Mapping
 from numbers import Real
 from typing import Any
@@ -32,6 +35,7 @@ import numpy as np
 from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
+from hltl_env.spec.source import SpecSource
 from hltl_env.world import WorldMap, load_map
 from hltl_env.world.occupancy import resolve_moves
 
@@ -39,7 +43,10 @@ ACTION_MODES = ("neighbor", "region", "option")
 DEFAULT_MAX_STEPS = 500
 MAX_STEPS_LIMIT = 10**9  # max_steps above this is refused (the vector env counts in int64)
 RESET_OPTIONS = ("start",)  # the keys reset(options=...) reads (the vector env adds reset_mask)
+RESET_OPTIONS_SPEC = ("start", "spec")  # with a spec source: "spec" runs that spec next
 NODE_FEATURES = ("active", "done", "failed", "progress")  # per spec node, in this order
+OBSERVATION_MODES = ("flat", "graph")
+SPEC_CACHE_SIZE = 256  # compiled specs a source core keeps (least recently used dropped)
 
 
 class InvalidActionError(HLTLError, ValueError):
@@ -133,25 +140,41 @@ class MarketCore:
 
     def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
-                 start: Mapping[str, Any] | None = None, semantics: str = "activation"):
+                 start: Mapping[str, Any] | None = None, semantics: str = "activation",
+                 observation_mode: str = "flat"):
         # every argument is checked before the (slow) spec compilation
         check_choice("reward", reward, REWARDS)
         check_choice("action_mode", action_mode, ACTION_MODES)
+        self.observation_mode = check_choice("observation_mode", observation_mode,
+                                             OBSERVATION_MODES)
+        self.graph_mode = observation_mode == "graph"
         max_steps = check_positive_int("max_steps", max_steps)
         gamma = check_gamma(gamma)
         self.semantics = check_choice("semantics", semantics, SEMANTICS)
         if start is not None and not isinstance(start, Mapping):
             raise HLTLError(_START_HINT.format(got=_name(start)))
-        self.spec, self.world = resolve_spec_and_world(spec, map)
-        self.compiled = CompiledSpec(self.spec, self.world, self.semantics)
         self.reward, self.gamma = reward, gamma
         self.max_steps, self.action_mode = max_steps, action_mode
         self.options = action_mode == "option"
-        self.agent_ids: tuple[str, ...] = self.spec.agent_ids
+        # a spec source (a new spec at every reset) or one fixed spec; ``team``: every robot
+        # of the world, in order, with its start (a source's team; the spec's agents)
+        self.source: SpecSource | None = spec if isinstance(spec, SpecSource) else None
+        self._cores: OrderedDict[Any, MarketCore] = OrderedDict()
+        if self.source is not None:
+            self.world = load_map(map if map is not None else self.source.map)
+            self.team: dict[str, Any] = dict(self.source.agents)
+            self.max_nodes = check_positive_int("the source's max_nodes", self.source.max_nodes,
+                                                10**6)
+            self.spec, self.compiled, self.node_ids = None, None, ()
+            self.num_tree_nodes = 0
+        else:
+            self.spec, self.world = resolve_spec_and_world(spec, map)
+            self.team = dict(self.spec.agents)
+            self.max_nodes = len(self.spec.node_ids)
+        self.agent_ids: tuple[str, ...] = tuple(self.team)
         if not self.agent_ids:
-            raise HLTLError(f"spec {self.spec.name!r} has no agents")
-        self.node_ids: tuple[str, ...] = self.spec.node_ids
-        self.num_agents, self.num_tree_nodes = len(self.agent_ids), len(self.node_ids)
+            raise HLTLError(f"spec {getattr(self.spec, 'name', self.source)!r} has no agents")
+        self.num_agents = len(self.agent_ids)
         # node capacities (0 = unlimited); ``limited``: some node has one, so moves are resolved
         # by ``world.occupancy.resolve_moves`` and robots start on nodes with room
         self.capacity = np.ascontiguousarray(self.world.capacity, dtype=np.int32)
@@ -162,6 +185,69 @@ class MarketCore:
         self._default_flat: tuple[np.ndarray, ...] | None = None
         self.start = self.parse_start(start)
         self.start_groups()  # (checks the start against the capacities)
+        self.graph = None
+        self.named = np.ones(self.num_agents, dtype=bool)
+        if self.source is None:
+            self._bind(self.spec, self.spec.agent_ids)
+
+    # -- specs ---------------------------------------------------------------------------------
+
+    def _bind(self, spec: Spec, named: tuple[str, ...]) -> None:
+        """Make this core the one of ``spec`` (whose agents are the team, in order)."""
+        self.spec = spec
+        self.compiled = CompiledSpec(spec, self.world, self.semantics)
+        self.node_ids = spec.node_ids
+        self.num_tree_nodes = len(self.node_ids)
+        self.named = np.array([a in named for a in self.agent_ids], dtype=bool)
+        if self.graph_mode:
+            from hltl_env.envs.graph import GraphTables
+
+            self.graph = GraphTables(self.compiled, named, self.max_nodes)
+
+    def for_spec(self, spec: Any) -> MarketCore:
+        """The core of one spec of this core's source (the same world, team, actions and
+        observation layout), compiled once per distinct spec content and kept in a bounded
+        least-recently-used cache (``SPEC_CACHE_SIZE``), so drawing a spec seen before costs
+        no compilation. Robots of the team the spec does not name stay in the world, at
+        their team start, with no propositions."""
+        if self.source is None:
+            raise HLTLError("for_spec() needs a core built from a SpecSource (spec=SpecList(...))")
+        if isinstance(spec, Spec):  # (a source's samples: seen before, no validation)
+            core = self._cores.get(spec_key(spec))
+            if core is not None:
+                self._cores.move_to_end(core.key)
+                return core
+        spec = self.source.check(load_spec(spec, self.world))
+        key = spec_key(spec)
+        core = self._cores.get(key)
+        if core is not None:
+            self._cores.move_to_end(key)
+            return core
+        team_spec = spec if spec.agent_ids == self.agent_ids else dataclasses.replace(
+            spec, agents={a: self.team[a] for a in self.agent_ids})
+        core = copy.copy(self)
+        core._bind(team_spec, spec.agent_ids)
+        core.key = key
+        self._cores[key] = core
+        if len(self._cores) > SPEC_CACHE_SIZE:
+            self._cores.popitem(last=False)
+        return core
+
+    def draw(self, rng: np.random.Generator, given: Any = None) -> Spec:
+        """The next episode's spec: ``given`` (``reset(options={"spec": ...})``) or a draw
+        from the source with ``rng``; the fixed spec without a source."""
+        if self.source is None:
+            if given is not None:
+                raise HLTLError("reset option 'spec' needs an env built with a SpecSource "
+                                "(spec=SpecList([...])); this env's spec is fixed")
+            return self.spec
+        if given is None:
+            return self.source.sample(rng)
+        if isinstance(given, str):  # a name of the source's list first, then a shipped spec
+            for s in getattr(self.source, "specs", ()):
+                if s.name == given:
+                    return s
+        return load_spec(given, self.world)
 
     # -- actions -------------------------------------------------------------------------------
 
@@ -246,7 +332,7 @@ class MarketCore:
         xy = np.where(span > 0, (p - lo) / np.where(span > 0, span, 1.0), 0.0)
         self.xy = xy.astype(np.float32)
         self.xy.setflags(write=False)
-        A, K = self.num_agents, self.num_tree_nodes
+        A, K = self.num_agents, self.max_nodes
         self.pos_size = 2 * A
         self.feat_size = len(NODE_FEATURES) * K
         self.obs_size = self.pos_size + self.feat_size + 1
@@ -258,6 +344,11 @@ class MarketCore:
             xyi = np.array([[2 * j, 2 * j + 1] for j in order]).ravel()
             self.agent_index.append(np.concatenate([xyi, rest]).astype(np.intp))
         self.mask_size = A * self.num_actions
+        if self.graph_mode:
+            from hltl_env.envs.graph import robot_table
+
+            self.robot_table = robot_table(self.world, self.xy)
+            self.robot_table.setflags(write=False)
 
     def observation_table(self, agent: str | None = None) -> list[tuple[str, str, float, float]]:
         """Rows (index, meaning, min, max) of the observation vector, for docs and debugging."""
@@ -267,7 +358,9 @@ class MarketCore:
         for j, a in enumerate(order):
             rows += [(str(2 * j), f"x of {a}", 0.0, 1.0), (str(2 * j + 1), f"y of {a}", 0.0, 1.0)]
         base = self.pos_size
-        for k, n in enumerate(self.node_ids):
+        names = self.node_ids if self.source is None else [
+            f"slot {k} (padding past the spec's nodes: 0)" for k in range(self.max_nodes)]
+        for k, n in enumerate(names):
             for f, name in enumerate(NODE_FEATURES):
                 rows.append((str(base + len(NODE_FEATURES) * k + f), f"{name} of node {n}",
                              0.0, 1.0))
@@ -298,7 +391,7 @@ class MarketCore:
             raise HLTLError(f"start: unknown agent {shown} "
                             f"{did_you_mean(str(bad), self.agent_ids)}")
         for a in self.agent_ids:
-            ref = given.get(a, self.spec.agents[a].start)
+            ref = given.get(a, self.team[a].start)
             if ref is None:
                 out[a] = ("any", None)
             elif isinstance(ref, str) and ref in w.region_index:
@@ -447,6 +540,14 @@ class MarketCore:
         return out
 
 
+def spec_key(spec: Spec) -> tuple:
+    """What makes two specs the same task (not their names or instructions): the cache key
+    of compiled specs."""
+    return (spec.root, tuple(sorted(spec.nodes.items())),
+            tuple((a, g.start) for a, g in spec.agents.items()),
+            tuple(sorted((k, p.region, p.agents) for k, p in spec.propositions.items())))
+
+
 _START_HINT = ("start must be None or a dict from agent name to a region name, a node name or a "
                "node index (e.g. {{'r1': 'dock', 'r2': '3,2'}}), got {got}")
 
@@ -475,9 +576,43 @@ class StartStream:
         return self.core.sample_one(self.key, self.episode, start)
 
 
+def g_robot_size(core: MarketCore) -> int:
+    """Robot features per robot in graph mode (``envs.graph.robot_feature_size``)."""
+    G = len(core.world.region_names)
+    return 2 * G + 3 + (G + 1 if core.options else 0)
+
+
 def draw_key(rng: np.random.Generator) -> int:
     """The 63-bit start key an env draws from its generator when seeded."""
     return int(rng.integers(0, 2**63))
+
+
+class SpecEpisodes:
+    """The ``Episode`` of each spec a single env has run (bounded, least recently used
+    dropped): a spec's monitor keeps its memoised transitions across the episodes that draw
+    it, so a spec seen before costs neither compilation nor a cold monitor."""
+
+    def __init__(self, core: MarketCore, size: int = SPEC_CACHE_SIZE):
+        self.core, self.size = core, size
+        self._cache: OrderedDict[Any, Episode] = OrderedDict()
+
+    def of(self, core: MarketCore) -> Episode:
+        key = getattr(core, "key", None)
+        ep = self._cache.get(key)
+        if ep is None or ep.core is not core:
+            ep = self._cache[key] = Episode(core)
+            if len(self._cache) > self.size:
+                self._cache.popitem(last=False)
+        else:
+            self._cache.move_to_end(key)
+        return ep
+
+    def draw(self, rng: np.random.Generator, given: Any = None) -> Episode:
+        """The episode object of the next spec (``MarketCore.draw``), named ``spec_name``."""
+        spec = self.core.draw(rng, given)
+        ep = self.of(self.core if self.core.source is None else self.core.for_spec(spec))
+        ep.spec_name = spec.name
+        return ep
 
 
 class Episode:
@@ -497,6 +632,7 @@ class Episode:
         from hltl_env.spec import Monitor
 
         self.core = core
+        self.spec_name = core.spec.name
         self.monitor = Monitor(core.spec, core.world, reward=core.reward, gamma=core.gamma,
                                compiled=core.compiled)
         A = core.num_agents
@@ -613,15 +749,36 @@ class Episode:
         template = hs.cache
         if template is None:
             template = hs.cache = self._template_of(hs)
+        if self.core.graph is not None:
+            template, self._nodes = template
         self._template = template
         self.terminated = term = hs.terminated
         self.truncated = self.t >= self._max_steps and not term
 
     def _template_of(self, hs: Any) -> np.ndarray:
         """The observation of a configuration with positions and time still zero."""
+        c = self.core
         feats = [f for s, p in zip(hs.status, hs.progress, strict=True)
                  for f in (s == PENDING, s == DONE, s == FAILED, p)]
-        return np.array([0.0] * self.core.pos_size + feats + [0.0], dtype=np.float32)
+        pad = [0.0] * (len(NODE_FEATURES) * (c.max_nodes - c.num_tree_nodes) + 1)
+        flat = np.array([0.0] * c.pos_size + feats + pad, dtype=np.float32)
+        if c.graph is not None:  # graph mode: both (``state()`` is the flat vector)
+            return flat, c.graph.nodes(hs.state, hs.status, hs.progress)
+        return flat
+
+    def graph_obs(self) -> dict[str, np.ndarray]:
+        """The graph observation but ``action_mask`` (see ``envs.graph``): ``nodes`` (a copy
+        of the configuration's array), ``node_mask``, ``parent``, ``robots``."""
+        c = self.core
+        g = c.graph
+        robots = np.zeros((c.num_agents, g_robot_size(c)), dtype=np.float32)
+        w = c.robot_table.shape[1]
+        robots[:, :w] = c.robot_table[self.positions]
+        if self.options:
+            robots[np.arange(c.num_agents), w + np.asarray(self.option)] = 1.0
+        robots[:, -1] = c.named
+        return {"nodes": self._nodes.copy(), "node_mask": g.node_mask.copy(),
+                "parent": g.parent_row.copy(), "robots": robots}
 
     def global_obs(self) -> np.ndarray:
         """The global state vector (see ``MarketCore``): positions, node features, time."""

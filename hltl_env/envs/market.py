@@ -21,9 +21,11 @@ from gymnasium.vector.utils import batch_space
 
 from hltl_env.envs.core import (
     DEFAULT_MAX_STEPS,
+    RESET_OPTIONS_SPEC,
     Episode,
     InvalidActionError,
     MarketCore,
+    SpecEpisodes,
     StartStream,
     check_options,
     check_positive_int,
@@ -31,7 +33,9 @@ from hltl_env.envs.core import (
     draw_key,
     reject_unknown,
 )
+from hltl_env.envs.graph import graph_spaces
 from hltl_env.envs.kernel import finish_rows, move_rows, option_rows
+from hltl_env.envs.pool import SpecPool, pool_advance, pool_finish, pool_option_rows
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
@@ -45,12 +49,14 @@ from hltl_env.spec import REWARDS, BatchMonitor
 
 MAX_NUM_ENVS = 1 << 20  # sub-envs of one vector env (about 1 GB of state for opp_task1)
 ENV_ARGUMENTS = ("spec", "map", "reward", "gamma", "max_steps", "action_mode", "start",
-                 "render_mode", "renderer", "core", "semantics")
+                 "render_mode", "renderer", "core", "semantics", "observation_mode")
+POOL_SIZE = 64  # compiled specs a vector env with a spec source keeps at once
+POOL_REFRESH = 1024  # resets between two replacements of a pool slot by a fresh sample
 
 
 def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
           max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None,
-          semantics: str = "activation") -> MarketCore:
+          semantics: str = "activation", observation_mode: str = "flat") -> MarketCore:
     if core is not None:
         if not isinstance(core, MarketCore):
             raise HLTLError(f"core must be a MarketCore (or None), got {type(core).__name__}")
@@ -58,17 +64,20 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
             ("spec", spec, "opp_task1"), ("map", map, None), ("reward", reward, "progress"),
             ("gamma", gamma, 0.99), ("max_steps", max_steps, DEFAULT_MAX_STEPS),
             ("action_mode", action_mode, "neighbor"), ("start", start, None),
-            ("semantics", semantics, "activation")) if _differs(v, default)
+            ("semantics", semantics, "activation"),
+            ("observation_mode", observation_mode, "flat")) if _differs(v, default)
             and not (k == "max_steps" and v is None)}
         if given:
             shown = ", ".join(f"{k}={v!r:.40}" for k, v in given.items())
             raise HLTLError(f"core= already fixes spec, map, reward, gamma, max_steps, "
-                            f"action_mode, start and semantics; also got {shown} (build "
+                            f"action_mode, start, semantics and observation_mode; also got "
+                            f"{shown} (build "
                             f"MarketCore(...) with them instead)")
         return core
     return MarketCore(spec, map=map, reward=reward, gamma=gamma,
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
-                      action_mode=action_mode, start=start, semantics=semantics)
+                      action_mode=action_mode, start=start, semantics=semantics,
+                      observation_mode=observation_mode)
 
 
 def _differs(value: Any, default: Any) -> bool:
@@ -79,10 +88,15 @@ def _differs(value: Any, default: Any) -> bool:
 
 
 def _spaces(core: MarketCore) -> tuple[spaces.Dict, spaces.MultiDiscrete]:
-    obs = spaces.Dict({
-        "observation": spaces.Box(0.0, 1.0, (core.obs_size,), dtype=np.float32),
-        "action_mask": spaces.Box(0, 1, (core.mask_size,), dtype=np.int8),
-    })
+    if core.graph_mode:
+        obs = spaces.Dict(graph_spaces(core.max_nodes, core.num_agents,
+                                       len(core.world.region_names), core.num_actions,
+                                       core.options))
+    else:
+        obs = spaces.Dict({
+            "observation": spaces.Box(0.0, 1.0, (core.obs_size,), dtype=np.float32),
+            "action_mask": spaces.Box(0, 1, (core.mask_size,), dtype=np.int8),
+        })
     act = spaces.MultiDiscrete(np.full(core.num_agents, core.num_actions, dtype=np.int64))
     return obs, act
 
@@ -182,6 +196,55 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     returns it too. ``state()`` is the ``observation`` vector. ``env.unwrapped.core
     .observation_table()`` lists the rows for a concrete spec.
 
+    ## Multi-task: a new spec at every reset
+
+    ``spec=`` may be a ``hltl_env.spec.source.SpecSource`` (``SpecList([...])``, or the
+    planning layer's ``SpecSampler``): every reset draws a spec from it with the env's
+    ``np_random`` (seeded resets reproduce the sequence; ``reset(options={"spec": s})`` runs
+    ``s`` -- a name of the list, a shipped name, a dict or a ``Spec`` -- instead). The spaces are
+    the source's: ``A = len(source.agents)`` robots (a spec that names fewer keeps the others in
+    the world at their team start, with no propositions), actions by the map, ``K =
+    source.max_nodes`` node blocks (the flat entries of the nodes past the spec's own are 0).
+    ``info["spec"]`` is the running spec's name, ``self.hltl_spec`` the spec itself. Compiled
+    specs are cached per content (bounded, least recently used), so a spec seen before costs
+    no compilation.
+
+    ## Graph observation (``observation_mode="graph"``)
+
+    A ``Dict`` of padded arrays a learner batches, the same for every spec of a source (the
+    contract of issue 17; column constants in ``hltl_env.envs.graph``). ``Kmax`` is
+    ``source.max_nodes`` (a fixed spec: its node count), ``R`` the robots, ``G`` the map's
+    regions (``world.region_names`` order), ``n`` the actions per robot:
+
+    | key           | space                                  | content                                |
+    |---------------|----------------------------------------|----------------------------------------|
+    | ``nodes``     | ``Box(0, 1, (Kmax, F), float32)``      | node features; row 0 the root, rows breadth-first (children in spec order), padding rows 0 |
+    | ``node_mask`` | ``Box(0, 1, (Kmax,), int8)``           | 1 for the spec's nodes                 |
+    | ``parent``    | ``Box(-1, Kmax-1, (Kmax,), int64)``    | parent row; -1 for the root and padding|
+    | ``robots``    | ``Box(0, 1, (R, Fr), float32)``        | robot features                         |
+    | ``action_mask``| ``Box(0, 1, (R n,), int8)``           | as in the flat observation             |
+
+    Node features, ``F = 18 + R + G + R G`` columns:
+
+    | columns                   | feature                                                         |
+    |---------------------------|-----------------------------------------------------------------|
+    | 0                         | depth / the spec's max depth (root 0)                           |
+    | 1                         | is a leaf                                                       |
+    | 2-6                       | composite kind one-hot: sequence ``F(a & F b)``, any order ``F a & F b``, either (``F a`` or ``F b``), avoid-until ``!b U a``, other (``spec.shape``) |
+    | 7-11                      | leaf kind one-hot: visit, joint visit, several visits, wait-for, other |
+    | 12-15                     | status one-hot: inactive, pending, done, failed                 |
+    | 16                        | remaining: 1 - the node's progress (1 = nothing done)           |
+    | 17                        | relevant in its parent's current DFA state (root: 1)            |
+    | 18 .. 18+R-1              | the robots a leaf names                                         |
+    | 18+R .. 18+R+G-1          | the regions a leaf names                                        |
+    | 18+R+G + r G + g          | pending leaf: robot r standing in region g makes its DFA advance now (from the travel tables: distance 0 to an advancing letter); 0 otherwise |
+
+    Robot features, ``Fr = 2 G + 3`` (``3 G + 4`` in option mode) columns: ``0..G-1`` region
+    one-hot of its node (all 0 in corridors), ``G, G+1`` x, y in [0, 1], ``G+2 .. 2G+1`` hop
+    distance to each region / map diameter (1 if unreachable), in option mode ``2G+2 ..
+    3G+2`` the running option one-hot (index 0 = none/stay), last: the current spec names
+    this robot. ``state()`` stays the flat vector.
+
     ## Rewards
 
     The spec monitor's (DESIGN.md section 5), the same for every robot: ``"progress"`` (default)
@@ -234,6 +297,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | ``action_mode``| ``"neighbor"``| ``neighbor``, ``region`` or ``option``                   |
     | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
     | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (DESIGN.md section 5)       |
+    | ``observation_mode``| ``"flat"`` | ``flat`` (the vector above) or ``graph`` (the arrays above) |
     | ``render_mode``| None          | ``ansi``, ``human``; ``rgb_array``, ``rerun`` (``viz``)  |
     | ``renderer``  | None           | an object with ``render(frame)`` used for other modes    |
 
@@ -260,7 +324,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     ``gym.make_vec("HLTLMarket-v0", num_envs=N, vectorization_mode="vector_entry_point")`` gives
     ``HLTLMarketVectorEnv``: N copies stepped together by compiled loops (``BatchMonitor``,
     ``hltl_env.envs.kernel``), with next-step auto-reset, producing exactly what N of these envs
-    produce.
+    produce. With a spec source it keeps a bounded pool of compiled specs (``pool_size``).
 
     ## Version History
 
@@ -274,25 +338,30 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
                  core: MarketCore | None = None, semantics: str = "activation",
-                 **unknown: Any):
+                 observation_mode: str = "flat", **unknown: Any):
         reject_unknown(type(self).__name__, unknown, ENV_ARGUMENTS)
         self._renderer_given = renderer is not None
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
-                              semantics)
+                              semantics, observation_mode)
         self.hltl_spec, self.world = c.spec, c.world
+        self.spec_source = c.source
         self.agent_ids = c.agent_ids
         self.observation_space, self.action_space = _spaces(c)
-        self._episode = Episode(c)
+        self._episodes = SpecEpisodes(c)
+        self._episode = self._episodes.of(c) if c.source is None else None
         self._starts = StartStream(c)
         self._started = False
         self._human = render_mode == "human"
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         seed = check_seed(seed)
-        start = self.core.start_option(check_options(options))
+        options = check_options(options, RESET_OPTIONS_SPEC)
+        start = self.core.start_option(options)
         super().reset(seed=seed)
+        self._episode = self._episodes.draw(self.np_random, options.get("spec"))
+        self.hltl_spec = self._episode.core.spec
         self._episode.reset(self._starts.next(self.np_random, seed is not None, start))
         self._started = True
         if self._human:
@@ -311,11 +380,17 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     def _obs(self) -> dict[str, np.ndarray]:
         ep = self._episode
         mask = ep.action_mask() if ep.options else self.core.mask[ep.positions]
+        if self.core.graph_mode:
+            obs = ep.graph_obs()
+            obs["action_mask"] = mask.ravel()
+            return obs
         return {"observation": ep.global_obs(), "action_mask": mask.ravel()}
 
     def _info(self) -> dict[str, Any]:
         ep = self._episode
         info = ep.info()
+        if self.spec_source is not None:
+            info["spec"] = ep.spec_name
         info["invalid_move"] = np.array(ep.invalid, dtype=bool)
         info["blocked"] = np.array(ep.blocked, dtype=bool) if ep.limited \
             else np.zeros(len(ep.blocked), dtype=bool)
@@ -390,13 +465,28 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     attribute ``self.node_ids``), each with its ``_key`` mask as Gymnasium's vector infos have;
     the events are ``node_event`` (int8 per node: 0, 1 done now, 2 failed now), as a list
     cannot batch; ``node_active`` is an int8 ``(num_envs, K)`` array (always fresh).
+    **Pool** (``spec=`` a ``SpecSource``, or ``observation_mode="graph"``): the passes of
+    ``hltl_env.envs.pool``. The env keeps ``pool_size`` (default 64) compiled specs, one
+    ``BatchMonitor`` per slot over the rows running it; a sub-env draws a slot (uniformly, from
+    the env's ``np_random``) at each reset. A ``SpecList`` of at most ``pool_size`` specs is
+    the pool; a larger source is sampled, and every ``pool_refresh`` (default 1024) resets the
+    oldest slot is retired (dropped once its last row resets) and a fresh sample takes a slot
+    (one ``source.sample``: a planner-checked ``SpecSampler`` draw takes ~0.3 s here).
+    The pool is built at the first reset, and again at each seeded reset of a sampled pool.
+    Sub-env i equals a ``HLTLMarketEnv`` of the same source reset with the same seed and
+    ``options={"spec": <its spec>}`` at each episode. ``info`` then holds ``spec`` (the slot
+    index of each row; ``self.pool_names`` names the slots), ``success``, ``violation``,
+    ``invalid_move``, ``blocked``, ``step`` and the option keys; the per-node arrays, whose
+    width varies from spec to spec, are not in it (``frame(i)`` shows a row's nodes).
+
     ``copy=False`` skips copying the observations (a read-only view of the env's buffer) and
     the other per-node arrays (then they are valid until the next step). In option mode one
     compiled call runs every row's primitive steps (rows that finished their option step skip
     the rest); ``duration``, ``choosing``, ``ignored`` and ``option`` are ``(num_envs,)`` /
     ``(num_envs, agents)`` arrays.
 
-    Arguments are checked as the single env's; ``num_envs`` is an int from 1 to 2**20. ``reset``
+    Arguments are checked as the single env's; ``num_envs`` is an int from 1 to 2**20,
+    ``pool_size`` from 1 to 2**16, ``pool_refresh`` None (never) or an int >= 1. ``reset``
     takes ``seed`` None, an int >= 0 or a sequence of ``num_envs`` of them, and ``options`` None
     or a dict (``start``, ``reset_mask``: a bool array of shape ``(num_envs,)``). It pickles and
     deep-copies (the compiled kernels are module functions; the monitor's tables are arrays).
@@ -418,9 +508,14 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                  render_mode: str | None = None, renderer: Any = None,
                  max_episode_steps: int | None = None, copy: bool = True,
                  core: MarketCore | None = None, semantics: str = "activation",
-                 **unknown: Any):
+                 observation_mode: str = "flat", pool_size: int = POOL_SIZE,
+                 pool_refresh: int | None = POOL_REFRESH, **unknown: Any):
         reject_unknown(type(self).__name__, unknown,
-                       ("num_envs", "max_episode_steps", "copy", *ENV_ARGUMENTS))
+                       ("num_envs", "max_episode_steps", "copy", "pool_size", "pool_refresh",
+                        *ENV_ARGUMENTS))
+        pool_size = check_positive_int("pool_size", pool_size, 1 << 16)
+        if pool_refresh is not None:
+            pool_refresh = check_positive_int("pool_refresh", pool_refresh)
         N = check_positive_int("num_envs", num_envs, MAX_NUM_ENVS)
         if not isinstance(copy, bool | np.bool_):
             raise HLTLError(f"copy must be a bool, got {type(copy).__name__} {copy!r:.60}")
@@ -430,14 +525,20 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
-                              semantics)
+                              semantics, observation_mode)
         self.hltl_spec, self.world = c.spec, c.world
+        self.spec_source = c.source
         self.agent_ids, self.node_ids = c.agent_ids, c.node_ids
         self.num_envs = N
         self.copy = bool(copy)
         self.single_observation_space, self.single_action_space = _spaces(c)
         self.observation_space = batch_space(self.single_observation_space, N)
         self.action_space = batch_space(self.single_action_space, N)
+        # a spec source or the graph observation: the pool's passes (``envs.pool``)
+        self._pooled = c.source is not None or c.graph_mode
+        if self._pooled:
+            self._init_pool(pool_size, pool_refresh)
+            return
         self.monitor = BatchMonitor(c.spec, c.world, N, reward=c.reward, gamma=c.gamma,
                                     compiled=c.compiled)
         _keep_freed_memory()
@@ -472,6 +573,154 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
 
+    def _init_pool(self, pool_size: int, pool_refresh: int | None) -> None:
+        """The state of a pooled vector env (``envs.pool``): per-row arrays; the pool itself
+        is built at the first reset (from the seeded generator when it samples)."""
+        c, N = self.core, self.num_envs
+        A, n = c.num_agents, c.num_actions
+        self._pool_args = (pool_size, pool_refresh)
+        self._pool: SpecPool | None = None
+        self.monitor = None
+        self.positions = np.zeros((N, A), dtype=np.int64)
+        self.t = np.zeros(N, dtype=np.int64)
+        self._done = np.zeros(N, dtype=bool)
+        self._invalid = np.zeros((N, A), dtype=bool)
+        self._blocked = np.zeros((N, A), dtype=bool)
+        self._capacity = c.capacity if c.limited else None
+        self._keys = None
+        self._episodes = np.zeros(N, dtype=np.int64)
+        self._starts = c.flat_start_groups()
+        self._what = np.zeros(N, dtype=np.int8)
+        self._mon = (np.zeros(N), np.zeros(N, dtype=bool), np.zeros(N, dtype=bool))
+        self._success = np.zeros(N, dtype=bool)
+        self._failed = np.zeros(N, dtype=bool)
+        self._option = np.zeros((N, A), dtype=np.int64)
+        self._choosing = np.ones((N, A), dtype=bool)
+        self._ignored = np.zeros((N, A), dtype=bool)
+        self._duration = np.zeros(N, dtype=np.int64)
+        self._return = np.zeros(N)
+        self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
+                                np.zeros(N, dtype=np.int64))
+        self._all = np.ones(N, dtype=bool)
+        self._all.setflags(write=False)
+        self._dims = (N, A, c.max_nodes, n)
+        space = self.single_observation_space
+        self._obs = None if c.graph_mode else np.zeros((N, c.obs_size), dtype=np.float32)
+        self._graph = tuple(np.zeros((N,) + space[k].shape, dtype=space[k].dtype)
+                            for k in ("nodes", "node_mask", "parent", "robots")) \
+            if c.graph_mode else None
+        if c.graph_mode:
+            self._graph[2][:] = -1
+
+    @property
+    def pool_names(self) -> list[str]:
+        """The spec name of every pool slot (``info["spec"]`` holds slot indices)."""
+        if self._pool is None:
+            raise HLTLError("call reset() first: the pool is built at the first reset")
+        return self._pool.names
+
+    @property
+    def pool(self) -> SpecPool | None:
+        """The compiled specs and which row runs which (None before the first reset and for
+        a fixed spec with the flat observation)."""
+        return self._pool if self._pooled else None
+
+    def _pool_reset(self, rows: np.ndarray, seeds: list, start: Any, seeded: bool) -> Any:
+        N, c = self.num_envs, self.core
+        if self._pool is None or (seeded and self._pool.sampled):
+            self._pool = SpecPool(c, N, *self._pool_args, self.np_random)
+        which = np.flatnonzero(rows)
+        if which.size:
+            self.positions[which] = c.sample_starts(self._keys[which], self._episodes[which],
+                                                    start)
+        self._pool.assign(which, self.np_random)
+        what = np.zeros(N, dtype=np.int8)
+        what[which] = 2  # RESET
+        pool_advance(what, self.positions, REWARDS.index(c.reward), c.gamma,
+                     *self._pool.lists[:-1], *self._mon)
+        self.t[which] = 0
+        self._done[rows] = False
+        self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
+        self._ignored = self._ignored.copy()
+        self._invalid[rows] = self._blocked[rows] = self._ignored[rows] = False
+        self._option[rows], self._choosing[rows] = 0, True
+        self._duration[rows] = 0
+        mask = np.empty((N, c.mask_size), dtype=np.int8)
+        self._pool_finish(None, mask, None, None, None)
+        return self._pool_obs(mask), self._pool_info()
+
+    def _pool_finish(self, what, mask, rewards, terminated, truncated) -> None:
+        c = self.core
+        reward, quiet, term = self._mon  # (option steps pay their discounted sums)
+        pool_finish(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
+                    (self._return if c.options and what is not None else reward, term, quiet),
+                    mask,
+                    rewards, terminated, truncated, self._done,
+                    self._choosing if c.options else None, *self._pool.finish_lists,
+                    self._success, self._failed, self._obs, self._graph,
+                    self._option if c.options else None,
+                    c.robot_table if c.graph_mode else np.zeros((1, 1), np.float32))
+
+    def _pool_obs(self, mask: np.ndarray) -> dict[str, np.ndarray]:
+        if self._graph is None:
+            return {"observation": self._observation(), "action_mask": mask}
+        out = {}
+        for k, a in zip(("nodes", "node_mask", "parent", "robots"), self._graph, strict=True):
+            if self.copy:
+                out[k] = a.copy()
+            else:
+                out[k] = v = a.view()
+                v.flags.writeable = False
+        out["action_mask"] = mask
+        return out
+
+    def _pool_step(self, a: np.ndarray):
+        N, A, K, n = self._dims
+        c, what, pool = self.core, self._what, self._pool
+        if a.size and (a.min() < 0 or a.max() >= n):
+            bad = int(np.flatnonzero((a.ravel() < 0) | (a.ravel() >= n))[0])
+            i, j = divmod(bad, A)
+            raise InvalidActionError(
+                f"env {i}, agent {self.agent_ids[j]}: action {a[i, j]} is not in Discrete({n}) "
+                f"({c.describe_actions()})")
+        pool.assign(np.flatnonzero(self._done), self.np_random)
+        invalid, blocked = np.empty((N, A), dtype=bool), np.empty((N, A), dtype=bool)
+        mode = REWARDS.index(c.reward)
+        if c.options:
+            ignored = np.empty((N, A), dtype=bool)
+            pool_option_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
+                             c.move, c.mask, c.arrived, self._starts, self._option,
+                             self._choosing, what, invalid, ignored, self._duration,
+                             self._return, self._option_scratch, c.max_steps, c.gamma,
+                             (self._mon[0], self._mon[2], self._mon[1]), mode, c.gamma,
+                             self._capacity, blocked, *pool.lists[:-1])
+            self._ignored = ignored
+        else:
+            move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t, c.move,
+                      c.mask, self._starts, what, invalid, self._capacity, blocked)
+            pool_advance(what, self.positions, mode, c.gamma, *pool.lists[:-1], *self._mon)
+        self._invalid, self._blocked = invalid, blocked
+        mask = np.empty((N, c.mask_size), dtype=np.int8)
+        rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
+        self._pool_finish(what, mask, rewards, terminated, truncated)
+        return (self._pool_obs(mask), rewards, terminated, truncated, self._pool_info())
+
+    def _pool_info(self) -> dict[str, Any]:
+        info = {
+            "spec": self._pool.slot_of.copy(),
+            "success": self._success.copy(),
+            "violation": self._failed.copy(),
+            "invalid_move": self._invalid,
+            "blocked": self._blocked,
+            "step": self.t.copy(),
+        }
+        if self.core.options:
+            info.update(duration=self._duration.copy(), choosing=self._choosing.copy(),
+                        ignored=self._ignored, option=self._option.copy())
+        for k in list(info):
+            info["_" + k] = self._all
+        return info
+
     # -- reset / step --------------------------------------------------------------------------
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
@@ -497,6 +746,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             if s is not None and rows[i]:
                 self._keys[i] = draw_key(seeding.np_random(s)[0])
                 self._episodes[i] = 0
+        if self._pooled:
+            return self._pool_reset(rows, seeds, start, seed is not None)
         which = np.flatnonzero(rows)
         if which.size:
             self.positions[which] = self.core.sample_starts(self._keys[which],
@@ -550,6 +801,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             raise InvalidActionError(
                 f"actions must be an int array of shape ({N}, {A}) (one action per env and "
                 f"agent {list(self.agent_ids)}), got {a.dtype} {a.shape}")
+        if self._pooled:
+            return self._pool_step(a)
         c, mon, what = self.core, self.monitor, self._what
         invalid, blocked = np.empty((N, A), dtype=bool), np.empty((N, A), dtype=bool)
         if c.options:
@@ -624,17 +877,20 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                 or not 0 <= i < self.num_envs:
             raise HLTLError(f"frame(i): i must be an int from 0 to {self.num_envs - 1}, got "
                             f"{type(i).__name__} {i!r:.60}")
-        mon, c = self.monitor, self.core
-        events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.event[i] == 1)) + \
-            tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.event[i] == 2))
+        mon, c, j = self.monitor, self.core, i
+        if self._pooled:  # the row's slot: its spec, and the row's place in its monitor
+            slot = self._pool.slots[int(self._pool.slot_of[i])]
+            mon, c, j = slot.monitor, slot.core, int(self._pool.local_of[i])
+        events = tuple((c.node_ids[k], "done") for k in np.flatnonzero(mon.event[j] == 1)) + \
+            tuple((c.node_ids[k], "failed") for k in np.flatnonzero(mon.event[j] == 2))
         return Frame(world=c.world, spec=c.spec, agent_ids=c.agent_ids,
                      positions=tuple(self.positions[i].tolist()), node_ids=c.node_ids,
-                     node_state=tuple(mon.state[i].tolist()),
-                     node_status=tuple(mon.status[i].tolist()),
-                     node_distance=tuple(mon.distance[i].tolist()),
-                     node_progress=tuple(mon.progress[i].tolist()), events=events,
+                     node_state=tuple(mon.state[j].tolist()),
+                     node_status=tuple(mon.status[j].tolist()),
+                     node_distance=tuple(mon.distance[j].tolist()),
+                     node_progress=tuple(mon.progress[j].tolist()), events=events,
                      t=int(self.t[i]), max_steps=c.max_steps, reward=float("nan"),
-                     success=bool(mon.success[i]), violation=bool(mon.failed[i]))
+                     success=bool(mon.success[j]), violation=bool(mon.failed[j]))
 
     def render(self):
         if self.render_mode is None:

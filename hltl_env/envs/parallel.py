@@ -19,14 +19,16 @@ from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from hltl_env.envs.core import (
     DEFAULT_MAX_STEPS,
-    Episode,
+    RESET_OPTIONS_SPEC,
     MarketCore,
+    SpecEpisodes,
     StartStream,
     check_options,
     check_positive_int,
     check_seed,
     reject_unknown,
 )
+from hltl_env.envs.graph import graph_spaces
 from hltl_env.envs.market import ENV_ARGUMENTS, EpisodeViews, _core
 from hltl_env.envs.render import (
     RENDER_MODES,
@@ -82,6 +84,12 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     ``state()`` is the global vector (every robot in ``possible_agents`` order), as
     ``state_space`` describes.
 
+    ``observation_mode="graph"``: per agent the joint env's graph arrays (``nodes``,
+    ``node_mask``, ``parent``, ``robots``; see ``HLTLMarketEnv``), its own ``action_mask``
+    (n,) and ``agent``, its one-hot (A,) int8. ``spec=`` a ``SpecSource``: a new spec at every
+    reset, as in ``HLTLMarketEnv`` (``infos[agent]["spec"]`` names it; ``possible_agents``
+    is the source's team).
+
     ## Rewards, Starting State, Episode End
 
     As ``HLTLMarketEnv``: the monitor's reward (``progress``, ``potential`` or ``sparse``) for
@@ -96,7 +104,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
     action_mode="neighbor", start=None, render_mode=None, renderer=None,
-    semantics="activation", max_cycles=None)``; see ``HLTLMarketEnv``. ``max_cycles`` is
+    semantics="activation", max_cycles=None, observation_mode="flat")``; see
+    ``HLTLMarketEnv``. ``max_cycles`` is
     PettingZoo's name for ``max_steps`` (give one of them); the same checks apply, and
     ``step`` takes a dict ``{agent: action}`` (anything else is an ``HLTLError``).
 
@@ -123,7 +132,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
                  core: MarketCore | None = None, semantics: str = "activation",
-                 max_cycles: int | None = None, **unknown: Any):
+                 max_cycles: int | None = None, observation_mode: str = "flat",
+                 **unknown: Any):
         reject_unknown(type(self).__name__, unknown, ("max_cycles", *ENV_ARGUMENTS))
         if max_cycles is not None:
             max_cycles = check_positive_int("max_cycles", max_cycles)
@@ -137,27 +147,38 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
-                              semantics)
+                              semantics, observation_mode)
         if core is not None and max_cycles is not None and c.max_steps != max_cycles:
             c = copy.copy(c)
             c.max_steps = max_cycles
             self.core = c
         self.hltl_spec, self.world = c.spec, c.world
+        self.spec_source = c.source
         self.possible_agents = list(c.agent_ids)
         self.agents: list[str] = []
         # one space object per agent, the same on every call (PettingZoo's tests rely on it)
-        self.observation_spaces = {a: spaces.Dict({
-            "observation": spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32),
-            "action_mask": spaces.Box(0, 1, (c.num_actions,), dtype=np.int8)})
-            for a in self.possible_agents}
+        self.observation_spaces = {a: spaces.Dict(self._agent_spaces(c))
+                                   for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(c.num_actions) for a in self.possible_agents}
         self.state_space = spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32)
         self._human = render_mode == "human"
-        self._episode = Episode(c)
+        self._episodes = SpecEpisodes(c)
+        self._episode = self._episodes.of(c) if c.source is None else None
         self._starts = StartStream(c)
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._np_random: np.random.Generator | None = None
         self._started = False
+
+    @staticmethod
+    def _agent_spaces(c: MarketCore) -> dict[str, spaces.Space]:
+        if not c.graph_mode:
+            return {"observation": spaces.Box(0.0, 1.0, (c.obs_size,), dtype=np.float32),
+                    "action_mask": spaces.Box(0, 1, (c.num_actions,), dtype=np.int8)}
+        out = graph_spaces(c.max_nodes, c.num_agents, len(c.world.region_names),
+                           c.num_actions, c.options)
+        out["action_mask"] = spaces.Box(0, 1, (c.num_actions,), dtype=np.int8)
+        out["agent"] = spaces.Box(0, 1, (c.num_agents,), dtype=np.int8)
+        return out
 
     def observation_space(self, agent: str) -> spaces.Dict:
         return self.observation_spaces[agent]
@@ -176,7 +197,9 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         if self.core.max_steps != value:
             self.core = copy.copy(self.core)
             self.core.max_steps = value
-            self._episode = Episode(self.core)
+            self.core._cores = type(self.core._cores)()  # (per-spec cores copy max_steps)
+            self._episodes = SpecEpisodes(self.core)
+            self._episode = self._episodes.of(self.core) if self.core.source is None else None
             self._starts = StartStream(self.core)
             self._started = False
             self.agents = []
@@ -189,9 +212,12 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
         seed = check_seed(seed)
-        start = self.core.start_option(check_options(options))
+        options = check_options(options, RESET_OPTIONS_SPEC)
+        start = self.core.start_option(options)
         if seed is not None or self._np_random is None:
             self._np_random, _ = seeding.np_random(seed)
+        self._episode = self._episodes.draw(self._np_random, options.get("spec"))
+        self.hltl_spec = self._episode.core.spec
         self._episode.reset(self._starts.next(self._np_random, seed is not None, start))
         self.agents = list(self.possible_agents)
         self._started = True
@@ -237,6 +263,17 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     def _observations(self) -> dict[str, dict[str, np.ndarray]]:
         ep, c = self._episode, self.core
+        if c.graph_mode:
+            joint = ep.graph_obs()
+            out = {}
+            for i, (a, p, ch) in enumerate(zip(self.possible_agents, ep.positions, ep.choosing,
+                                               strict=True)):
+                own = {k: v.copy() for k, v in joint.items()}
+                own["action_mask"] = (c.mask[p] if ch else c.busy).copy()
+                own["agent"] = np.zeros(c.num_agents, dtype=np.int8)
+                own["agent"][i] = 1
+                out[a] = own
+            return out
         g = ep.global_obs()
         mask, busy, idx = c.mask, c.busy, c.agent_index  # (busy: an option runs on)
         return {a: {"observation": g[idx[i]], "action_mask": (mask[p] if ch else busy).copy()}
@@ -245,6 +282,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     def _infos(self, info: dict[str, Any]) -> dict[str, dict[str, Any]]:
         infos, ep = {}, self._episode
+        if self.spec_source is not None:
+            info["spec"] = ep.spec_name
         for agent, invalid, blocked in zip(self.possible_agents, ep.invalid,  # noqa: B905
                                            ep.blocked):
             infos[agent] = own = info.copy()  # (dict.copy beats {**info, ...} twofold)
