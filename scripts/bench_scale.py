@@ -8,11 +8,18 @@ monitor's per-row arrays and one step's observation, mask and info), and the fas
 runtime (``--planner-budget`` seconds per cell, 60 by default; a cell over budget says so, the
 planner returns a clear budget message instead of hanging). Every cell runs: the compiled
 monitor reads letters of any number of atoms. Env timings are the best of ``--rounds`` (the
-machine may be busy); planner timings are one run, wall clock.
+machine may be busy); the vector env's are CPU time (``time.process_time``), the single env's
+and the planner's wall clock.
+
+``--baseline REV`` compares the vector env with the code of git revision REV in the same run:
+REV is exported (``git archive``) to a temporary directory (or REV names a directory holding
+another checkout), and two worker processes, one on this checkout and one on REV, time the
+same cells, their rounds alternating, so that both see the same load; the table then has both
+rates and the speed-up.
 
     python scripts/bench_scale.py [--robots 3 10 30 100] [--leaves 6 30 90 300]
                                   [--num-envs 1024] [--no-planner] [--csv out.csv]
-                                  [--plot docs/scale.png]
+                                  [--plot docs/scale.png] [--baseline HEAD]
 """
 
 from __future__ import annotations
@@ -24,8 +31,13 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
 
 import argparse  # noqa: E402
 import csv  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
@@ -37,7 +49,8 @@ from hltl_env.planning.generate import generate  # noqa: E402
 
 COLUMNS = ("robots", "leaves", "nodes", "atoms", "single_steps_s", "vector_steps_s",
            "vector_robot_steps_s", "us_per_env_step", "bytes_per_sub_env", "planner_s",
-           "planner_ok")
+           "planner_ok", "baseline_vector_steps_s")
+ROOT = Path(__file__).absolute().parent.parent  # the checkout this script is in
 
 
 def _best_rate(run, rounds: int) -> float:
@@ -71,34 +84,105 @@ def bench_single(core: MarketCore, seconds: float, rounds: int) -> float:
     return _best_rate(run, rounds)
 
 
-def bench_vector(core: MarketCore, N: int, seconds: float, rounds: int):
-    """(env-steps/s, bytes per sub-env)."""
-    vec = HLTLMarketVectorEnv(num_envs=N, core=core)
-    vec.reset(seed=0)
-    rng = np.random.default_rng(0)
-    actions = rng.integers(0, core.num_actions, (16, N, core.num_agents))
-    out = None
-    for j in range(5):
-        out = vec.step(actions[j % 16])
+class VectorBench:
+    """The vector env of one cell, timed a round at a time: ``round()`` -> env-steps per CPU
+    second (``process_time``: other jobs on the machine count less than in wall time)."""
 
-    def run():
-        steps, t0 = 0, time.perf_counter()
+    def __init__(self, core: MarketCore, N: int, seconds: float):
+        self.vec = vec = HLTLMarketVectorEnv(num_envs=N, core=core)
+        self.N, self.seconds = N, seconds
+        vec.reset(seed=0)
+        rng = np.random.default_rng(0)
+        self.actions = rng.integers(0, core.num_actions, (16, N, core.num_agents))
+        for j in range(5):
+            self.out = vec.step(self.actions[j % 16])
+        self.round()  # warm up
+
+    def round(self) -> float:
+        vec, actions = self.vec, self.actions
+        steps, t0 = 0, time.process_time()
         while True:
             for j in range(4):
                 vec.step(actions[(steps + j) % 16])
             steps += 4
-            dt = time.perf_counter() - t0
-            if dt >= seconds:
-                return steps * N, dt
+            dt = time.process_time() - t0
+            if dt >= self.seconds:
+                return steps * self.N / dt
 
-    rate = _best_rate(run, rounds)
-    # per sub-env: the monitor's rows, the env's own rows, one step's outputs
-    m = vec.monitor
-    per_row = sum(a.nbytes for a in m.rows) + vec.positions.nbytes + vec.t.nbytes
-    obs, rewards, term, trunc, info = out
-    per_row += sum(np.asarray(x).nbytes for x in (*obs.values(), rewards, term, trunc))
-    per_row += sum(v.nbytes for k, v in info.items() if not k.startswith("_"))
-    return rate, per_row / N
+    def bytes_per_sub_env(self) -> float:
+        """The monitor's rows, the env's own rows, one step's outputs."""
+        vec, m = self.vec, self.vec.monitor
+        per_row = sum(a.nbytes for a in m.rows) + vec.positions.nbytes + vec.t.nbytes
+        obs, rewards, term, trunc, info = self.out
+        per_row += sum(np.asarray(x).nbytes for x in (*obs.values(), rewards, term, trunc))
+        per_row += sum(v.nbytes for k, v in info.items() if not k.startswith("_"))
+        return per_row / self.N
+
+
+def bench_vector(core: MarketCore, N: int, seconds: float, rounds: int):
+    """(env-steps/s, bytes per sub-env)."""
+    bench = VectorBench(core, N, seconds)
+    return max(bench.round() for _ in range(rounds)), bench.bytes_per_sub_env()
+
+
+def serve() -> None:
+    """Worker mode (``--serve``): JSON lines on stdin, one answer line each on stdout.
+    ``{"cell": [robots, leaves, map, N, seconds]}`` builds the cell's vector env;
+    ``{"round": true}`` times one round of it."""
+    bench = None
+    for line in sys.stdin:
+        msg = json.loads(line)
+        if "cell" in msg:
+            r, leaves, world, N, seconds = msg["cell"]
+            core = MarketCore(generate(r, leaves, seed=0, map=world), map=world)
+            bench = VectorBench(core, N, seconds)
+            answer = {"ok": True}
+        else:
+            answer = {"rate": bench.round()}
+        print(json.dumps(answer), flush=True)
+
+
+class Worker:
+    """A ``--serve`` process on the code under ``root`` (its ``hltl_env`` first on the path)."""
+
+    def __init__(self, root: Path):
+        env = dict(os.environ, PYTHONPATH=str(root))
+        self.proc = subprocess.Popen([sys.executable, str(Path(__file__).absolute()), "--serve"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                     env=env, cwd=str(root))
+
+    def ask(self, msg: dict) -> dict:
+        self.proc.stdin.write(json.dumps(msg) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"bench worker exited with {self.proc.wait()}")
+        return json.loads(line)
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def export_revision(rev: str, into: str) -> Path:
+    """``git archive`` of ``rev`` of this repository, unpacked under ``into``."""
+    out = Path(into) / "baseline"
+    out.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                             capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(out)], input=archive, check=True)
+    return out
+
+
+def compare_vector(workers: dict[str, Worker], cell: list, rounds: int) -> dict[str, float]:
+    """Best rate per worker on ``cell``, the workers' rounds alternating."""
+    for w in workers.values():
+        w.ask({"cell": cell})
+    best = dict.fromkeys(workers, 0.0)
+    for _ in range(rounds):
+        for name, w in workers.items():
+            best[name] = max(best[name], w.ask({"round": True})["rate"])
+    return best
 
 
 def bench_planner(spec: dict, world_name: str, budget: float) -> tuple[float, str]:
@@ -128,44 +212,74 @@ def main() -> None:
                     help="seconds the fast planner may take per cell (default 60)")
     ap.add_argument("--csv", help="write the rows here")
     ap.add_argument("--plot", help="write a log-log plot (cost per env-step) here")
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also time the vector env of git revision REV, rounds alternating")
+    ap.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     warnings.simplefilter("ignore", SpecWarning)
+    if args.serve:
+        serve()
+        return
 
     rows = []
     console = Console()
+    tmp = tempfile.TemporaryDirectory() if args.baseline else None
+    workers: dict[str, Worker] = {}
+    if args.baseline:
+        given = Path(args.baseline)
+        base = given if given.is_dir() else export_revision(args.baseline, tmp.name)
+        workers = {"now": Worker(ROOT), "baseline": Worker(base)}
     for r in args.robots:
         for leaves in args.leaves:
             spec = generate(r, leaves, seed=0, map=args.map)
             core = MarketCore(spec, map=args.map)
             single = float("nan") if args.no_single else bench_single(core, args.seconds,
                                                                      args.rounds)
-            vec, mem = bench_vector(core, args.num_envs, args.seconds, args.rounds)
+            base_rate = float("nan")
+            if workers:
+                _, mem = bench_vector(core, args.num_envs, 0.05, 1)
+                best = compare_vector(workers, [r, leaves, args.map, args.num_envs,
+                                                args.seconds], args.rounds)
+                vec, base_rate = best["now"], best["baseline"]
+            else:
+                vec, mem = bench_vector(core, args.num_envs, args.seconds, args.rounds)
             row = dict(robots=r, leaves=leaves, nodes=core.num_tree_nodes,
                        atoms=len(core.compiled.atoms), single_steps_s=single,
                        vector_steps_s=vec, vector_robot_steps_s=vec * r,
                        us_per_env_step=1e6 / vec, bytes_per_sub_env=mem,
-                       planner_s=float("nan"), planner_ok="-")
+                       planner_s=float("nan"), planner_ok="-",
+                       baseline_vector_steps_s=base_rate)
             if not args.no_planner:
                 row["planner_s"], row["planner_ok"] = bench_planner(spec, args.map,
                                                                     args.planner_budget)
             rows.append(row)
             console.log(f"{r} robots x {leaves} leaves: {row['nodes']} nodes, "
-                        f"{row['atoms']} atoms, vector {vec / 1e6:.2f} M env-steps/s")
+                        f"{row['atoms']} atoms, vector {vec / 1e6:.2f} M env-steps/s"
+                        + (f" (baseline {base_rate / 1e6:.2f} M)" if workers else ""))
+    for w in workers.values():
+        w.close()
+    if tmp is not None:
+        tmp.cleanup()
 
     table = Table(title=f"generated specs on {args.map}: env-steps/s on one core (vector env "
                         f"N={args.num_envs}, random actions, best of {args.rounds})")
-    for name in ("robots", "leaves", "nodes", "atoms", "single env-steps/s",
-                 "vector env-steps/s", "vector robot-steps/s", "us / env-step (vector)",
-                 "KB / sub-env", "fast planner s"):
+    names = ["robots", "leaves", "nodes", "atoms", "single env-steps/s", "vector env-steps/s",
+             "vector robot-steps/s", "us / env-step (vector)", "KB / sub-env", "fast planner s"]
+    if workers:
+        names[6:6] = [f"vector at {args.baseline}", "speed-up"]
+    for name in names:
         table.add_column(name, justify="right")
 
     def fmt(x, spec):
         return "-" if x != x else format(x, spec)
 
     for row in rows:
+        versus = [fmt(row["baseline_vector_steps_s"], ",.0f"),
+                  fmt(row["vector_steps_s"] / row["baseline_vector_steps_s"], ".2f") + "x"
+                  ] if workers else []
         table.add_row(str(row["robots"]), str(row["leaves"]), str(row["nodes"]),
                       str(row["atoms"]), fmt(row["single_steps_s"], ",.0f"),
-                      fmt(row["vector_steps_s"], ",.0f"),
+                      fmt(row["vector_steps_s"], ",.0f"), *versus,
                       fmt(row["vector_robot_steps_s"], ",.0f"),
                       fmt(row["us_per_env_step"], ".3f"),
                       fmt(row["bytes_per_sub_env"] / 1024, ".1f"),

@@ -10,11 +10,18 @@ primitive steps (a move, then ``advance_rows``) until every row's option step is
 one compiled call, since a row may need dozens of them and each Python-level call of the
 monitor costs more than a quiet row's work.
 
+Moves under node capacities follow ``world.occupancy``'s rule: on a map whose every node has
+capacity 1 (the grid) by ``unit_moves``, a formulation of the rule for that case without
+branches on the robots' outcomes (the same results, tested against ``resolve_moves``); on
+other maps by ``_clash`` and ``_settle``.
+
 Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
 ``(active, done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
 """
 
 from __future__ import annotations
+
+import sys
 
 import numpy as np
 from numba import njit
@@ -24,6 +31,8 @@ from hltl_env.world.occupancy import resolve_into
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_LOW = np.int64(0xFFFFFFFF)  # the robot half of ``unit_moves``' tags
+_LITTLE_ENDIAN = sys.byteorder == "little"  # (``finish_rows`` packs mask bytes into words)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -137,6 +146,104 @@ def _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link
         positions[i, a], blocked[i, a] = want[a], bl[a]
 
 
+@njit(cache=True, nogil=True)
+def unit_moves(rows, m, positions, via, move, mask, invalid, capacity,
+               blocked):  # pragma: no cover - compiled
+    """Rows ``rows[:m]`` move along ``via`` (actions or options; ``invalid`` flags the
+    actions ``mask`` forbids, None: not checked) as ``world.occupancy.resolve_moves`` lets
+    them when every node has capacity 1 (a grid; ``blocked``), in four passes over a row's
+    robots without branches on their outcomes, and a walk for the few robots that follow a
+    robot that moves too. With 30 robots nearly every row has two robots wanting one node, so
+    ``_clash`` and ``_settle`` ran for nearly every row: 0.50 us a row, this 0.25 (the
+    linked lists they build, and their branches, cost more than the rule's work), bit for
+    bit the same (``resolve_into`` decides the rows where two robots share a node, a state no
+    env reaches).
+
+    The rule with capacity 1: a robot ends where it is when it stays, swaps, or another
+    mover that does not swap and has a lower index wants its node too (it is not the node's
+    *lead*). A lead moves unless the robot on its node ends there: the lead onto a node whose
+    robot is no lead is blocked; onto an empty node it moves; onto a lead's node it does as
+    that lead does (leads follow each other in chains, each lead followed by at most one, or
+    rotate in a cycle, which moves). ``occ`` (the robot on a node) and ``first`` (the node's
+    lead) hold ``g << 32 | robot``, valid where the high half is ``g``, new for every row:
+    no array is cleared between rows.
+    """
+    M = move.shape[0]
+    A = positions.shape[1]
+    want, cur, nxt = np.empty(A, np.int64), np.empty(A, np.int64), np.empty(A, np.int64)
+    deps, link, stack = np.empty(A, np.int64), np.empty(A, np.int64), np.empty(A, np.int64)
+    bl, lead, dep = np.empty(A, np.bool_), np.empty(A, np.bool_), np.empty(A, np.bool_)
+    occ, first, goes = np.zeros(M, np.int64), np.zeros(M, np.int64), np.zeros(M, np.int64)
+    head, hold = np.empty(M, np.int64), np.empty(M, np.int64)
+    for r in range(m):
+        i = rows[r]
+        g = np.int64(r + 1)
+        tag = g << 32
+        shared = False
+        for a in range(A):
+            p = positions[i, a]
+            act = via[i, a]
+            if invalid is not None:
+                invalid[i, a] = mask[p, act] == 0
+            w = move[p, act]
+            cur[a], want[a] = p, w
+            shared |= (occ[p] >> 32) == g
+            occ[p] = tag | a
+            goes[p] = w  # where the robot on p wants to go
+        if shared:
+            resolve_into(cur, want, capacity, want, bl, head, hold, link, stack)
+            for a in range(A):
+                positions[i, a], blocked[i, a] = want[a], bl[a]
+            continue
+        for a in range(A):  # swaps, and each node's lead
+            p, w = cur[a], want[a]
+            o = occ[w]
+            there = (o >> 32) == g
+            j = (o & _LOW) * there
+            swap = there & (goes[w] == p)
+            f = first[w]
+            ld = (p != w) & (not swap) & ((f >> 32) != g)
+            first[w] = f + ld * ((tag | a) - f)
+            lead[a] = ld
+            nxt[a] = j - (not there)  # the robot on the wanted node, -1: none
+        n = 0
+        for a in range(A):  # who ends where it is, and the leads onto a lead's node
+            j = nxt[a]
+            occupied = j >= 0
+            jl = lead[j * occupied]
+            ld = lead[a]
+            d = ld & occupied & jl
+            dep[a] = d
+            bl[a] = (not ld) | (occupied & (not jl))
+            deps[n] = a
+            n += d
+        for k in range(n):  # follow a chain to its end (or round its cycle), then set it
+            a = deps[k]
+            if not dep[a]:
+                continue
+            x = nxt[a]
+            while dep[x] and x != a:
+                x = nxt[x]
+            stays = bl[x] and x != a
+            x = a
+            while dep[x]:
+                dep[x] = False
+                bl[x] = stays
+                x = nxt[x]
+        for a in range(A):
+            p, w, b = cur[a], want[a], bl[a]
+            positions[i, a] = w + b * (p - w)
+            blocked[i, a] = b & (p != w)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _unit_capacity(capacity):  # pragma: no cover - compiled
+    """Every node has capacity 1 (``unit_moves`` applies); False for None (unlimited)."""
+    if capacity is None:
+        return False
+    return capacity.shape[0] > 0 and np.all(capacity == 1)
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _first_bad_action(actions, n):  # pragma: no cover - compiled
     """The flat index of the first action outside ``Discrete(n)``, or -1."""
@@ -169,6 +276,8 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
                                   np.empty(A, np.int64), np.empty(A, np.int64))
     bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
     owner = np.full(M, -1, np.int64)
+    unit = _unit_capacity(capacity)
+    live, m = np.empty(N if unit else 0, np.int64), 0  # with unit capacity: rows to move
     for i in range(N):
         if done[i]:
             episodes[i] += 1
@@ -184,6 +293,10 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
                     invalid[i, a] = mask[p, act] == 0
                     positions[i, a], blocked[i, a] = move[p, act], False
                 continue
+            if unit:
+                live[m] = i
+                m += 1
+                continue
             for a in range(A):
                 p, act = positions[i, a], actions[i, a]
                 invalid[i, a] = mask[p, act] == 0
@@ -194,6 +307,8 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
             else:
                 for a in range(A):
                     positions[i, a], blocked[i, a] = want[a], False
+    if m:
+        unit_moves(live, m, positions, actions, move, mask, invalid, capacity, blocked)
     return -1
 
 
@@ -248,9 +363,16 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                                   np.empty(A, np.int64), np.empty(A, np.int64))
     bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
     owner = np.full(M, -1, np.int64)
+    unit = _unit_capacity(capacity)
     first = True
     while m or first:
-        for j in range(m):
+        if unit:
+            for j in range(m):
+                t[live[j]] += 1
+                duration[live[j]] += 1
+            if m:
+                unit_moves(live, m, positions, option, move, mask, None, capacity, blocked)
+        for j in range(m if not unit else 0):
             i = live[j]
             t[i] += 1
             duration[i] += 1
@@ -312,11 +434,24 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
     statuses and progress only at a reset or when a node changes (the row is not ``quiet``;
     in option mode the row's last sub-step is its only loud one), so only those rows rewrite
     their node block, the bulk of the row.
+
+    With at most 8 actions the masks are written 8 bytes at a time (``action_mask`` is one
+    C-contiguous stream of every robot's mask row, in order; a byte at a time cost most of
+    the pass): ``words`` packs each map node's mask row into a little-endian word.
     """
     status, progress, mon_reward, mon_terminated, quiet = monitor
     N, A = positions.shape
     K, n = status.shape[1], mask.shape[1]
     inv_max_steps = 1.0 / max_steps
+    packed = n <= 8 and _LITTLE_ENDIAN
+    words = np.zeros(mask.shape[0] if packed else 0, np.uint64)
+    for p in range(words.shape[0]):
+        for j in range(n):
+            words[p] |= np.uint64(np.uint8(mask[p, j])) << np.uint64(8 * j)
+    flat = action_mask.reshape(-1)
+    size = flat.shape[0] - flat.shape[0] % 8 if packed else 0
+    stream = flat[:size].view(np.uint64)
+    acc, fill, done_words = np.uint64(0), 0, 0  # the word being filled, its bytes, words
     for i in range(N):
         if what is not None:
             if what[i] == RESET:
@@ -331,6 +466,16 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
             p = positions[i, a]
             obs[i, 2 * a] = xy[p, 0]
             obs[i, 2 * a + 1] = xy[p, 1]
+            if packed:
+                w = words[p] if choosing is None or choosing[i, a] else np.uint64(1)
+                acc |= w << np.uint64(8 * fill)
+                fill += n
+                if fill >= 8:
+                    stream[done_words] = acc
+                    done_words += 1
+                    fill -= 8
+                    acc = w >> np.uint64(8 * (n - fill)) if fill else np.uint64(0)
+                continue
             if choosing is not None and not choosing[i, a]:
                 action_mask[i, a * n] = 1
                 for j in range(1, n):
@@ -347,3 +492,5 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
                 obs[i, base + 4 * k + 2] = np.float32(s == 2)
                 obs[i, base + 4 * k + 3] = progress[i, k]
         obs[i, base + 4 * K] = min(t[i] * inv_max_steps, 1.0)
+    for b in range(fill if packed else 0):  # the bytes after the last whole word
+        flat[8 * done_words + b] = np.int8((acc >> np.uint64(8 * b)) & np.uint64(0xFF))

@@ -10,6 +10,8 @@ import numpy as np
 from hltl_env.errors import HLTLError, SpecError
 from hltl_env.spec.kernel import (
     ACTIVITY_FIELDS,
+    LEG_AGENT,
+    LEG_INT32_BLOCKS,
     RESET,
     ROW_ARRAYS,
     SKIP,
@@ -106,6 +108,9 @@ class BatchMonitor:
                                 f"{c.semantics!r}")
         if c.agent_bits is None:
             raise HLTLError("BatchMonitor needs a map")
+        if c.agent_bits.shape[0] > LEG_AGENT + 1:
+            raise HLTLError(f"BatchMonitor allows at most {LEG_AGENT + 1} agents, the spec has "
+                            f"{c.agent_bits.shape[0]}")
         self.compiled, self.spec, self.node_ids = c, c.spec, c.node_ids
         self.semantics = c.semantics
         self.num_envs, self.gamma = num_envs, float(gamma)
@@ -208,9 +213,9 @@ class BatchMonitor:
         # per row: its travelling leaves, one leg per agent (``kernel.ROW_ARRAYS``); the sum
         # of the remaining fractions now, of the nodes that do not travel, and after letter 0;
         # the potential now
-        self.leg_at = np.zeros((num_envs, P), dtype=np.int32)
-        self.leg_agent = np.zeros((num_envs, P), dtype=np.int32)
-        self.leg_end = np.zeros((num_envs, P), dtype=bool)
+        blocks = len(tables["rho"]) // max(M, 1)
+        self.leg = np.zeros((num_envs, P), dtype=np.int32 if blocks < LEG_INT32_BLOCKS
+                            else np.int64)  # packed: ``kernel.LEG_SHIFT``
         self.legs = np.zeros(num_envs, dtype=np.int64)
         self.remaining = np.zeros(num_envs)
         self.base = np.zeros(num_envs)

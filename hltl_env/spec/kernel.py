@@ -25,12 +25,16 @@ nodes that do not travel in node order (``base``), then the travelling leaves in
 Both change only with the automata, so after a reset or a letter that changed them the row
 gets ``base`` and its *legs*: per travelling leaf and agent, where in ``rho`` its fraction
 lies; a quiet row then pays one table read per leg and one addition per leaf (the fractions
-are tabulated, with no division), a cost that grows with the travelling leaves alone.
+are tabulated, with no division), a cost that grows with the travelling leaves alone. A leg is
+one packed word (``LEG_SHIFT``), and the sums are made after the rows' letters, two rows at
+a time: a sum is a chain of additions, each waiting for the last, so two independent chains
+run in the time of one (the same additions in the same order: the same bits).
 
-A letter (the atoms true at the agents' positions) is V int64 words, V = ceil(atoms / 64);
-the first word is kept in a register, so a spec of at most 64 atoms costs what it did when a
-letter was one int64. A node reads its own letter (its local bits) from ``letters``, only
-from the agents that set them.
+A letter (the atoms true at the agents' positions) is V int64 words, V = ceil(atoms / 64),
+each ORed in a register over the agents, so a spec of at most 64 atoms costs what it did when
+a letter was one int64 (and the second word of a 78-atom spec no longer waits on memory).
+A node reads its own letter (its local bits) from ``letters``, only from the agents that set
+them.
 
 The whole row is one loop body on purpose: numba calls (even ``inline="always"``) that take the
 arrays cost several times the work of a quiet row.
@@ -45,15 +49,21 @@ from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 PROGRESS, POTENTIAL, SPARSE = 0, 1, 2
 PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3  # as hltl_env.spec.monitor
 SKIP, STEP, RESET = 0, 1, 2  # what advance_rows does with a row
+# a leg packs its block of ``rho`` (M values from ``block * M``; from bit LEG_SHIFT), its agent
+# (bits 1 to LEG_SHIFT - 1) and whether it is its leaf's last (bit 0): one load a leg instead of
+# three, in int32 while the blocks number under 2**10 (``LEG_INT32_BLOCKS``), else int64
+LEG_SHIFT = 21
+LEG_AGENT = (1 << (LEG_SHIFT - 1)) - 1  # so at most 2**20 agents
+LEG_INT32_BLOCKS = 1 << (31 - LEG_SHIFT)
 
 # per-episode arrays, in the order of the ``rows`` tuple: (N, K) per node, (N, W) bitmasks over
 # the K nodes in walk order (W = ceil(K / 64) words), then (N,) per row, except ``atoms``: the
 # last letter, (N, V) words (V = ceil(atoms / 64); a letter of any width)
 ROW_ARRAYS = ("state", "status", "frozen", "distance", "reset_distance", "progress", "event",
-              "pending", "moved", "leg_at", "leg_agent", "leg_end",
+              "pending", "moved", "leg",
               "remaining", "base", "start_remaining", "phi", "reward", "atoms", "quiet",
               "terminated", "success", "failed", "t", "legs")
-# ``leg_*`` (N, P), P the (travelling leaf, agent) pairs a row can have: the row's travelling
+# ``leg`` (N, P), P the (travelling leaf, agent) pairs a row can have: the row's travelling
 # leaves in walk order, one entry per agent (see ``advance_rows``), ``legs`` (N,) of them used
 # the rows after a reset, by letter 0: its atoms ((C, V) words), how many are used, then the
 # arrays a reset sets
@@ -94,9 +104,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     ``starts`` (see ``START_CACHE``) keeps the rows that resets from the first few letters 0
     produced; a reset from one of those letters copies its row.
     """
-    (state, status, frozen, distance, reset_distance, progress, event, pending, moved, leg_at,
-     leg_agent, leg_end, remaining, base, start_remaining, phi, reward, atoms, quiet,
-     terminated, success, failed, t, legs) = rows
+    (state, status, frozen, distance, reset_distance, progress, event, pending, moved, leg,
+     remaining, base, start_remaining, phi, reward, atoms, quiet, terminated, success, failed,
+     t, legs) = rows
     (agent_bits, readers, walk_position, letters, order, child_ptr, child_idx, child_bit,
      parent, bit_in_parent, table, toff, width, accepting, aoff, dist_table, doff, num_states,
      initial_distance, root, activity, rho, foff, norm_ptr, norms, agent_ptr, agent) = tables
@@ -113,6 +123,9 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
     parents = np.zeros(W, dtype=np.int64)  # walk positions whose children's activity may change
     settled = np.zeros(K, dtype=np.int8)  # status of the topmost done or failed node above
+    tail = np.empty(N, dtype=np.int64)  # the rows that get a reward from the sums below
+    sums = np.empty(N)
+    nt = 0
     for i in range(N):
         op = what[i]
         if op == SKIP:
@@ -179,13 +192,13 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 t[i] += 1
                 # word 0 in a register, as when a letter was one int64 (no cost under 64 atoms)
                 g0 = 0
-                for v in range(1, V):
-                    g[v] = 0
                 for a in range(A):
-                    p = positions[i, a]
-                    g0 |= agent_bits[a, p, 0]
-                    for v in range(1, V):
-                        g[v] |= agent_bits[a, p, v]
+                    g0 |= agent_bits[a, positions[i, a], 0]
+                for v in range(1, V):  # (word by word: each an OR in a register)
+                    gv = 0
+                    for a in range(A):
+                        gv |= agent_bits[a, positions[i, a], v]
+                    g[v] = gv
                 if quiet[i] and g0 == atoms[i, 0]:
                     same = True
                     for v in range(1, V):
@@ -319,64 +332,50 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 for k in range(K):
                     reset_distance[i, k] = distance[i, k]
                     progress[i, k] = 1.0 if status[i, k] == 1 else 0.0
-        end = status[i, root]
-        s_now = 0.0  # the sum of the remaining fractions (``monitor.remaining``)
-        if shaped:
-            if first or changed:
-                # rho of the nodes that do not travel, in node order; the travelling leaves
-                for j in range(K - 1, -1, -1):  # top-down: the topmost frozen node decides
-                    k = order[j]
-                    up = parent[k]
-                    above = settled[up] if up >= 0 else 0
-                    sk = status[i, k]
-                    settled[k] = above if above != 0 else (sk if sk == 1 or sk == 2 else 0)
-                total = 0.0
-                for k in range(K):
-                    sk = status[i, k]
-                    if settled[k] == 1:
-                        total += 0.0
-                    elif settled[k] == 2 or sk == INACTIVE:
-                        total += 1.0
-                    elif foff[k] < 0:
-                        rd = np.float64(reset_distance[i, k])
-                        x = np.float64(distance[i, k]) / (rd if 0.0 < rd < np.inf else 1.0)
-                        total += x if x < 1.0 else 1.0
-                base[i] = total
-                # the legs: per travelling leaf in walk order, per agent the ``rho`` block of
-                # its norm and state (a pending leaf's distance is its state's), the last
-                # marked ``leg_end``
-                n = 0
-                for j in range(K):
-                    k = order[j]
-                    if settled[k] != 0 or status[i, k] != PENDING or foff[k] < 0:
-                        continue
+        if shaped and (first or changed):
+            # rho of the nodes that do not travel, in node order; the travelling leaves
+            for j in range(K - 1, -1, -1):  # top-down: the topmost frozen node decides
+                k = order[j]
+                up = parent[k]
+                above = settled[up] if up >= 0 else 0
+                sk = status[i, k]
+                settled[k] = above if above != 0 else (sk if sk == 1 or sk == 2 else 0)
+            total = 0.0
+            for k in range(K):
+                sk = status[i, k]
+                if settled[k] == 1:
+                    total += 0.0
+                elif settled[k] == 2 or sk == INACTIVE:
+                    total += 1.0
+                elif foff[k] < 0:
                     rd = np.float64(reset_distance[i, k])
-                    norm = rd if 0.0 < rd < np.inf else 1.0
-                    r = norm_ptr[k]
-                    while norms[r] != norm:  # (every norm a reset can give is listed)
-                        r += 1
-                    e0, e1 = agent_ptr[k], agent_ptr[k + 1]
-                    span = e1 - e0 if e1 > e0 else 1
-                    at = (foff[k] + ((r - norm_ptr[k]) * num_states[k] + state[i, k]) * span) * M
-                    for e in range(span):
-                        leg_at[i, n] = at + e * M
-                        leg_agent[i, n] = agent[e0 + e] if e1 > e0 else 0
-                        leg_end[i, n] = e == span - 1
-                        n += 1
-                legs[i] = n
-            s_now = base[i]
-            x = 0.0
-            for j in range(legs[i]):
-                v = rho[leg_at[i, j] + positions[i, leg_agent[i, j]]]
-                if v > x:
-                    x = v
-                if leg_end[i, j]:
-                    s_now += x
-                    x = 0.0
+                    x = np.float64(distance[i, k]) / (rd if 0.0 < rd < np.inf else 1.0)
+                    total += x if x < 1.0 else 1.0
+            base[i] = total
+            # the legs: per travelling leaf in walk order, per agent the ``rho`` block of
+            # its norm and state (a pending leaf's distance is its state's), the last
+            # marked (``leg``: where in ``rho``, the agent, the last one: ``LEG_SHIFT``)
+            n = 0
+            for j in range(K):
+                k = order[j]
+                if settled[k] != 0 or status[i, k] != PENDING or foff[k] < 0:
+                    continue
+                rd = np.float64(reset_distance[i, k])
+                norm = rd if 0.0 < rd < np.inf else 1.0
+                r = norm_ptr[k]
+                while norms[r] != norm:  # (every norm a reset can give is listed)
+                    r += 1
+                e0, e1 = agent_ptr[k], agent_ptr[k + 1]
+                span = e1 - e0 if e1 > e0 else 1
+                block = foff[k] + ((r - norm_ptr[k]) * num_states[k] + state[i, k]) * span
+                for e in range(span):
+                    who = agent[e0 + e] if e1 > e0 else 0
+                    leg[i, n] = ((block + e) << LEG_SHIFT) | (who << 1) | (e == span - 1)
+                    n += 1
+            legs[i] = n
+        tail[nt] = i  # its sum of remaining fractions and its reward: below
+        nt += 1
         if first:
-            reward[i] = 0.0
-            remaining[i] = start_remaining[i] = s_now
-            phi[i] = 0.0
             c = count[0]
             if walk and c < keys.shape[0]:  # remember this letter 0's row
                 count[0] = c + 1
@@ -389,6 +388,55 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
                 for w in range(W):
                     c_pending[c, w], c_moved[c, w] = pending[i, w], moved[i, w]
                 c_quiet[c] = quiet[i]
+    # the sums of the remaining fractions (``monitor.remaining``): ``base``, then per
+    # travelling leaf the largest of its legs, in walk order; two rows at once, as each sum is
+    # a chain of additions that waits for the last (the same additions, so the same bits)
+    if shaped:
+        r = 0
+        while r < nt:
+            i0 = tail[r]
+            i1 = tail[r + 1] if r + 1 < nt else i0
+            n0, n1 = legs[i0], legs[i1] if r + 1 < nt else 0
+            s0, s1 = base[i0], base[i1]
+            x0 = x1 = 0.0
+            for j in range(min(n0, n1)):
+                l0, l1 = leg[i0, j], leg[i1, j]
+                v0 = rho[(l0 >> LEG_SHIFT) * M + positions[i0, (l0 >> 1) & LEG_AGENT]]
+                v1 = rho[(l1 >> LEG_SHIFT) * M + positions[i1, (l1 >> 1) & LEG_AGENT]]
+                x0 = v0 if v0 > x0 else x0
+                x1 = v1 if v1 > x1 else x1
+                if l0 & 1:
+                    s0 += x0
+                    x0 = 0.0
+                if l1 & 1:
+                    s1 += x1
+                    x1 = 0.0
+            for j in range(min(n0, n1), n0):
+                l0 = leg[i0, j]
+                v0 = rho[(l0 >> LEG_SHIFT) * M + positions[i0, (l0 >> 1) & LEG_AGENT]]
+                x0 = v0 if v0 > x0 else x0
+                if l0 & 1:
+                    s0 += x0
+                    x0 = 0.0
+            for j in range(min(n0, n1), n1):
+                l1 = leg[i1, j]
+                v1 = rho[(l1 >> LEG_SHIFT) * M + positions[i1, (l1 >> 1) & LEG_AGENT]]
+                x1 = v1 if v1 > x1 else x1
+                if l1 & 1:
+                    s1 += x1
+                    x1 = 0.0
+            sums[r] = s0
+            if r + 1 < nt:
+                sums[r + 1] = s1
+            r += 2
+    for r in range(nt):
+        i = tail[r]
+        s_now = sums[r] if shaped else 0.0
+        end = status[i, root]
+        if what[i] == RESET:
+            reward[i] = 0.0
+            remaining[i] = start_remaining[i] = s_now
+            phi[i] = 0.0
             continue
         if mode == PROGRESS:
             terminal = 1.0 if end == 1 else (-1.0 if end == 2 else 0.0)
