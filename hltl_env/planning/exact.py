@@ -359,7 +359,7 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
     one robot gets past another; without the waits the abstraction's optimum often has no
     collision-free version), then the travel polish."""
     from hltl_env.planning.decompose import agent_of_atom, join, split
-    from hltl_env.planning.fast import polish
+    from hltl_env.planning.fast import plan_score, polish
     from hltl_env.planning.mapf import repair_with_waits
 
     parts = split(spec, world, agent_of_atom(spec))
@@ -375,19 +375,11 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
     if world.capacity.any():
         agents = spec.agent_ids
         whole = Model(spec, world, semantics)
-
-        def accepted(ps: list[list[int]]) -> bool:
-            s = whole.initial(whole.label([p[0] for p in ps]))
-            for t in range(1, len(ps[0])):
-                if whole.done(s) or whole.failed(s):
-                    break
-                s = whole.step(s, whole.label([p[t] for p in ps]))
-            return whole.done(s)
-
         fixed = repair_with_waits([joined[a] for a in agents], np.asarray(whole.agent_bits),
-                                  world, lambda: time.perf_counter() < deadline, accepted)
+                                  world, deadline,
+                                  lambda ps: plan_score(whole, ps, objective) is not None)
         if fixed is None:
             raise Budget("the exact plan has collisions and no collision-free version with the "
                          "same labels (waits allowed) was found within the budget", node=spec.root)
         joined = dict(zip(agents, fixed, strict=True))
-    return polish(spec, world, joined, parts, semantics, objective, deadline)
+    return polish(spec, world, joined, semantics, objective, deadline)

@@ -24,6 +24,7 @@ from hltl_env.world.occupancy import replay_blocked
 
 PLANNERS = ("fast", "exact")
 OBJECTIVES = ("makespan", "travel")
+VERIFY_SHARE = 0.05  # of the budget, kept for the final replay
 
 
 @dataclass
@@ -190,7 +191,9 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     static = diagnose_static(spec, world, start_nodes, semantics)
     if static is not None:
         raise static
-    hard = t0 + budget
+    # the searches stop a little early: the final replay through the monitor and the move
+    # rule (below) is part of the budget too
+    hard = t0 + budget * (1 - VERIFY_SHARE)
     used = planner
 
     def run(solve, until: float, **extra):
@@ -208,7 +211,7 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
 
     # the fast plan first: the answer of "fast", the incumbent (and the anytime answer) of
     # "exact"
-    result = attempt(fast.solve_spec, t0 + min(budget, improve), hard=hard)
+    result = attempt(fast.solve_spec, min(t0 + improve, hard), hard=hard)
     if planner == "exact":
         inc = result
         extra = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -84,7 +85,7 @@ def test_repair_keeps_labels_and_removes_conflicts(map_from_text):
     mid = w.node("1,0")
     paths = [[a, mid, b], [b, mid, a]]
     assert plan_conflicts(paths, w.capacity)
-    fixed = repair(paths, bits, w, lambda: True)
+    fixed = repair(paths, bits, w)
     assert fixed is not None and plan_conflicts(fixed, w.capacity) == []
 
 
@@ -96,12 +97,12 @@ def test_repair_with_waits_lets_one_robot_pass_another(map_from_text):
     bits = np.zeros((2, w.num_nodes), np.int64)
     bits[0, left], bits[0, right], bits[1, right], bits[1, left] = 1, 2, 1, 2
     paths = [[left, mid, right], [right, mid, left]]
-    assert repair(paths, bits, w, lambda: True) is None
-    fixed = repair_with_waits(paths, bits, w, lambda: True, lambda ps: True)
+    assert repair(paths, bits, w) is None
+    fixed = repair_with_waits(paths, bits, w, math.inf, lambda ps: True)
     assert fixed is not None and plan_conflicts(fixed, w.capacity) == []
     for i in (0, 1):  # the same labels in the same order, ends included
         assert labels_in_order(fixed[i], bits[i]) == labels_in_order(paths[i], bits[i])
-    assert repair_with_waits(paths, bits, w, lambda: True, lambda ps: False) is None
+    assert repair_with_waits(paths, bits, w, math.inf, lambda ps: False) is None
 
 
 def test_reroute_may_pass_through_a_region_in_transit(map_from_text):
@@ -111,8 +112,8 @@ def test_reroute_may_pass_through_a_region_in_transit(map_from_text):
     bits = np.zeros((1, w.num_nodes), np.int64)
     bits[0, left], bits[0, mid], bits[0, right] = 1, 4, 2
     path = [left, w.node("0,1"), w.node("1,1"), w.node("2,1"), right]
-    assert reroute([path], 0, bits, w, lambda: True) == path  # same labels: no shortcut
-    short = reroute([path], 0, bits, w, lambda: True, through=True)
+    assert reroute([path], 0, bits, w) == path  # same labels: no shortcut
+    short = reroute([path], 0, bits, w, through=True)
     assert mid in short and short[-1] == right and len(short) == len(path)
     assert sum(a != b for a, b in zip(short, short[1:], strict=False)) == 2
 
