@@ -21,6 +21,13 @@ sb3-contrib want:
   ``last_duration`` (per row) and ``info["duration"]`` give them, ``primitive_steps`` counts
   them (per sub-env, not per row) -- the "env steps" of every budget and curve here.
 
+- **Specs and the graph observation**: ``spec=`` may be a ``SpecSource`` (a new spec per
+  episode from the vector env's bounded pool of compiled specs) and ``observation_mode="graph"``
+  gives the spec-graph ``Dict`` (``nodes``, ``node_mask``, ``parent``, ``robots``,
+  ``action_mask``), passed through row for row (``graph_policy`` reads it); with a source the
+  finished episode's info also carries ``spec`` (the name of the spec it ran). The graph
+  observation is joint only (``per_agent=False``).
+
 Finished episodes put SB3's ``info["episode"] = {"r", "l", "t"}`` (return, primitive length,
 seconds) and ``success`` / ``violation`` into the row's info; ``last_info`` is the vector env's
 own info of the last step (before those resets: ``choosing``, ``ignored``, ...).
@@ -35,6 +42,8 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+from hltl_env.errors import HLTLError
+
 
 class MarketVecEnv(VecEnv):
     """SB3 ``VecEnv`` over ``HLTLMarketVectorEnv(num_envs, **kwargs)`` (module docstring)."""
@@ -42,6 +51,10 @@ class MarketVecEnv(VecEnv):
     def __init__(self, num_envs: int, per_agent: bool = False, **kwargs: Any):
         from hltl_env.envs.market import HLTLMarketVectorEnv
 
+        if per_agent and kwargs.get("observation_mode", "flat") != "flat":
+            raise HLTLError("MarketVecEnv(per_agent=True) gives each robot its flat PettingZoo "
+                            f"view; observation_mode={kwargs['observation_mode']!r} is joint "
+                            "only (per_agent=False)")
         self.venv = v = HLTLMarketVectorEnv(num_envs, **kwargs)
         self.core = c = v.core
         self.n_sub, self.per_agent = num_envs, bool(per_agent)
@@ -109,6 +122,9 @@ class MarketVecEnv(VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if done.any():
             last = {k: v.copy() for k, v in rows.items()}
+            # the spec each finished row ran (read before the reset reassigns pool slots)
+            slots = info.get("spec") if getattr(self.venv, "spec_source", None) else None
+            names = self.venv.pool_names if slots is not None else None
             fresh, _ = self.venv.reset(options={"reset_mask": done})
             for k in obs:
                 obs[k][done] = fresh[k][done]
@@ -123,6 +139,8 @@ class MarketVecEnv(VecEnv):
                         episode=ep, success=bool(info["success"][i]),
                         violation=bool(info["violation"][i]),
                         **{"TimeLimit.truncated": bool(trunc[i] and not term[i])})
+                    if names is not None:
+                        infos[j]["spec"] = names[int(slots[i])]
             self.episodes += int(done.sum())
             self._ret[done] = 0
             self._len[done] = 0

@@ -1,0 +1,299 @@
+"""A policy over the spec-graph observation (``observation_mode="graph"``): one net for any spec.
+
+The flat observation has one block per spec node in ``spec.node_ids`` order, so a net trained
+on it means nothing on another spec. The graph observation's features mean the same across
+specs (kind of formula, status, "relevant now", the robots and regions a leaf names, and the
+*advance table*: bit (r, g) of a pending leaf is set when robot r standing in region g makes it
+advance now). This net reads them so that it can transfer:
+
+- **nodes**: an MLP on each node's features, then ``layers`` rounds of message passing along
+  the tree (each node adds an MLP of itself, its parent, the mean of its children and the mean
+  of all nodes). Padding rows (``node_mask == 0``) are zeroed after every layer and never
+  send messages, so they change nothing (tested).
+- **robots**: an MLP on each robot's features, plus a mix with the mean of the others.
+- **pointer head**, per (robot r, region g): the sum over nodes of ``adv[node, r, g]`` times a
+  projection of the node (the direct "this helps now" signal, weighted by what the node is),
+  an attention from a (robot, region) query over the nodes, the robot's distance to g, and a
+  pooled context go through an MLP to the logit of action ``g + 1`` ("go to region g"); a
+  second MLP of (robot, context) gives the logit of action 0 ("stay"). The region is a learned
+  embedding of its index (the map is fixed per policy).
+- **value**: an MLP of the masked mean and max of the nodes, the root and the mean robot.
+
+``GraphActorCriticPolicy`` puts it into sb3-contrib's ``MaskablePPO``: its logits are the
+flat ``MultiDiscrete([G + 1] * R)`` logits the masked distribution wants, so the env's
+``action_mask`` is enforced as for the flat policy (an action the mask forbids has
+probability 0). It needs actions ``0 .. G`` per robot (``action_mode="option"`` or
+``"region"``).
+
+Where the blocks are inside the feature rows is a ``GraphLayout``; ``GraphLayout.default``
+follows the contract's order (the advance table is the last ``R * G`` node features; the robot
+rows are region one-hot, x, y, distances, ...), and the env can give its own.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from sb3_contrib.common.maskable.distributions import make_masked_proba_distribution
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+from hltl_env.errors import HLTLError
+
+GRAPH_KEYS = ("nodes", "node_mask", "parent", "robots", "action_mask")
+
+
+@dataclass(frozen=True)
+class GraphLayout:
+    """Sizes and where the policy's two direct signals sit in the feature rows."""
+
+    robots: int           # R
+    regions: int          # G
+    node_features: int    # F
+    robot_features: int   # Fr
+    advance_start: int    # node features [advance_start, + R * G): the advance table, r-major
+    distance_start: int   # robot features [distance_start, + G): distance to each region
+
+    @classmethod
+    def default(cls, robots: int, regions: int, node_features: int,
+                robot_features: int) -> GraphLayout:
+        """The contract's order: advance table last; robot rows start with G + 2 columns
+        (region one-hot, x, y) and then the G distances."""
+        return cls(robots, regions, node_features, robot_features,
+                   node_features - robots * regions, regions + 2)
+
+    @classmethod
+    def from_space(cls, space: spaces.Dict, **given: int) -> GraphLayout:
+        """The layout of a graph observation space (``given``: ``advance_start`` /
+        ``distance_start`` / ``regions`` where the env states them)."""
+        missing = [k for k in GRAPH_KEYS if k not in space.spaces]
+        if missing:
+            raise HLTLError(f"the graph policy needs a graph observation (observation_mode="
+                            f"'graph') with keys {list(GRAPH_KEYS)}; missing {missing}")
+        _, F = space["nodes"].shape
+        R, Fr = space["robots"].shape
+        n = space["action_mask"].shape[0] // R
+        G = int(given.get("regions", n - 1))
+        out = cls.default(R, G, F, Fr)
+        out = cls(**{**asdict(out), **{k: int(v) for k, v in given.items()}})
+        out.check(n)
+        return out
+
+    def check(self, actions_per_robot: int) -> None:
+        R, G = self.robots, self.regions
+        if actions_per_robot != G + 1:
+            raise HLTLError(f"the graph policy scores 'stay' and one action per region, so it "
+                            f"needs {G + 1} actions per robot (action_mode='option' or "
+                            f"'region'); the env has {actions_per_robot}")
+        if not 0 <= self.advance_start <= self.node_features - R * G:
+            raise HLTLError(f"advance table [{self.advance_start}, +{R * G}) does not fit in "
+                            f"{self.node_features} node features")
+        if not 0 <= self.distance_start <= self.robot_features - G:
+            raise HLTLError(f"robot distances [{self.distance_start}, +{G}) do not fit in "
+                            f"{self.robot_features} robot features")
+
+
+def _mlp(i: int, h: int, o: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(i, h), nn.ReLU(), nn.Linear(h, o))
+
+
+class _TreeLayer(nn.Module):
+    """h + MLP(h, parent's h, mean of the children's h, mean of all nodes' h).
+
+    The first layer is applied to h before the gathers (a linear map commutes with them), so
+    no (B, K, 4d) input is built."""
+
+    def __init__(self, d: int):
+        super().__init__()
+        self.d = d
+        self.proj = nn.Linear(d, 3 * d)  # self, as parent, as child
+        self.pool = nn.Linear(d, d, bias=False)
+        self.out = nn.Linear(d, d)
+        self.norm = nn.LayerNorm(d)
+
+    def forward(self, h: th.Tensor, P: th.Tensor, inv_children: th.Tensor, pooled: th.Tensor,
+                mask: th.Tensor) -> th.Tensor:
+        own, up, down = self.proj(h).split(self.d, -1)
+        x = (own + th.bmm(P, up) + th.bmm(P.transpose(1, 2), down) * inv_children
+             + self.pool(pooled).unsqueeze(1))
+        return self.norm(h + self.out(th.relu(x))) * mask
+
+
+class GraphNet(nn.Module):
+    """Logits ``(B, R * (G + 1))`` and values ``(B,)`` from batched graph observations."""
+
+    def __init__(self, layout: GraphLayout, d: int = 64, layers: int = 3):
+        super().__init__()
+        self.layout = L = layout
+        R, G = L.robots, L.regions
+        self.d = d
+        self.node_in = _mlp(L.node_features, d, d)
+        self.tree = nn.ModuleList(_TreeLayer(d) for _ in range(layers))
+        self.robot_in = _mlp(L.robot_features, d, d)
+        self.robot_mix = _mlp(2 * d, d, d)
+        self.region = nn.Parameter(th.randn(G, d) * 0.1)
+        # the pair head's first layer, split by input so nothing (B, R, G, 5d) is built:
+        # hidden = relu(W_r robot + W_g region + W_p context + helps + attention + w * scalars)
+        self.q_robot, self.q_region = nn.Linear(d, d), nn.Linear(d, d, bias=False)
+        self.key = nn.Linear(d, d)
+        self.val = nn.Linear(d, d, bias=False)        # attention value, in hidden units
+        self.adv_proj = nn.Linear(d, d, bias=False)   # what an advancing node adds, in hidden units
+        self.adv_bias = nn.Parameter(th.tensor(1.0))
+        self.h_robot, self.h_region = nn.Linear(d, d), nn.Linear(d, d, bias=False)
+        self.h_context = nn.Linear(d, d, bias=False)
+        self.h_scalars = nn.Linear(2, d, bias=False)  # (number of advancing nodes, distance)
+        self.pair_out = nn.Linear(d, 1)
+        self.stay = _mlp(2 * d, d, 1)
+        self.value = _mlp(4 * d, d, 1)
+        for head in (self.pair_out, self.stay[-1]):  # near-uniform policy at the start
+            nn.init.orthogonal_(head.weight, 0.01)
+            nn.init.zeros_(head.bias)
+        self._R, self._G = R, G
+
+    def encode(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, ...]:
+        nodes = obs["nodes"].float()
+        mask = obs["node_mask"].float().unsqueeze(-1)            # (B, K, 1)
+        B, K, _ = nodes.shape
+        parent = obs["parent"].long().clamp(-1, K - 1)
+        # P[b, i, p] = 1 when p is i's parent (root and padding: no row)
+        P = nn.functional.one_hot(parent + 1, K + 1)[..., 1:].float() * mask
+        count = P.sum(1).unsqueeze(-1)                           # children per node
+        inv_children = 1.0 / count.clamp(min=1.0)
+        n_real = mask.sum(1).clamp(min=1.0)                      # (B, 1)
+        h = self.node_in(nodes) * mask
+        for layer in self.tree:
+            h = layer(h, P, inv_children, h.sum(1) / n_real, mask)
+        return h, mask, n_real
+
+    def forward(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, th.Tensor]:
+        L, R, G, d = self.layout, self._R, self._G, self.d
+        obs = trim_padding(obs)
+        h, mask, n_real = self.encode(obs)
+        B, K, _ = h.shape
+        pooled = h.sum(1) / n_real                               # (B, d)
+        peak = h.masked_fill(mask == 0, -1e4).amax(1)
+        robots = obs["robots"].float()
+        r = self.robot_in(robots)                                # (B, R, d)
+        others = (r.sum(1, keepdim=True) - r) / max(R - 1, 1)
+        r = r + self.robot_mix(th.cat([r, others], -1))
+        # the advance table of every node, (B, K, R, G); 0 for padding
+        a0 = L.advance_start
+        adv = obs["nodes"][..., a0:a0 + R * G].float().reshape(B, K, R, G) * mask.unsqueeze(-1)
+        helps = th.einsum("bkrg,bkd->brgd", adv, self.adv_proj(h))
+        n_helps = adv.sum(1)                                     # (B, R, G)
+        q = self.q_robot(r).unsqueeze(2) + self.q_region(self.region)  # (B, R, G, d)
+        scores = th.einsum("brgd,bkd->brgk", q, self.key(h)) / math.sqrt(d)
+        scores = scores + self.adv_bias * adv.permute(0, 2, 3, 1)
+        scores = scores.masked_fill(mask.squeeze(-1)[:, None, None, :] == 0, -1e4)
+        ctx = th.einsum("brgk,bkd->brgd", scores.softmax(-1), self.val(h))
+        s0 = L.distance_start
+        dist = robots[..., s0:s0 + G]                            # (B, R, G)
+        hidden = (self.h_robot(r).unsqueeze(2) + self.h_region(self.region)
+                  + self.h_context(pooled)[:, None, None, :] + helps + ctx
+                  + self.h_scalars(th.stack([n_helps, dist], -1)))
+        go = self.pair_out(th.relu(hidden)).squeeze(-1)          # (B, R, G)
+        stay = self.stay(th.cat([r, pooled[:, None, :].expand(B, R, d)], -1))  # (B, R, 1)
+        logits = th.cat([stay, go], -1).reshape(B, R * (G + 1))
+        value = self.value(th.cat([pooled, peak, h[:, 0], r.mean(1)], -1)).squeeze(-1)
+        return logits, value
+
+
+def trim_padding(obs: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
+    """The batch without the node rows that are padding in every observation of it.
+
+    Real nodes are rows ``0 .. n - 1`` (breadth-first, then padding), so cutting at the batch's
+    largest ``n`` drops only padding, which changes no output (tested); it saves the compute
+    of the padded rows when the batch's specs are small."""
+    real = obs["node_mask"]
+    k = max(int(real.sum(1).max()), 1) if real.numel() else 1
+    if k >= real.shape[1]:
+        return obs
+    return {**obs, "nodes": obs["nodes"][:, :k], "node_mask": real[:, :k],
+            "parent": obs["parent"][:, :k]}
+
+
+class _GraphObs(BaseFeaturesExtractor):
+    """Passes the (preprocessed) graph ``Dict`` through; ``GraphNet`` does the work."""
+
+    def __init__(self, observation_space: spaces.Dict):
+        super().__init__(observation_space, features_dim=1)
+
+    def forward(self, observations: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
+        return observations
+
+
+class GraphActorCriticPolicy(MaskableActorCriticPolicy):
+    """``MaskablePPO`` policy whose masked ``MultiDiscrete`` logits and value come from
+    ``GraphNet`` (module docstring). ``policy_kwargs``: ``d`` (width), ``layers`` (tree
+    rounds), ``layout`` (``GraphLayout`` fields the env states, e.g. ``advance_start``)."""
+
+    def __init__(self, observation_space: spaces.Dict, action_space: spaces.Space,
+                 lr_schedule: Any, d: int = 64, layers: int = 3,
+                 layout: dict[str, int] | None = None, **kwargs: Any):
+        if not isinstance(action_space, spaces.MultiDiscrete):
+            raise HLTLError(f"the graph policy acts on the joint MultiDiscrete action, got "
+                            f"{action_space}")
+        self.graph_d, self.graph_layers = int(d), int(layers)
+        self.graph_layout = GraphLayout.from_space(observation_space, **(layout or {}))
+        if len(set(action_space.nvec.tolist())) != 1 or len(action_space.nvec) != \
+                self.graph_layout.robots:
+            raise HLTLError(f"the graph policy needs one equal Discrete per robot, got "
+                            f"{action_space}")
+        self.graph_layout.check(int(action_space.nvec[0]))
+        kwargs.pop("features_extractor_class", None)
+        super().__init__(observation_space, action_space, lr_schedule,
+                         features_extractor_class=_GraphObs, **kwargs)
+
+    def _build(self, lr_schedule: Any) -> None:
+        self.net = GraphNet(self.graph_layout, self.graph_d, self.graph_layers)
+        self.action_dist = make_masked_proba_distribution(self.action_space)
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
+                                              **self.optimizer_kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(d=self.graph_d, layers=self.graph_layers,
+                    layout={k: v for k, v in asdict(self.graph_layout).items()
+                            if k in ("advance_start", "distance_start", "regions")})
+        return data
+
+    def _run(self, obs: Any, action_masks: Any = None):
+        logits, values = self.net(self.extract_features(obs))
+        dist = self.action_dist.proba_distribution(action_logits=logits)
+        if action_masks is not None:
+            dist.apply_masking(action_masks)
+        return dist, values.unsqueeze(-1)
+
+    def forward(self, obs: Any, deterministic: bool = False, action_masks: Any = None):
+        dist, values = self._run(obs, action_masks)
+        actions = dist.get_actions(deterministic=deterministic)
+        log_prob = dist.log_prob(actions)
+        return actions.reshape((-1, *self.action_space.shape)), values, log_prob
+
+    def evaluate_actions(self, obs: Any, actions: th.Tensor, action_masks: Any = None):
+        dist, values = self._run(obs, action_masks)
+        return values, dist.log_prob(actions), dist.entropy()
+
+    def get_distribution(self, obs: Any, action_masks: Any = None):
+        return self._run(obs, action_masks)[0]
+
+    def predict_values(self, obs: Any) -> th.Tensor:
+        return self.net(self.extract_features(obs))[1].unsqueeze(-1)
+
+
+def graph_space(max_nodes: int, robots: int, regions: int, node_features: int,
+                robot_features: int) -> spaces.Dict:
+    """A graph observation space of the contract's shapes (for tests and synthetic batches)."""
+    K, R = max_nodes, robots
+    return spaces.Dict({
+        "nodes": spaces.Box(0, 1, (K, node_features), np.float32),
+        "node_mask": spaces.Box(0, 1, (K,), np.int8),
+        "parent": spaces.Box(-1, K - 1, (K,), np.int64),
+        "robots": spaces.Box(0, 1, (R, robot_features), np.float32),
+        "action_mask": spaces.Box(0, 1, (R * (regions + 1),), np.int8)})
