@@ -567,12 +567,9 @@ class _Builder:
         if k is None:
             return False
         sizes = self._split(content, k, self.cap[level + 1])
-        kids = []
-        for i, size in enumerate(sizes):
-            cid = f"{nid}_{i + 1}"
-            if not self._node(cid, level + 1, size, self._robot(home) if size > 1 else home):
-                return False
-            kids.append(cid)
+        kids = self._children(nid, level, sizes, home)
+        if kids is None:
+            return False
         nxt = len(kids) + 1
         back: list[str] = []
         if ret:
@@ -599,6 +596,17 @@ class _Builder:
         self.nodes[nid] = self._relation(kind, kids, back)
         return True
 
+    def _children(self, nid: str, level: int, sizes: list[int], home: str) -> list[str] | None:
+        """Build children ``<nid>_1``, ``<nid>_2``, ... of ``sizes`` leaves each (a leaf-sized
+        child keeps ``home``'s robot); None when one of them cannot be built."""
+        kids = []
+        for i, size in enumerate(sizes):
+            cid = f"{nid}_{i + 1}"
+            if not self._node(cid, level + 1, size, self._robot(home) if size > 1 else home):
+                return None
+            kids.append(cid)
+        return kids
+
     def _redundant(self, nid: str, level: int, L: int, home: str) -> bool:
         """Either robot X or robot Y does the same subtree (opp_task3's Robot_2 / Robot_3): the
         last two children are one subtree and its copy with X and Y swapped; False (nothing
@@ -611,12 +619,9 @@ class _Builder:
             return False
         k, a = shapes[int(self.rng.integers(len(shapes)))]
         need = self._split(L - 2 * a, k - 2, cap) if k > 2 else []
-        kids = []
-        for i, size in enumerate(need):
-            cid = f"{nid}_{i + 1}"
-            if not self._node(cid, level + 1, size, self._robot(home) if size > 1 else home):
-                return False
-            kids.append(cid)
+        kids = self._children(nid, level, need, home)
+        if kids is None:
+            return False
         first, second = f"{nid}_{k - 1}", f"{nid}_{k}"
         x = home
         y = self._other(x)
