@@ -59,16 +59,22 @@ def reference_cost(w, start, lab, want, others) -> int | None:
     return min(best.values()) if best else None
 
 
+def random_walk(w, T, rng) -> list[int]:
+    """A random walk of ``T + 1`` nodes (a step stays or moves to a neighbour) from a random node."""
+    v = int(rng.integers(w.num_nodes))
+    p = [v]
+    for _ in range(T):
+        nb = [v] + [int(w.neighbors[v, k]) for k in range(w.degree[v])]
+        v = nb[int(rng.integers(len(nb)))]
+        p.append(v)
+    return p
+
+
 def random_walks(w, n, T, rng):
     """``n`` mutually collision-free random walks of ``T + 1`` nodes (rejection sampling)."""
     out: list[list[int]] = []
     while len(out) < n:
-        v = int(rng.integers(w.num_nodes))
-        p = [v]
-        for _ in range(T):
-            nb = [v] + [int(w.neighbors[v, k]) for k in range(w.degree[v])]
-            v = nb[int(rng.integers(len(nb)))]
-            p.append(v)
+        p = random_walk(w, T, rng)
         if not plan_conflicts(out + [p], w.capacity, limit=1):
             out.append(p)
     return out
@@ -173,15 +179,7 @@ def test_conflict_free_agrees_with_plan_conflicts(seed):
     rng = np.random.default_rng(seed)
     w = grid(3, 3, capacity=int(rng.integers(1, 3)))
     T = int(rng.integers(1, 6))
-    paths = []
-    for _ in range(int(rng.integers(1, 5))):
-        v = int(rng.integers(w.num_nodes))
-        p = [v]
-        for _ in range(T):
-            nb = [v] + [int(w.neighbors[v, k]) for k in range(w.degree[v])]
-            v = nb[int(rng.integers(len(nb)))]
-            p.append(v)
-        paths.append(p)
+    paths = [random_walk(w, T, rng) for _ in range(int(rng.integers(1, 5)))]
     assert conflict_free(paths, w.capacity) == (plan_conflicts(paths, w.capacity) == [])
 
 
