@@ -10,24 +10,37 @@ primitive steps (a move, then ``advance_rows``) until every row's option step is
 one compiled call, since a row may need dozens of them and each Python-level call of the
 monitor costs more than a quiet row's work.
 
+``option_rows`` and ``finish_rows`` read the monitors as *slots* (``envs.pool``: a
+``BatchMonitor`` per compiled spec, over the rows running it); the fixed-spec env is a pool of
+one slot whose row i is row i, so both envs run one code path (measured: no slower than the
+fixed-spec kernels it replaced). Scratch arrays come from the caller (``unit_work``,
+``BatchMonitor.work``): allocated per call, they were most of a pool slot's fixed cost.
+
 Moves under node capacities follow ``world.occupancy``'s rule: on a map whose every node has
 capacity 1 (the grid) by ``unit_moves``, a formulation of the rule for that case without
 branches on the robots' outcomes (the same results, tested against ``resolve_moves``); on
 other maps by ``_clash`` and ``_settle``.
 
 Observation row i is the layout of ``MarketCore``: every agent's (x, y), then
-``(active, done, failed, progress)`` per spec node, then steps / max_steps (capped at 1).
+``(active, done, failed, progress)`` per spec node, then steps / max_steps (capped at 1); the
+graph observation is ``envs.graph``'s.
 """
 
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from hltl_env.spec.kernel import RESET, SKIP, STEP, advance_rows
+from hltl_env.spec.kernel import RESET, ROW_ARRAYS, SKIP, STEP, advance_rows
 from hltl_env.world.occupancy import resolve_into
+
+_REWARD, _QUIET, _TERMINATED = (ROW_ARRAYS.index(n) for n in ("reward", "quiet", "terminated"))
+# the monitor arrays ``finish_rows`` reads per slot (a few of ``ROW_ARRAYS``: each array an
+# argument takes costs the call's dispatch, or a typed list's item, measurably)
+OBSERVED = ("state", "status", "progress", "quiet", "success", "failed")
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
@@ -146,9 +159,22 @@ def _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link
         positions[i, a], blocked[i, a] = want[a], bl[a]
 
 
+def observed_arrays(monitor: Any) -> tuple:
+    """A ``BatchMonitor``'s arrays that ``finish_rows`` reads (``OBSERVED``), in order."""
+    return tuple(getattr(monitor, name) for name in OBSERVED)
+
+
+def unit_work(num_agents: int, map_nodes: int) -> tuple:
+    """``unit_moves``' scratch, kept by the env: per robot 6 int64 and 3 bool rows, per map
+    node 5 int64 rows (the tags of ``occ``, ``first``, ``goes``; ``head``, ``hold``), and the
+    last tag generation used (its high half: ``unit_moves``)."""
+    return (np.zeros((6, num_agents), np.int64), np.zeros((3, num_agents), np.bool_),
+            np.zeros((5, map_nodes), np.int64), np.zeros(1, np.int64))
+
+
 @njit(cache=True, nogil=True)
-def unit_moves(rows, m, positions, via, move, mask, invalid, capacity,
-               blocked):  # pragma: no cover - compiled
+def unit_moves(rows, m, positions, via, move, mask, invalid, capacity, blocked,
+               work):  # pragma: no cover - compiled
     """Rows ``rows[:m]`` move along ``via`` (actions or options; ``invalid`` flags the
     actions ``mask`` forbids, None: not checked) as ``world.occupancy.resolve_moves`` lets
     them when every node has capacity 1 (a grid; ``blocked``), in four passes over a row's
@@ -165,19 +191,26 @@ def unit_moves(rows, m, positions, via, move, mask, invalid, capacity,
     robot is no lead is blocked; onto an empty node it moves; onto a lead's node it does as
     that lead does (leads follow each other in chains, each lead followed by at most one, or
     rotate in a cycle, which moves). ``occ`` (the robot on a node) and ``first`` (the node's
-    lead) hold ``g << 32 | robot``, valid where the high half is ``g``, new for every row:
-    no array is cleared between rows.
+    lead) hold ``g << 32 | robot``, valid where the high half is ``g``, new for every row
+    and every call: no array is cleared between rows, nor between calls (``work``, from
+    ``unit_work``, keeps the last ``g``; the tags restart from cleared arrays before ``g``
+    would overflow its half). Allocated per call, the scratch cost a pool slot's sub-step
+    more than its rows.
     """
-    M = move.shape[0]
     A = positions.shape[1]
-    want, cur, nxt = np.empty(A, np.int64), np.empty(A, np.int64), np.empty(A, np.int64)
-    deps, link, stack = np.empty(A, np.int64), np.empty(A, np.int64), np.empty(A, np.int64)
-    bl, lead, dep = np.empty(A, np.bool_), np.empty(A, np.bool_), np.empty(A, np.bool_)
-    occ, first, goes = np.zeros(M, np.int64), np.zeros(M, np.int64), np.zeros(M, np.int64)
-    head, hold = np.empty(M, np.int64), np.empty(M, np.int64)
+    ints, flags, nodes, gen = work
+    want, cur, nxt, deps, link, stack = ints[0], ints[1], ints[2], ints[3], ints[4], ints[5]
+    bl, lead, dep = flags[0], flags[1], flags[2]
+    occ, first, goes, head, hold = nodes[0], nodes[1], nodes[2], nodes[3], nodes[4]
+    if gen[0] + m >= _LOW:  # (not in any test's reach: 2**32 rows)
+        occ[:] = 0
+        first[:] = 0
+        gen[0] = 0
+    g0 = gen[0]
+    gen[0] = g0 + m
     for r in range(m):
         i = rows[r]
-        g = np.int64(r + 1)
+        g = np.int64(g0 + r + 1)
         tag = g << 32
         shared = False
         for a in range(A):
@@ -257,7 +290,7 @@ def _first_bad_action(actions, n):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, what,
-              invalid, capacity, blocked):  # pragma: no cover - compiled
+              invalid, capacity, blocked, unit_scratch):  # pragma: no cover - compiled
     """The first half of a step: returns -1, or the flat index of the first action outside
     ``Discrete(n)`` (then nothing has changed).
 
@@ -265,7 +298,7 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
     start is drawn, ``t`` restarts and ``what`` says ``RESET``; the others move (resolved by
     ``world.occupancy.resolve_moves`` under ``capacity``, None when unlimited; ``blocked``),
     count the step and ``what`` says ``STEP`` (``hltl_env.spec.kernel.advance_rows`` reads
-    the letters next).
+    the letters next). ``unit_scratch``: ``unit_moves``' (``unit_work``).
     """
     N, A = actions.shape
     bad = _first_bad_action(actions, mask.shape[1])
@@ -308,33 +341,44 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
                 for a in range(A):
                     positions[i, a], blocked[i, a] = want[a], False
     if m:
-        unit_moves(live, m, positions, actions, move, mask, invalid, capacity, blocked)
+        unit_moves(live, m, positions, actions, move, mask, invalid, capacity, blocked,
+                   unit_scratch)
     return -1
 
 
 @njit(cache=True, nogil=True)
 def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived, starts,
                 option, choosing, what, invalid, ignored, duration, ret, scratch, max_steps,
-                gamma, monitor, advance, capacity, blocked):  # pragma: no cover - compiled
+                gamma, monitor, mode, mon_gamma, capacity, blocked, unit_scratch, count, owners,
+                whats, lpos, rowss, tabless, caches, works):  # pragma: no cover - compiled
     """``move_rows`` and the monitor for option steps (``core.Episode._step_options``, row by
     row): returns -1 or the flat index of the first action outside ``Discrete(n)``.
 
+    The monitors are *slots* (``envs.pool``), each a ``BatchMonitor`` over some rows: slot s
+    runs global row ``owners[s][j]`` in its row j (-1: none), with ``count[s]`` rows;
+    ``whats[s]`` and ``lpos[s]`` are its local ``what`` and positions, ``rowss[s]``,
+    ``tabless[s]``, ``caches[s]`` and ``works[s]`` its monitor's ``rows``, ``tables``,
+    ``start_cache`` and ``work`` (typed lists for the pool; for one fixed spec 1-tuples, row j
+    = row j, its ``what`` the sub-step's and ``lpos`` the positions themselves: the same
+    loop). Rows are independent, so the slots run one after another, each slot's rows their
+    primitive steps to the end, one ``advance_rows`` per step.
+
     ``option``, ``choosing`` (N, A) carry the running options; ``duration`` and ``ret`` (N,)
     get each row's primitive steps and discounted reward; ``scratch`` is ``(what of the
-    sub-step (N,) int8, discount (N,) float64, rows still running (N,) int64)``; ``monitor``
-    the ``BatchMonitor``'s ``(reward, terminated, quiet)`` (``quiet``: the last letter changed
-    no node's state or status) and ``advance`` the rest of ``advance_rows``' arguments. Moves
-    are resolved as in ``move_rows`` under ``capacity`` (None: unlimited); a blocked robot's option
-    ends (it chooses again).
+    sub-step (N,) int8, discount (N,) float64, live rows (N,) int64, their global rows (N,)
+    int64)``; ``monitor`` the (N,) reward (unused: the option's discounted sum goes to
+    ``ret``), terminated and quiet of each row's last primitive step (``quiet``: it changed no
+    node's state or status), for ``finish_rows``; ``mode``, ``mon_gamma`` the monitors'
+    reward mode and discount. Moves are resolved as in ``move_rows`` under ``capacity`` (None:
+    unlimited; ``unit_scratch``: ``unit_work``); a blocked robot's option ends (it chooses
+    again).
     """
-    sub, disc, live = scratch
-    mon_reward, mon_terminated, quiet = monitor
-    mode, mon_gamma, rows, tables, start_cache = advance
+    sub, disc, live, glive = scratch
+    _, mon_terminated, quiet = monitor
     N, A = actions.shape
     bad = _first_bad_action(actions, mask.shape[1])
     if bad >= 0:
         return bad
-    m = 0  # the rows still inside their option step: live[:m]
     for i in range(N):
         duration[i], ret[i], disc[i] = 0, 0.0, 1.0
         if done[i]:
@@ -347,8 +391,6 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 option[i, a], choosing[i, a] = 0, True
             continue
         what[i] = sub[i] = STEP
-        live[m] = i
-        m += 1
         for a in range(A):
             act = actions[i, a]
             invalid[i, a] = ignored[i, a] = False
@@ -364,93 +406,134 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
     bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
     owner = np.full(M, -1, np.int64)
     unit = _unit_capacity(capacity)
-    first = True
-    while m or first:
-        if unit:
-            for j in range(m):
-                t[live[j]] += 1
-                duration[live[j]] += 1
-            if m:
-                unit_moves(live, m, positions, option, move, mask, None, capacity, blocked)
-        for j in range(m if not unit else 0):
-            i = live[j]
-            t[i] += 1
-            duration[i] += 1
-            if capacity is None:
-                for a in range(A):
-                    positions[i, a] = move[positions[i, a], option[i, a]]
-                    blocked[i, a] = False
+    for s in range(count.shape[0]):
+        if count[s] == 0:
+            continue
+        own, lwhat, lp = owners[s], whats[s], lpos[s]
+        rows, tables, cache, work = rowss[s], tabless[s], caches[s], works[s]
+        r_reward, r_quiet, r_term = rows[_REWARD], rows[_QUIET], rows[_TERMINATED]
+        # the fixed spec's slot: its positions are the env's (nothing to gather)
+        gather = lp.ctypes.data != positions.ctypes.data
+        m, resets = 0, False  # the rows still inside their option step: live[:m]
+        for j in range(own.shape[0]):
+            i = own[j]
+            if i < 0:
+                lwhat[j] = SKIP
                 continue
-            for a in range(A):
-                want[a] = move[positions[i, a], option[i, a]]
-            # (as in move_rows, written out: an inlined helper made the row 3x slower, measured)
-            if _clash(positions, i, want, owner):
-                _settle(positions, i, capacity, blocked, want, current, bl, head, hold, link,
-                        stack)
-            else:
+            op = sub[i]
+            lwhat[j] = op
+            if op == RESET:
+                resets = True
+                for a in range(A if gather else 0):
+                    lp[j, a] = positions[i, a]
+            elif op != SKIP:
+                live[m] = j
+                m += 1
+        first = True
+        while m or (first and resets):
+            for jj in range(m):
+                i = own[live[jj]]
+                glive[jj] = i
+                t[i] += 1
+                duration[i] += 1
+            if unit and m:
+                unit_moves(glive, m, positions, option, move, mask, None, capacity, blocked,
+                           unit_scratch)
+            for jj in range(m):
+                i = glive[jj]
+                if capacity is None:
+                    for a in range(A):
+                        positions[i, a] = move[positions[i, a], option[i, a]]
+                        blocked[i, a] = False
+                elif not unit:
+                    for a in range(A):
+                        want[a] = move[positions[i, a], option[i, a]]
+                    # (as in move_rows, written out: an inlined helper made the row 3x
+                    # slower, measured)
+                    if _clash(positions, i, want, owner):
+                        _settle(positions, i, capacity, blocked, want, current, bl, head, hold,
+                                link, stack)
+                    else:
+                        for a in range(A):
+                            positions[i, a], blocked[i, a] = want[a], False
+                j = live[jj]
+                for a in range(A if gather else 0):
+                    lp[j, a] = positions[i, a]
+            advance_rows(lwhat, lp, mode, mon_gamma, rows, tables, cache, work)
+            if first:  # the resets are read: they skip from now on
+                for j in range(own.shape[0]):
+                    if lwhat[j] == RESET:
+                        lwhat[j] = SKIP
+                        i = own[j]
+                        quiet[i], mon_terminated[i] = r_quiet[j], r_term[j]
+                first = False
+            left = 0
+            for jj in range(m):
+                j = live[jj]
+                i = glive[jj]
+                ret[i] += disc[i] * r_reward[j]
+                disc[i] *= gamma
+                quiet[i], mon_terminated[i] = r_quiet[j], r_term[j]
+                if not r_quiet[j] or r_term[j] or t[i] >= max_steps:
+                    for a in range(A):
+                        choosing[i, a] = True
+                    lwhat[j] = SKIP
+                    continue
+                over = False
                 for a in range(A):
-                    positions[i, a], blocked[i, a] = want[a], False
-        advance_rows(sub, positions, mode, mon_gamma, rows, tables, start_cache)
-        if first:  # the resets are read: they skip from now on
-            for i in range(N):
-                if sub[i] == RESET:
-                    sub[i] = SKIP
-            first = False
-        left = 0
-        for j in range(m):
-            i = live[j]
-            ret[i] += disc[i] * mon_reward[i]
-            disc[i] *= gamma
-            if not quiet[i] or mon_terminated[i] or t[i] >= max_steps:
-                for a in range(A):
-                    choosing[i, a] = True
-                sub[i] = SKIP
-                continue
-            over = False
-            for a in range(A):
-                choosing[i, a] = arrived[positions[i, a], option[i, a]] != 0 or blocked[i, a]
-                over |= choosing[i, a]
-            if over:
-                sub[i] = SKIP
-            else:
-                live[left] = i
-                left += 1
-        m = left
+                    choosing[i, a] = arrived[positions[i, a], option[i, a]] != 0 or blocked[i, a]
+                    over |= choosing[i, a]
+                if over:
+                    lwhat[j] = SKIP
+                else:
+                    live[left] = j
+                    left += 1
+            m = left
     return -1
 
 
 @njit(cache=True, nogil=True)
-def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_mask, reward,
-                terminated, truncated, done, choosing):  # pragma: no cover - compiled
-    """The second half of a step: rewards, episode ends, observation rows and action masks.
+def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, reward,
+                terminated, truncated, done, choosing, count, owners, observed, graphs,
+                success, failed, flat, graph, option, robot_table):  # pragma: no cover
+    """The second half of a step: rewards, episode ends, action masks and observations.
 
-    ``monitor`` holds the ``BatchMonitor``'s status, progress, reward, terminated (in option
-    mode the option steps' rewards instead) and quiet; ``t`` the env's step counts (the monitor
-    stops counting at termination; the env does not). Without ``what`` (None) it only observes
-    (after ``reset``). A reset sub-env gets reward 0 and no episode end. ``choosing`` (None
-    but in option mode) marks the robots that may choose: the others' masks allow only 0.
+    ``monitor`` holds the (N,) reward (in option mode the option steps' rewards instead),
+    terminated and quiet of every row; ``t`` the env's step counts (the monitor stops counting
+    at termination; the env does not). Without ``what`` (None) it only observes (after
+    ``reset``). A reset sub-env gets reward 0 and no episode end. ``choosing`` (None but in
+    option mode) marks the robots that may choose: the others' masks allow only 0.
 
-    ``obs`` is the env's own buffer, kept from step to step: the monitor writes a row's
-    statuses and progress only at a reset or when a node changes (the row is not ``quiet``;
-    in option mode the row's last sub-step is its only loud one), so only those rows rewrite
-    their node block, the bulk of the row.
+    The per-node blocks come from the slots' monitors (``option_rows`` says how ``count`` and
+    ``owners`` describe them; ``observed[s]``: slot s's ``observed_arrays``; ``graphs[s]`` its
+    ``envs.graph`` tables, for ``graph``), slot by slot, with each row's ``success`` and
+    ``failed``. ``flat`` is the flat
+    observation buffer (or None), layout of ``MarketCore``: every agent's (x, y), then
+    ``(active, done, failed, progress)`` per spec node (padding 0), then steps / max_steps
+    (capped at 1); ``graph`` (or None) is ``(nodes, node_mask, parent, robots)``, written as
+    ``envs.graph`` documents, with ``option`` (N, A) and ``robot_table`` (map nodes, 2G+2).
+
+    The observations are the env's own buffers, kept from step to step: the monitor writes a
+    row's statuses and progress only at a reset or when a node changes (the row is not
+    ``quiet``; in option mode the row's last sub-step is its only loud one), so only those
+    rows rewrite their node block, the bulk of the row (a reset row clears its padding).
 
     With at most 8 actions the masks are written 8 bytes at a time (``action_mask`` is one
     C-contiguous stream of every robot's mask row, in order; a byte at a time cost most of
     the pass): ``words`` packs each map node's mask row into a little-endian word.
     """
-    status, progress, mon_reward, mon_terminated, quiet = monitor
+    mon_reward, mon_terminated, quiet = monitor
     N, A = positions.shape
-    K, n = status.shape[1], mask.shape[1]
+    n = mask.shape[1]
     inv_max_steps = 1.0 / max_steps
     packed = n <= 8 and _LITTLE_ENDIAN
     words = np.zeros(mask.shape[0] if packed else 0, np.uint64)
     for p in range(words.shape[0]):
         for j in range(n):
             words[p] |= np.uint64(np.uint8(mask[p, j])) << np.uint64(8 * j)
-    flat = action_mask.reshape(-1)
-    size = flat.shape[0] - flat.shape[0] % 8 if packed else 0
-    stream = flat[:size].view(np.uint64)
+    stream_bytes = action_mask.reshape(-1)
+    size = stream_bytes.shape[0] - stream_bytes.shape[0] % 8 if packed else 0
+    stream = stream_bytes[:size].view(np.uint64)
     acc, fill, done_words = np.uint64(0), 0, 0  # the word being filled, its bytes, words
     for i in range(N):
         if what is not None:
@@ -464,8 +547,9 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
                 done[i] = terminated[i] or truncated[i]
         for a in range(A):
             p = positions[i, a]
-            obs[i, 2 * a] = xy[p, 0]
-            obs[i, 2 * a + 1] = xy[p, 1]
+            if flat is not None:
+                flat[i, 2 * a] = xy[p, 0]
+                flat[i, 2 * a + 1] = xy[p, 1]
             if packed:
                 w = words[p] if choosing is None or choosing[i, a] else np.uint64(1)
                 acc |= w << np.uint64(8 * fill)
@@ -483,14 +567,89 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, obs, action_ma
                 continue
             for j in range(n):
                 action_mask[i, a * n + j] = mask[p, j]
-        base = 2 * A
-        if what is None or what[i] == RESET or not quiet[i]:
-            for k in range(K):  # (no branches: statuses are random to the branch predictor)
-                s = status[i, k]
-                obs[i, base + 4 * k] = np.float32(s == 0)
-                obs[i, base + 4 * k + 1] = np.float32(s == 1)
-                obs[i, base + 4 * k + 2] = np.float32(s == 2)
-                obs[i, base + 4 * k + 3] = progress[i, k]
-        obs[i, base + 4 * K] = min(t[i] * inv_max_steps, 1.0)
+        if flat is not None:
+            flat[i, flat.shape[1] - 1] = min(t[i] * inv_max_steps, 1.0)
     for b in range(fill if packed else 0):  # the bytes after the last whole word
-        flat[8 * done_words + b] = np.int8((acc >> np.uint64(8 * b)) & np.uint64(0xFF))
+        stream_bytes[8 * done_words + b] = np.int8((acc >> np.uint64(8 * b)) & np.uint64(0xFF))
+    if graph is not None:
+        nodes, node_mask, parent, robots = graph
+        W = robot_table.shape[1]
+        for i in range(N):
+            for a in range(A):
+                p = positions[i, a]
+                for c in range(W):
+                    robots[i, a, c] = robot_table[p, c]
+                if option is not None:
+                    for c in range(W, robots.shape[2] - 1):
+                        robots[i, a, c] = 0.0
+                    robots[i, a, W + option[i, a]] = 1.0
+    base = 2 * A
+    for s in range(count.shape[0]):
+        if count[s] == 0:
+            continue
+        owner = owners[s]
+        state, status, progress, r_quiet, r_success, r_failed = observed[s]
+        K = status.shape[1]
+        for j in range(owner.shape[0]):
+            i = owner[j]
+            if i < 0:
+                continue
+            success[i], failed[i] = r_success[j], r_failed[j]
+            fresh = what is None or what[i] == RESET
+            if not fresh and r_quiet[j]:
+                continue
+            if flat is not None:
+                for k in range(K):  # (no branches: statuses are random to the branch predictor)
+                    st = status[j, k]
+                    flat[i, base + 4 * k] = np.float32(st == 0)
+                    flat[i, base + 4 * k + 1] = np.float32(st == 1)
+                    flat[i, base + 4 * k + 2] = np.float32(st == 2)
+                    flat[i, base + 4 * k + 3] = progress[j, k]
+                if fresh:
+                    for c in range(base + 4 * K, flat.shape[1] - 1):
+                        flat[i, c] = 0.0
+            if graph is not None:
+                _write_nodes(graphs[s], fresh, i, j, state, status, progress, nodes, node_mask,
+                             parent, robots)
+
+
+@njit(cache=True, nogil=True)
+def _write_nodes(g, fresh, i, j, state, status, progress, nodes, node_mask, parent,
+                 robots):  # pragma: no cover - compiled
+    """Row i's graph node features from its slot's monitor row j (``graph.write_dynamic``)."""
+    static, row_of, parent_node, bit_in_parent, relevant, aoff, adv, voff, is_leaf, named = g
+    Kmax, F = nodes.shape[1], nodes.shape[2]
+    K = row_of.shape[0]
+    R = robots.shape[1]
+    G = (F - 18 - R) // (R + 1)
+    if fresh:
+        for r in range(Kmax):
+            for c in range(F):
+                nodes[i, r, c] = static[r, c]
+            node_mask[i, r] = 1 if r < K else 0
+            parent[i, r] = -1
+        for k in range(K):
+            if parent_node[k] >= 0:
+                parent[i, row_of[k]] = row_of[parent_node[k]]
+        for a in range(R):
+            robots[i, a, robots.shape[2] - 1] = named[a]
+    a0 = 18 + R + G
+    for k in range(K):
+        r = row_of[k]
+        st = status[j, k]
+        for c in range(12, 16):
+            nodes[i, r, c] = 0.0
+        nodes[i, r, 12 + (st + 1) % 4] = 1.0
+        nodes[i, r, 16] = np.float32(1.0) - progress[j, k]
+        p = parent_node[k]
+        rel = 1.0
+        if p >= 0:
+            rel = 1.0 if (relevant[aoff[p] + state[j, p]] & bit_in_parent[k]) != 0 else 0.0
+        nodes[i, r, 17] = rel
+        if st == 0 and is_leaf[k]:
+            v = voff[k] + state[j, k]
+            for c in range(R * G):
+                nodes[i, r, a0 + c] = adv[v, c]
+        else:
+            for c in range(R * G):
+                nodes[i, r, a0 + c] = 0.0

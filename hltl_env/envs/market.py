@@ -34,8 +34,14 @@ from hltl_env.envs.core import (
     reject_unknown,
 )
 from hltl_env.envs.graph import graph_spaces
-from hltl_env.envs.kernel import finish_rows, move_rows, option_rows
-from hltl_env.envs.pool import SpecPool, pool_advance, pool_finish, pool_option_rows
+from hltl_env.envs.kernel import (
+    finish_rows,
+    move_rows,
+    observed_arrays,
+    option_rows,
+    unit_work,
+)
+from hltl_env.envs.pool import SpecPool, pool_advance
 from hltl_env.envs.render import (
     RENDER_MODES,
     Frame,
@@ -554,7 +560,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         m = self.monitor
-        self._monitor_out = (m.status, m.progress, m.reward, m.terminated, m.quiet)
+        self._unit = unit_work(A, c.move.shape[0])  # (``unit_moves``' scratch)
+        self._mode = REWARDS.index(m.reward_mode)
         # the observations, kept from step to step: ``finish_rows`` rewrites a row's per-node
         # block only when the monitor changed it
         self._obs = np.zeros((N, c.obs_size), dtype=np.float32)
@@ -564,11 +571,17 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._ignored = np.zeros((N, A), dtype=bool)
         self._duration = np.zeros(N, dtype=np.int64)
         self._return = np.zeros(N)
-        self._option_out = (m.status, m.progress, self._return, m.terminated, m.quiet)
         self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
-                                np.zeros(N, dtype=np.int64))
+                                np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64))
         self._option_monitor = (m.reward, m.terminated, m.quiet)
-        self._advance = (REWARDS.index(m.reward_mode), m.gamma, m.rows, m.tables, m.start_cache)
+        # the kernels' slots (``option_rows``): the one monitor as a pool of one slot whose
+        # row i is row i, its positions and sub-step ``what`` the env's own
+        rows = np.arange(N, dtype=np.int64)
+        self._slot = (np.array([N], dtype=np.int64), (rows,), (self._option_scratch[0],),
+                      (self.positions,), (m.rows,), (m.tables,), (m.start_cache,), (m.work,))
+        self._finish_slot = (self._slot[0], (rows,), (observed_arrays(m),), ((np.zeros(1),),),
+                             m.success, m.failed, self._obs, None, None,
+                             np.zeros((1, 1), np.float32))
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, K, n)
@@ -600,7 +613,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._duration = np.zeros(N, dtype=np.int64)
         self._return = np.zeros(N)
         self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
-                                np.zeros(N, dtype=np.int64))
+                                np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64))
+        self._unit = unit_work(A, c.move.shape[0])
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
         self._dims = (N, A, c.max_nodes, n)
@@ -637,7 +651,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         what = np.zeros(N, dtype=np.int8)
         what[which] = 2  # RESET
         pool_advance(what, self.positions, REWARDS.index(c.reward), c.gamma,
-                     *self._pool.lists[:-1], *self._mon)
+                     *self._pool.lists, *self._mon)
         self.t[which] = 0
         self._done[rows] = False
         self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
@@ -652,7 +666,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     def _pool_finish(self, what, mask, rewards, terminated, truncated) -> None:
         c = self.core
         reward, quiet, term = self._mon  # (option steps pay their discounted sums)
-        pool_finish(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
+        finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
                     (self._return if c.options and what is not None else reward, term, quiet),
                     mask,
                     rewards, terminated, truncated, self._done,
@@ -688,17 +702,17 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         mode = REWARDS.index(c.reward)
         if c.options:
             ignored = np.empty((N, A), dtype=bool)
-            pool_option_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
-                             c.move, c.mask, c.arrived, self._starts, self._option,
-                             self._choosing, what, invalid, ignored, self._duration,
-                             self._return, self._option_scratch, c.max_steps, c.gamma,
-                             (self._mon[0], self._mon[2], self._mon[1]), mode, c.gamma,
-                             self._capacity, blocked, *pool.lists[:-1])
+            option_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
+                        c.move, c.mask, c.arrived, self._starts, self._option, self._choosing,
+                        what, invalid, ignored, self._duration, self._return,
+                        self._option_scratch, c.max_steps, c.gamma,
+                        (self._mon[0], self._mon[2], self._mon[1]), mode, c.gamma,
+                        self._capacity, blocked, self._unit, *pool.lists)
             self._ignored = ignored
         else:
             move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t, c.move,
-                      c.mask, self._starts, what, invalid, self._capacity, blocked)
-            pool_advance(what, self.positions, mode, c.gamma, *pool.lists[:-1], *self._mon)
+                      c.mask, self._starts, what, invalid, self._capacity, blocked, self._unit)
+            pool_advance(what, self.positions, mode, c.gamma, *pool.lists, *self._mon)
         self._invalid, self._blocked = invalid, blocked
         mask = np.empty((N, c.mask_size), dtype=np.int8)
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
@@ -763,8 +777,10 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._duration[rows] = 0
         c = self.core
         mask = np.empty((N, c.mask_size), dtype=np.int8)
-        finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask, self._monitor_out,
-                    self._obs, mask, None, None, None, None, self._choosing if c.options else None)
+        m = self.monitor
+        finish_rows(None, c.max_steps, self.positions, self.t, c.xy, c.mask,
+                    (m.reward, m.terminated, m.quiet), mask, None, None, None, None,
+                    self._choosing if c.options else None, *self._finish_slot)
         return {"observation": self._observation(), "action_mask": mask}, self._info()
 
     def _check_seeds(self, seed: Any) -> list[int | None]:
@@ -811,11 +827,12 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                               c.move, c.mask, c.arrived, self._starts, self._option,
                               self._choosing, what, invalid, ignored, self._duration,
                               self._return, self._option_scratch, c.max_steps, c.gamma,
-                              self._option_monitor, self._advance, self._capacity, blocked)
+                              self._option_monitor, self._mode, mon.gamma,
+                              self._capacity, blocked, self._unit, *self._slot)
         else:
             bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
                             c.move, c.mask, self._starts, what, invalid, self._capacity,
-                            blocked)
+                            blocked, self._unit)
         if bad >= 0:
             i, j = divmod(bad, A)
             raise InvalidActionError(
@@ -829,9 +846,9 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         mask = np.empty((N, c.mask_size), dtype=np.int8)
         rewards, terminated, truncated = np.empty(N), np.empty(N, bool), np.empty(N, bool)
         finish_rows(what, c.max_steps, self.positions, self.t, c.xy, c.mask,
-                    self._option_out if c.options else self._monitor_out, self._obs, mask,
+                    (self._return if c.options else mon.reward, mon.terminated, mon.quiet), mask,
                     rewards, terminated, truncated, self._done,
-                    self._choosing if c.options else None)
+                    self._choosing if c.options else None, *self._finish_slot)
         return ({"observation": self._observation(), "action_mask": mask}, rewards, terminated,
                 truncated, self._info())
 

@@ -18,6 +18,7 @@ from hltl_env.spec.kernel import (
     STEP,
     TABLES,
     advance_rows,
+    work_arrays,
 )
 from hltl_env.spec.model import Spec, load_spec
 from hltl_env.spec.monitor import (
@@ -88,11 +89,12 @@ class BatchMonitor:
     ``DONE``, ``FAILED`` or ``INACTIVE`` (``semantics="activation"``, the default, DESIGN.md
     section 5; ``"event"`` runs every node from letter 0); ``active`` is ``status == PENDING``.
 
-    The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables`` and ``start_cache``
-    are the arrays in the order it takes them. Letters have any number of atomic propositions:
-    ``atoms`` (N, V) holds each row's last letter in V = ceil(atoms / 64) int64 words (atom
-    ``g`` is bit ``g % 64`` of word ``g // 64``, as bit ``g`` of ``Monitor``'s int). The reward
-    modes are ``Monitor``'s; ``remaining`` (N,) is each row's sum of remaining fractions.
+    The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables``, ``start_cache`` and
+    ``work`` (its scratch) are the arrays in the order it takes them. Letters have any number
+    of atomic propositions: ``atoms`` (N, V) holds each row's last letter in V = ceil(atoms /
+    64) int64 words (atom ``g`` is bit ``g % 64`` of word ``g // 64``, as bit ``g`` of
+    ``Monitor``'s int). The reward modes are ``Monitor``'s; ``remaining`` (N,) is each row's
+    sum of remaining fractions.
     """
 
     def __init__(self, spec: Spec | str | Any, world: Any, num_envs: int,
@@ -235,6 +237,8 @@ class BatchMonitor:
                 self.state, self.status, self.frozen, self.distance, self.progress, self.event,
                 self.pending, self.moved, self.quiet))
         self._step_all = np.full(num_envs, STEP, dtype=np.int8)
+        # the kernel's scratch, kept: allocating it per call was most of a small call's cost
+        self.work = work_arrays(num_envs, K, W, V)
 
     @property
     def active(self) -> np.ndarray:
@@ -265,7 +269,7 @@ class BatchMonitor:
         and ``step`` check it, as the compiled loop does not check its indices.
         """
         advance_rows(what, np.asarray(positions, dtype=np.int64), self._reward_code,
-                     self.gamma, self.rows, self.tables, self.start_cache)
+                     self.gamma, self.rows, self.tables, self.start_cache, self.work)
 
     def _checked(self, positions: Any) -> np.ndarray:
         """``positions`` as int64, or an error: one map node index per env and agent."""

@@ -93,16 +93,31 @@ TABLES = ("agent_bits", "readers", "walk_position", "letters", "order", "child_p
 # and its descendants, the order in which a reset walks them
 ACTIVITY_FIELDS = ("on", "relevant", "has_children", "start_pending", "start_status",
                    "subtree")
+# ``advance_rows``' scratch, in the order of the ``work`` tuple (``work_arrays`` makes it): a
+# row's letter (V,) int64; walk positions still to read and parents whose children's activity
+# may change, (W,) int64 bitmasks; per node the status of the topmost done or failed node above
+# it (K,) int8; the rows that get a reward from the sums (N,) int64 and their sums (N,) float64
+WORK_ARRAYS = ("g", "todo", "parents", "settled", "tail", "sums")
+
+
+def work_arrays(num_rows: int, num_nodes: int, words: int, letter_words: int) -> tuple:
+    """The ``work`` tuple of ``advance_rows`` for ``num_rows`` rows (see ``WORK_ARRAYS``)."""
+    return (np.zeros(letter_words, np.int64), np.zeros(words, np.int64),
+            np.zeros(words, np.int64), np.zeros(num_nodes, np.int8),
+            np.zeros(num_rows, np.int64), np.zeros(num_rows))
 
 
 @njit(cache=True, nogil=True)
-def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma: no cover
+def advance_rows(what, positions, mode, gamma, rows, tables, starts,
+                 work):  # pragma: no cover
     """Per row ``i``: ``what[i]`` is ``SKIP``, ``STEP`` (read the letter of ``positions[i]``; a
     terminated row only clears its events and gets 0) or ``RESET`` (fresh automata, then letter 0
     at ``positions[i]``). Sets ``reward``, ``event`` and the rest of the row in place.
 
     ``starts`` (see ``START_CACHE``) keeps the rows that resets from the first few letters 0
-    produced; a reset from one of those letters copies its row.
+    produced; a reset from one of those letters copies its row. ``work`` is the caller's
+    scratch (see ``WORK_ARRAYS``; every entry is written before it is read): allocated per
+    call it was the call's fixed cost, ~1 us, paid per pool slot and primitive step.
     """
     (state, status, frozen, distance, reset_distance, progress, event, pending, moved, leg,
      remaining, base, start_remaining, phi, reward, atoms, quiet, terminated, success, failed,
@@ -119,12 +134,7 @@ def advance_rows(what, positions, mode, gamma, rows, tables, starts):  # pragma:
     K, W, V = order.shape[0], pending.shape[1], atoms.shape[1]
     M = agent_bits.shape[1]  # map nodes
     shaped = mode != SPARSE
-    g = np.zeros(V, dtype=np.int64)  # this row's letter, V words
-    todo = np.zeros(W, dtype=np.int64)  # walk positions still to read this letter, as bits
-    parents = np.zeros(W, dtype=np.int64)  # walk positions whose children's activity may change
-    settled = np.zeros(K, dtype=np.int8)  # status of the topmost done or failed node above
-    tail = np.empty(N, dtype=np.int64)  # the rows that get a reward from the sums below
-    sums = np.empty(N)
+    g, todo, parents, settled, tail, sums = work
     nt = 0
     for i in range(N):
         op = what[i]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hltl_env.envs.kernel import move_rows, unit_moves
+from hltl_env.envs.kernel import _LOW, move_rows, unit_moves, unit_work
 from hltl_env.world.occupancy import resolve_moves
 
 
@@ -53,7 +53,10 @@ def test_unit_moves_equal_resolve_moves(w, h, robots):
     invalid = np.zeros((N, robots), bool)
     blocked = np.zeros((N, robots), bool)
     rows = np.arange(N, dtype=np.int64)
-    unit_moves(rows, N, got, actions, move, mask, invalid, capacity, blocked)
+    work = unit_work(robots, w * h)
+    # in several calls on one scratch: the tags of one call never pass for the next one's
+    for part in np.array_split(rows, 7):
+        unit_moves(part, part.size, got, actions, move, mask, invalid, capacity, blocked, work)
     np.testing.assert_array_equal(got, want_out)
     np.testing.assert_array_equal(blocked, want_blocked)
     np.testing.assert_array_equal(invalid, mask[positions, actions] == 0)
@@ -83,7 +86,7 @@ def test_unit_moves_chains_cycles_and_swaps():
         actions = np.array([act], np.int64)
         blocked = np.zeros((1, len(pos)), bool)
         unit_moves(np.zeros(1, np.int64), 1, positions, actions, move, mask, None, capacity,
-                   blocked)
+                   blocked, unit_work(len(pos), 9))
         assert positions[0].tolist() == end, (pos, act)
         assert blocked[0].astype(int).tolist() == blocked_now, (pos, act)
         ref_out, ref_blocked = _reference(np.array([pos], np.int64), actions, move, capacity)
@@ -102,9 +105,33 @@ def test_unit_moves_shared_node_falls_back_to_the_rule():
     blocked = np.zeros((N, A), bool)
     got = positions.copy()
     unit_moves(np.arange(N, dtype=np.int64), N, got, actions, move, mask, None, capacity,
-               blocked)
+               blocked, unit_work(A, 9))
     np.testing.assert_array_equal(got, ref_out)
     np.testing.assert_array_equal(blocked, ref_blocked)
+
+
+def test_unit_moves_tags_restart_before_they_overflow():
+    """A scratch whose tag generation is about to leave its 32 bits, full of tags of every
+    generation near it: the tags restart from cleared arrays, and the moves stay the rule's."""
+    w, h, A, N = 4, 4, 12, 400
+    move, mask = _grid_tables(w, h)
+    capacity = np.ones(w * h, np.int32)
+    rng = np.random.default_rng(11)
+    positions = np.array([rng.permutation(w * h)[:A] for _ in range(N)], np.int64)
+    actions = rng.integers(0, 5, (N, A))
+    want_out, want_blocked = _reference(positions, actions, move, capacity)
+    work = unit_work(A, w * h)
+    near = int(_LOW) - 50
+    work[3][0] = near
+    # stale tags of the generations this call would reuse if it did not restart
+    for row in (0, 1):
+        work[2][row] = ((near + rng.integers(-60, 60, w * h)) << 32) | rng.integers(0, A, w * h)
+    got, blocked = positions.copy(), np.zeros((N, A), bool)
+    unit_moves(np.arange(N, dtype=np.int64), N, got, actions, move, mask, None, capacity,
+               blocked, work)
+    assert work[3][0] == N  # restarted
+    np.testing.assert_array_equal(got, want_out)
+    np.testing.assert_array_equal(blocked, want_blocked)
 
 
 def test_move_rows_unit_and_general_capacity_agree():
@@ -135,7 +162,7 @@ def test_move_rows_unit_and_general_capacity_agree():
         invalid, blocked = np.zeros((N, A), bool), np.zeros((N, A), bool)
         bad = move_rows(actions, np.zeros(N, bool), pos, np.zeros(N, np.uint64),
                         np.zeros(N, np.int64), np.zeros(N, np.int64), move, mask, starts, what,
-                        invalid, capacity, blocked)
+                        invalid, capacity, blocked, unit_work(A, n))
         assert bad == -1
         results.append((pos, invalid, blocked))
     for x, y in zip(results[0], results[1], strict=True):
@@ -158,14 +185,17 @@ def test_finish_rows_masks_equal_the_table(n):
     for N, A in [(1, 1), (1, 3), (3, 3), (5, 7), (64, 30)]:
         positions = rng.integers(0, M, (N, A)).astype(np.int64)
         t = np.zeros(N, np.int64)
-        status = np.zeros((N, K), np.int8)
-        monitor = (status, np.zeros((N, K), np.float32), np.zeros(N), np.zeros(N, bool),
-                   np.zeros(N, bool))
+        # (a slot's ``kernel.OBSERVED``: state, status, progress, quiet, success, failed)
+        observed = (np.zeros((N, K), np.int32), np.zeros((N, K), np.int8),
+                    np.zeros((N, K), np.float32)) + tuple(np.zeros(N, bool) for _ in range(3))
+        monitor = (np.zeros(N), np.zeros(N, bool), np.zeros(N, bool))
+        slot = (np.array([N]), (np.arange(N),), (observed,), ((np.zeros(1),),))
         obs = np.zeros((N, 2 * A + 4 * K + 1), np.float32)
         for choosing in (None, rng.random((N, A)) < 0.6):
             got = np.full((N, A * n), 7, np.int8)
-            finish_rows(None, 100, positions, t, xy, mask, monitor, obs, got, None, None, None,
-                        None, choosing)
+            finish_rows(None, 100, positions, t, xy, mask, monitor, got, None, None, None,
+                        None, choosing, *slot, np.zeros(N, bool), np.zeros(N, bool), obs,
+                        None, None, np.zeros((1, 1), np.float32))
             want = mask[positions].copy()
             if choosing is not None:
                 want[~choosing] = 0
