@@ -720,10 +720,16 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         return (self._pool_obs(mask), rewards, terminated, truncated, self._pool_info())
 
     def _pool_info(self) -> dict[str, Any]:
+        return self._batched_info({"spec": self._pool.slot_of.copy()}, self._success,
+                                  self._failed)
+
+    def _batched_info(self, head: dict[str, Any], success: np.ndarray,
+                      failed: np.ndarray) -> dict[str, Any]:
+        """``head`` and the keys every vector step reports, each with its all-true ``_key`` mask."""
         info = {
-            "spec": self._pool.slot_of.copy(),
-            "success": self._success.copy(),
-            "violation": self._failed.copy(),
+            **head,
+            "success": success.copy(),
+            "violation": failed.copy(),
             "invalid_move": self._invalid,
             "blocked": self._blocked,
             "step": self.t.copy(),
@@ -854,25 +860,14 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
 
     def _info(self) -> dict[str, Any]:
         mon, cp = self.monitor, self.copy
-        info = {
+        return self._batched_info({
             "node_state": mon.state.copy() if cp else mon.state,
             "node_distance": mon.distance.copy() if cp else mon.distance,
             "node_status": mon.status.copy() if cp else mon.status,
             "node_active": mon.active,
             "node_progress": mon.progress.copy() if cp else mon.progress,
             "node_event": mon.event.copy(),
-            "success": mon.success.copy(),
-            "violation": mon.failed.copy(),
-            "invalid_move": self._invalid,
-            "blocked": self._blocked,
-            "step": self.t.copy(),
-        }
-        if self.core.options:
-            info.update(duration=self._duration.copy(), choosing=self._choosing.copy(),
-                        ignored=self._ignored, option=self._option.copy())
-        for k in list(info):
-            info["_" + k] = self._all
-        return info
+        }, mon.success, mon.failed)
 
     def action_masks(self) -> np.ndarray:
         """``(num_envs, sum(nvec))`` boolean masks of the current positions."""
