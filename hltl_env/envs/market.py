@@ -549,6 +549,27 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                                     compiled=c.compiled)
         _keep_freed_memory()
         A, K, n = c.num_agents, c.num_tree_nodes, c.num_actions
+        self._init_rows()
+        m = self.monitor
+        self._mode = REWARDS.index(m.reward_mode)
+        # the observations, kept from step to step: ``finish_rows`` rewrites a row's per-node
+        # block only when the monitor changed it
+        self._obs = np.zeros((N, c.obs_size), dtype=np.float32)
+        self._option_monitor = (m.reward, m.terminated, m.quiet)
+        # the kernels' slots (``option_rows``): the one monitor as a pool of one slot whose
+        # row i is row i, its positions and sub-step ``what`` the env's own
+        rows = np.arange(N, dtype=np.int64)
+        self._slot = (np.array([N], dtype=np.int64), (rows,), (self._option_scratch[0],),
+                      (self.positions,), (m.rows,), (m.tables,), (m.start_cache,), (m.work,))
+        self._finish_slot = (self._slot[0], (rows,), (observed_arrays(m),), ((np.zeros(1),),),
+                             m.success, m.failed, self._obs, None, None,
+                             np.zeros((1, 1), np.float32))
+        self._dims = (N, A, K, n)
+
+    def _init_rows(self) -> None:
+        """The per-sub-env state both vector steps (fixed spec, pool) keep."""
+        c, N = self.core, self.num_envs
+        A = c.num_agents
         self.positions = np.zeros((N, A), dtype=np.int64)
         self.t = np.zeros(N, dtype=np.int64)  # steps of each sub-env's episode
         self._done = np.zeros(N, dtype=bool)  # ended at the last step: the next step resets it
@@ -559,12 +580,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._episodes = np.zeros(N, dtype=np.int64)
         self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
-        m = self.monitor
         self._unit = unit_work(A, c.move.shape[0])  # (``unit_moves``' scratch)
-        self._mode = REWARDS.index(m.reward_mode)
-        # the observations, kept from step to step: ``finish_rows`` rewrites a row's per-node
-        # block only when the monitor changed it
-        self._obs = np.zeros((N, c.obs_size), dtype=np.float32)
         # option mode: the running options, each row's last step and what option_rows reads
         self._option = np.zeros((N, A), dtype=np.int64)
         self._choosing = np.ones((N, A), dtype=bool)
@@ -573,18 +589,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._return = np.zeros(N)
         self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
                                 np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64))
-        self._option_monitor = (m.reward, m.terminated, m.quiet)
-        # the kernels' slots (``option_rows``): the one monitor as a pool of one slot whose
-        # row i is row i, its positions and sub-step ``what`` the env's own
-        rows = np.arange(N, dtype=np.int64)
-        self._slot = (np.array([N], dtype=np.int64), (rows,), (self._option_scratch[0],),
-                      (self.positions,), (m.rows,), (m.tables,), (m.start_cache,), (m.work,))
-        self._finish_slot = (self._slot[0], (rows,), (observed_arrays(m),), ((np.zeros(1),),),
-                             m.success, m.failed, self._obs, None, None,
-                             np.zeros((1, 1), np.float32))
         self._all = np.ones(N, dtype=bool)
         self._all.setflags(write=False)
-        self._dims = (N, A, K, n)
 
     def _init_pool(self, pool_size: int, pool_refresh: int | None) -> None:
         """The state of a pooled vector env (``envs.pool``): per-row arrays; the pool itself
@@ -594,29 +600,10 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._pool_args = (pool_size, pool_refresh)
         self._pool: SpecPool | None = None
         self.monitor = None
-        self.positions = np.zeros((N, A), dtype=np.int64)
-        self.t = np.zeros(N, dtype=np.int64)
-        self._done = np.zeros(N, dtype=bool)
-        self._invalid = np.zeros((N, A), dtype=bool)
-        self._blocked = np.zeros((N, A), dtype=bool)
-        self._capacity = c.capacity if c.limited else None
-        self._keys = None
-        self._episodes = np.zeros(N, dtype=np.int64)
-        self._starts = c.flat_start_groups()
-        self._what = np.zeros(N, dtype=np.int8)
+        self._init_rows()
         self._mon = (np.zeros(N), np.zeros(N, dtype=bool), np.zeros(N, dtype=bool))
         self._success = np.zeros(N, dtype=bool)
         self._failed = np.zeros(N, dtype=bool)
-        self._option = np.zeros((N, A), dtype=np.int64)
-        self._choosing = np.ones((N, A), dtype=bool)
-        self._ignored = np.zeros((N, A), dtype=bool)
-        self._duration = np.zeros(N, dtype=np.int64)
-        self._return = np.zeros(N)
-        self._option_scratch = (np.zeros(N, dtype=np.int8), np.ones(N),
-                                np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64))
-        self._unit = unit_work(A, c.move.shape[0])
-        self._all = np.ones(N, dtype=bool)
-        self._all.setflags(write=False)
         self._dims = (N, A, c.max_nodes, n)
         space = self.single_observation_space
         self._obs = None if c.graph_mode else np.zeros((N, c.obs_size), dtype=np.float32)
