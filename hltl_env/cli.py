@@ -741,7 +741,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "return, nodes done, outcome). POLICY is 'planner' (plan from each "
                     "episode's start cells and follow the plan), 'random' (uniform over valid "
                     "moves), or the path of a Stable-Baselines3 checkpoint .zip (needs the "
-                    "'rl' extra). With --rrd every episode is written to its own Rerun "
+                    "'rl' extra; with its .json the env is rebuilt as the model was trained, "
+                    "and a multi-task graph model runs on any spec that fits its map, team "
+                    "and node bound). With --rrd every episode is written to its own Rerun "
                     "recording: with several episodes OUT gets -ep<k> before its suffix "
                     "(or put {episode} in the name).",
         epilog="examples:\n  hltl run opp_task2 --policy planner --rrd out/planner.rrd\n"

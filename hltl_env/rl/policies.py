@@ -4,9 +4,14 @@ Every training function here saves ``MODEL.zip`` beside ``MODEL.json``, whose ``
 holds the env kwargs the model was trained with (action mode, map, step limit, gamma) and
 whose ``learner`` says how its actions are read: ``maskable_ppo`` (joint ``MultiDiscrete``),
 ``shared_ppo`` (one policy per robot's view; ``per_agent`` for the masked ``MarketVecEnv``
-kind, else the SuperSuit kind), ``dqn`` / ``dqn_crm`` (flat joint index). An option-mode model
-needs an option-mode env, so ``run_env_kwargs`` gives the kwargs to build the env with, and
-``load_policy`` the policy for it.
+kind, else the SuperSuit kind), ``dqn`` / ``dqn_crm`` (flat joint index), ``graph_ppo`` (the
+multi-task graph policy of ``rl.multitask``). An option-mode model needs an option-mode env, so
+``run_env_kwargs`` gives the kwargs to build the env with, and ``load_policy`` the policy for it.
+
+A graph model runs zero-shot on any spec that fits it: its map, its team (r1-r3 at the dock; a
+spec naming fewer robots still has the whole team in the world and in the observation) and its
+node bound ``max_nodes`` (the spec is padded to it). ``run_env_kwargs`` checks the fit and says
+in one line what does not fit.
 """
 
 from __future__ import annotations
@@ -17,7 +22,9 @@ from typing import Any
 
 from hltl_env.errors import HLTLError
 
-RUN_KEYS = ("action_mode", "map", "max_steps", "gamma")  # what a model fixes about its env
+# what a model fixes about its env
+RUN_KEYS = ("action_mode", "map", "max_steps", "gamma", "observation_mode")
+GRAPH_LEARNER = "graph_ppo"  # ``rl.multitask.LEARNER`` (not imported: it pulls in torch)
 
 
 def model_meta(path: str | Path) -> dict[str, Any] | None:
@@ -36,16 +43,68 @@ def model_meta(path: str | Path) -> dict[str, Any] | None:
 
 def run_env_kwargs(path: str | Path, given: dict[str, Any]) -> dict[str, Any]:
     """``given`` env kwargs plus what the model fixes (``RUN_KEYS``); a map or step limit
-    given explicitly wins, a different action mode is an error (the model cannot act)."""
+    given explicitly wins, a different action or observation mode is an error (the model
+    cannot act). A graph model: the spec becomes a one-spec source padded to the model's
+    node bound over its team, on its map; a spec or map that does not fit is an error."""
     meta = model_meta(path)
     if meta is None:
         return dict(given)
     saved = {k: meta["env"][k] for k in RUN_KEYS if meta["env"].get(k) is not None}
+    for key, default in (("action_mode", "neighbor"), ("observation_mode", "flat")):
+        if given.get(key) is not None and given[key] != saved.get(key, default):
+            raise HLTLError(f"{path} was trained with {key}={saved.get(key, default)!r}, "
+                            f"not {given[key]!r}")
+    if meta["learner"] == GRAPH_LEARNER:
+        return _graph_env_kwargs(path, meta, saved, given)
     out = {**saved, **{k: v for k, v in given.items() if v is not None}}
-    if "action_mode" in given and given["action_mode"] != saved.get("action_mode", "neighbor"):
-        raise HLTLError(f"{path} was trained with action_mode={saved.get('action_mode')!r}, "
-                        f"not {given['action_mode']!r}")
     out["action_mode"] = saved.get("action_mode", "neighbor")
+    return out
+
+
+def _graph_env_kwargs(path: str | Path, meta: dict[str, Any], saved: dict[str, Any],
+                      given: dict[str, Any]) -> dict[str, Any]:
+    """The env of a graph model: the spec padded to the model's ``max_nodes`` over its team,
+    on its map (the net's region features are the map's), or a one-line error on a misfit."""
+    from hltl_env.planning.sample import DEFAULT_TEAM
+    from hltl_env.rl.multitask import padded
+    from hltl_env.spec.model import Agent, load_spec
+
+    map_, bound = saved.get("map"), meta["env"].get("max_nodes")
+    if map_ is None or not isinstance(bound, int):
+        raise HLTLError(f"{Path(path).with_suffix('.json')}: a graph model's settings need "
+                        "env.map and env.max_nodes")
+    if given.get("map") is not None and str(given["map"]) != str(map_):
+        raise HLTLError(f"map {given['map']!r} does not fit {path}: it was trained on map "
+                        f"{map_!r} (leave out --map, or give --map {map_})")
+    # the team it trained with (models saved before the team was written: the sampler's)
+    saved_team = meta["env"].get("team")
+    team = dict(DEFAULT_TEAM) if saved_team is None else {
+        a: Agent(**g) for a, g in saved_team.items()}
+    shown = given.get("spec", "opp_task1")
+    try:
+        spec = load_spec(shown, world=map_)
+    except HLTLError as e:
+        raise HLTLError(f"spec {shown!s:.80} does not fit {path} (map {map_!r}): {e}") from None
+    name = f"spec {spec.name!r}"
+    extra = [a for a in spec.agent_ids if a not in team]
+    if extra:
+        raise HLTLError(f"{name} does not fit {path}: robot(s) {', '.join(extra)} outside the "
+                        f"model's team {', '.join(team)}")
+    moved = [a for a in spec.agent_ids if spec.agents[a] != team[a]]
+    if moved:
+        a = moved[0]
+
+        def start(g: Any) -> str:
+            return f"{g.start!r}" + (f" (type {g.type!r})" if g.type is not None else "")
+        raise HLTLError(f"{name} does not fit {path}: robot {a} starts at "
+                        f"{start(spec.agents[a])}, in the model's team at {start(team[a])}")
+    if len(spec.node_ids) > bound:
+        raise HLTLError(f"{name} does not fit {path}: it has {len(spec.node_ids)} nodes, the "
+                        f"model takes at most {bound} (its max_nodes)")
+    source = padded([spec], map_, bound, team)
+    out = {**saved, **{k: v for k, v in given.items() if v is not None}}
+    out.update(spec=source, map=map_, observation_mode="graph",
+               action_mode=saved.get("action_mode", "option"))
     return out
 
 
@@ -70,6 +129,12 @@ class ModelPolicy:
                 self._act = sb3.shared_masked_policy(sb3.load_maskable_ppo(zip_path))
             elif learner == "shared_ppo":
                 self._act = sb3.shared_policy(sb3.load_shared_ppo(zip_path))
+            elif learner == GRAPH_LEARNER:
+                from hltl_env.rl import multitask
+
+                model = multitask.load_graph_ppo(zip_path)
+                _check_graph_env(path, model, env)
+                self._act = multitask.graph_model_policy(model, env)
             else:
                 raise HLTLError(f"{path}: unknown learner {learner!r} in its .json")
         except ImportError as e:
@@ -81,6 +146,20 @@ class ModelPolicy:
 
     def __call__(self, obs: Any) -> Any:
         return self._act(obs, self.env)
+
+
+def _check_graph_env(path: str | Path, model: Any, env: Any) -> None:
+    """The env's robot and node features are the ones the net was built for (not the node
+    bound: the net does not depend on it), else a one-line error naming the difference."""
+    got, want = env.observation_space, model.observation_space
+    if not hasattr(got, "spaces") or "nodes" not in got.spaces:
+        raise HLTLError(f"{path} is a graph model: it needs an env with "
+                        "observation_mode='graph' (build it with run_env_kwargs)")
+    for key, what in (("robots", "robots x robot features"), ("nodes", "node features")):
+        g, w = got[key].shape, want[key].shape
+        if (g if key == "robots" else g[1:]) != (w if key == "robots" else w[1:]):
+            raise HLTLError(f"the env does not fit {path}: {what} {g} here, {w} in the model "
+                            "(another map or team)")
 
 
 def load_policy(path: str | Path, env: Any) -> ModelPolicy | None:
