@@ -204,6 +204,14 @@ class MarketCore:
 
             self.graph = GraphTables(self.compiled, named, self.max_nodes)
 
+    def only_spec(self) -> Spec | None:
+        """The spec every reset runs: the fixed spec, or that of a source of exactly one spec
+        (over the whole team); None when resets draw from several."""
+        if self.source is None:
+            return self.spec
+        specs = getattr(self.source, "specs", ())
+        return self.for_spec(specs[0]).spec if len(specs) == 1 else None
+
     def for_spec(self, spec: Any) -> MarketCore:
         """The core of one spec of this core's source (the same world, team, actions and
         observation layout), compiled once per distinct spec content and kept in a bounded

@@ -351,7 +351,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
         self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
-        self.hltl_spec, self.world = c.spec, c.world
+        self.hltl_spec, self.world = c.only_spec(), c.world
         self.spec_source = c.source
         self.agent_ids = c.agent_ids
         self.observation_space, self.action_space = _spaces(c)
@@ -532,7 +532,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self.render_mode = render_mode
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
-        self.hltl_spec, self.world = c.spec, c.world
+        self.hltl_spec, self.world = c.only_spec(), c.world
         self.spec_source = c.source
         self.agent_ids, self.node_ids = c.agent_ids, c.node_ids
         self.num_envs = N

@@ -152,7 +152,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
             c = copy.copy(c)
             c.max_steps = max_cycles
             self.core = c
-        self.hltl_spec, self.world = c.spec, c.world
+        self.hltl_spec, self.world = c.only_spec(), c.world
         self.spec_source = c.source
         self.possible_agents = list(c.agent_ids)
         self.agents: list[str] = []

@@ -401,8 +401,9 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     def save(cb: CurriculumCallback) -> None:
         model.save(path)
         wall, cpu = cb.throughput()
+        team = {a: {"start": g.start} for a, g in source.agents.items()}
         meta = {"learner": LEARNER, "env": {**kw, "observation_mode": "graph",
-                                            "max_nodes": source.max_nodes},
+                                            "max_nodes": source.max_nodes, "team": team},
                 "steps": venv.primitive_steps, "decisions": int(model.num_timesteps),
                 "episodes": venv.episodes, "seed": seed, "n_envs": n_envs, "ppo": params,
                 "policy": pol, "level": source.level, "pools": [len(p) for p in source.pools],

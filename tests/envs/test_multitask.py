@@ -52,6 +52,17 @@ def test_single_env_draws_a_spec_per_reset_with_fixed_spaces():
     assert list(env.unwrapped.core.for_spec(SMALL).named) == [False, True, False]
 
 
+def test_a_one_spec_source_names_its_spec_before_the_first_reset():
+    # a recorder or ``hltl run`` reads ``hltl_spec`` before resetting; with one spec it is known
+    for make in (lambda s: HLTLMarketEnv(spec=s), lambda s: parallel_env(spec=s)):
+        env = make(SpecList([SMALL]))
+        before = env.hltl_spec
+        assert before is not None and before.agent_ids == ("r2",)
+        env.reset(seed=0)
+        assert env.hltl_spec is before
+        assert make(source()).hltl_spec is None  # several specs: known only at reset
+
+
 def test_seeded_resets_reproduce_the_spec_sequence():
     def names(seed):
         env = HLTLMarketEnv(spec=source())
