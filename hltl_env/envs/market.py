@@ -626,26 +626,16 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         a fixed spec with the flat observation)."""
         return self._pool if self._pooled else None
 
-    def _pool_reset(self, rows: np.ndarray, seeds: list, start: Any, seeded: bool) -> Any:
+    def _pool_reset(self, rows: np.ndarray, which: np.ndarray, seeded: bool) -> Any:
         N, c = self.num_envs, self.core
         if self._pool is None or (seeded and self._pool.sampled):
             self._pool = SpecPool(c, N, *self._pool_args, self.np_random)
-        which = np.flatnonzero(rows)
-        if which.size:
-            self.positions[which] = c.sample_starts(self._keys[which], self._episodes[which],
-                                                    start)
         self._pool.assign(which, self.np_random)
         what = np.zeros(N, dtype=np.int8)
         what[which] = 2  # RESET
         pool_advance(what, self.positions, REWARDS.index(c.reward), c.gamma,
                      *self._pool.lists, *self._mon)
-        self.t[which] = 0
-        self._done[rows] = False
-        self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
-        self._ignored = self._ignored.copy()
-        self._invalid[rows] = self._blocked[rows] = self._ignored[rows] = False
-        self._option[rows], self._choosing[rows] = 0, True
-        self._duration[rows] = 0
+        self._restart(rows, which)
         mask = np.empty((N, c.mask_size), dtype=np.int8)
         self._pool_finish(None, mask, None, None, None)
         return self._pool_obs(mask), self._pool_info()
@@ -753,21 +743,14 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
             if s is not None and rows[i]:
                 self._keys[i] = draw_key(seeding.np_random(s)[0])
                 self._episodes[i] = 0
-        if self._pooled:
-            return self._pool_reset(rows, seeds, start, seed is not None)
         which = np.flatnonzero(rows)
         if which.size:
             self.positions[which] = self.core.sample_starts(self._keys[which],
                                                             self._episodes[which], start)
+        if self._pooled:
+            return self._pool_reset(rows, which, seed is not None)
         self.monitor.reset(self.positions, which)
-        self.t[which] = 0
-        self._done[rows] = False
-        # (fresh flag arrays: the last step's info holds the old ones)
-        self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
-        self._ignored = self._ignored.copy()
-        self._invalid[rows] = self._blocked[rows] = self._ignored[rows] = False
-        self._option[rows], self._choosing[rows] = 0, True
-        self._duration[rows] = 0
+        self._restart(rows, which)
         c = self.core
         mask = np.empty((N, c.mask_size), dtype=np.int8)
         m = self.monitor
@@ -775,6 +758,17 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                     (m.reward, m.terminated, m.quiet), mask, None, None, None, None,
                     self._choosing if c.options else None, *self._finish_slot)
         return {"observation": self._observation(), "action_mask": mask}, self._info()
+
+    def _restart(self, rows: np.ndarray, which: np.ndarray) -> None:
+        """Clear the step count and the flags of the rows that reset now (in fresh flag arrays:
+        the last step's info holds the old ones)."""
+        self.t[which] = 0
+        self._done[rows] = False
+        self._invalid, self._blocked = self._invalid.copy(), self._blocked.copy()
+        self._ignored = self._ignored.copy()
+        self._invalid[rows] = self._blocked[rows] = self._ignored[rows] = False
+        self._option[rows], self._choosing[rows] = 0, True
+        self._duration[rows] = 0
 
     def _check_seeds(self, seed: Any) -> list[int | None]:
         """One seed (or None) per sub-env: ``seed + i`` for an int, the entries of a sequence."""
