@@ -278,6 +278,16 @@ def _unit_capacity(capacity):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _move_scratch(A, M):  # pragma: no cover - compiled
+    """Scratch of the general move rule (``_clash``, ``_settle``): per robot ``want``,
+    ``current``, ``link``, ``stack``, ``bl``; per map node ``head``, ``hold`` and ``owner``
+    (-1 everywhere, as ``_clash`` leaves it)."""
+    return (np.empty(A, np.int64), np.empty(A, np.int64), np.empty(A, np.int64),
+            np.empty(A, np.int64), np.empty(A, np.bool_), np.empty(M, np.int64),
+            np.empty(M, np.int64), np.full(M, -1, np.int64))
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _first_bad_action(actions, n):  # pragma: no cover - compiled
     """The flat index of the first action outside ``Discrete(n)``, or -1."""
     N, A = actions.shape
@@ -304,11 +314,7 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
     bad = _first_bad_action(actions, mask.shape[1])
     if bad >= 0:
         return bad
-    M = move.shape[0]
-    want, current, link, stack = (np.empty(A, np.int64), np.empty(A, np.int64),
-                                  np.empty(A, np.int64), np.empty(A, np.int64))
-    bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
-    owner = np.full(M, -1, np.int64)
+    want, current, link, stack, bl, head, hold, owner = _move_scratch(A, move.shape[0])
     unit = _unit_capacity(capacity)
     live, m = np.empty(N if unit else 0, np.int64), 0  # with unit capacity: rows to move
     for i in range(N):
@@ -400,11 +406,7 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 option[i, a] = act
             else:
                 option[i, a], invalid[i, a] = 0, True
-    M = move.shape[0]
-    want, current, link, stack = (np.empty(A, np.int64), np.empty(A, np.int64),
-                                  np.empty(A, np.int64), np.empty(A, np.int64))
-    bl, head, hold = np.empty(A, np.bool_), np.empty(M, np.int64), np.empty(M, np.int64)
-    owner = np.full(M, -1, np.int64)
+    want, current, link, stack, bl, head, hold, owner = _move_scratch(A, move.shape[0])
     unit = _unit_capacity(capacity)
     for s in range(count.shape[0]):
         if count[s] == 0:
