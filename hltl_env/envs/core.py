@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.envs.graph import robot_rows
 from hltl_env.envs.kernel import sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
@@ -264,16 +265,18 @@ class MarketCore:
         n = w.num_nodes
         here = np.arange(n)
         nbr = np.asarray(w.neighbors, dtype=np.int64)
+        toward = np.asarray(w.toward_region, dtype=np.int64).T  # (N, R)
+        slot = np.maximum(toward - 1, 0)
+        step_to = np.take_along_axis(nbr, slot, axis=1) if nbr.shape[1] else here[:, None]
+        # the next node of a shortest path toward each region (itself inside or unreachable)
+        self.toward = np.ascontiguousarray(np.where(toward > 0, step_to, here[:, None]))
         if self.action_mode == "neighbor":
             self.num_actions = w.max_degree + 1
             dest = np.where(nbr >= 0, nbr, here[:, None])
             ok = nbr >= 0
         else:
             self.num_actions = len(w.region_names) + 1
-            toward = np.asarray(w.toward_region, dtype=np.int64).T  # (N, R)
-            slot = np.maximum(toward - 1, 0)
-            step_to = np.take_along_axis(nbr, slot, axis=1) if nbr.shape[1] else here[:, None]
-            dest = np.where(toward > 0, step_to, here[:, None])
+            dest = self.toward
             ok = np.asarray(w.region_dist).T >= 0  # reachable (inside: acts as stay)
         self.move = np.concatenate([here[:, None], dest], axis=1).astype(np.int64)
         self.mask = np.concatenate([np.ones((n, 1), bool), ok], axis=1).astype(np.int8)
@@ -285,7 +288,7 @@ class MarketCore:
         self.arrived = np.concatenate([np.ones((n, 1), bool), inside], axis=1).astype(np.int8)
         self.busy = np.zeros(self.num_actions, np.int8)
         self.busy[0] = 1
-        for a in (self.move, self.mask, self.arrived, self.busy):
+        for a in (self.move, self.mask, self.arrived, self.busy, self.toward):
             a.setflags(write=False)
         self.move_list: list[list[int]] = self.move.tolist()
         self.mask_list: list[list[int]] = self.mask.tolist()
@@ -584,12 +587,6 @@ class StartStream:
         return self.core.sample_one(self.key, self.episode, start)
 
 
-def g_robot_size(core: MarketCore) -> int:
-    """Robot features per robot in graph mode (``envs.graph.robot_feature_size``)."""
-    G = len(core.world.region_names)
-    return 2 * G + 3 + (G + 1 if core.options else 0)
-
-
 def draw_key(rng: np.random.Generator) -> int:
     """The 63-bit start key an env draws from its generator when seeded."""
     return int(rng.integers(0, 2**63))
@@ -779,12 +776,9 @@ class Episode:
         of the configuration's array), ``node_mask``, ``parent``, ``robots``."""
         c = self.core
         g = c.graph
-        robots = np.zeros((c.num_agents, g_robot_size(c)), dtype=np.float32)
-        w = c.robot_table.shape[1]
-        robots[:, :w] = c.robot_table[self.positions]
-        if self.options:
-            robots[np.arange(c.num_agents), w + np.asarray(self.option)] = 1.0
-        robots[:, -1] = c.named
+        blocked = self.blocked if self.limited else [False] * c.num_agents
+        robots = robot_rows(c.robot_table, self.positions, self.option if self.options else None,
+                            blocked, self.t / c.max_steps, c.toward, c.capacity, c.named)
         return {"nodes": self._nodes.copy(), "node_mask": g.node_mask.copy(),
                 "parent": g.parent_row.copy(), "robots": robots}
 

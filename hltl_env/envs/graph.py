@@ -15,9 +15,14 @@ breadth-first order from the root, children in spec order, padded to ``Kmax`` ro
 | ``REGIONS`` (18+R..18+R+G-1)    | the regions a leaf names (``world.region_names`` order)    |
 | ``ADVANCE`` (18+R+G..+R*G)      | pending leaf: bit r*G+g set when robot r standing in region g makes its DFA advance now |
 
-Per robot: region one-hot of its node (G, 0 in corridors), x, y in [0, 1], hop distance to each
-region / map diameter (G; 1 if unreachable), in option mode the running option one-hot (G + 1,
-0 = none/stay), and whether the current spec names the robot.
+Per robot (``robot_columns``): region one-hot of its node (G, 0 in corridors), x, y in [0, 1],
+hop distance to each region / map diameter (G; 1 if unreachable), in option mode the running
+option one-hot (G + 1, 0 = none/stay), then the three that let a policy see congestion and time
+on maps with node capacity: ``blocked`` (its last move was blocked), ``clock`` (steps /
+max_steps, capped at 1: without it an action that changes nothing gives the same observation
+again, so a greedy policy repeats it forever) and ``ahead`` (G: the next step toward region g
+goes into a node that other robots fill now; always 0 without capacity), and last whether the
+current spec names the robot.
 
 The static part (depth, leaf, kind, robots, regions, the row order, parents) is built once per
 spec (``GraphTables``); the dynamic part is a function of the monitor's configuration (state,
@@ -44,7 +49,7 @@ def node_feature_size(R: int, G: int) -> int:
 
 
 def robot_feature_size(G: int, options: bool) -> int:
-    return 2 * G + 3 + (G + 1 if options else 0)
+    return 3 * G + 5 + (G + 1 if options else 0)
 
 
 def node_columns(R: int, G: int) -> dict[str, tuple[int, int]]:
@@ -57,9 +62,11 @@ def node_columns(R: int, G: int) -> dict[str, tuple[int, int]]:
 def robot_columns(G: int, options: bool) -> dict[str, tuple[int, int]]:
     """Each block of the robot features as ``(first column, width)``."""
     cols = {"region": (0, G), "xy": (G, 2), "distance": (G + 2, G)}
+    at = 2 * G + 2
     if options:
-        cols["option"] = (2 * G + 2, G + 1)
-    cols["named"] = (robot_feature_size(G, options) - 1, 1)
+        cols["option"] = (at, G + 1)
+        at += G + 1
+    cols.update(blocked=(at, 1), clock=(at + 1, 1), ahead=(at + 2, G), named=(at + 2 + G, 1))
     return cols
 
 
@@ -85,6 +92,31 @@ def robot_table(world: Any, xy: np.ndarray) -> np.ndarray:
     out = np.concatenate([inside, xy.astype(np.float32), np.minimum(far, 1.0)], axis=1)
     assert out.shape[1] == 2 * G + 2
     return np.ascontiguousarray(out, dtype=np.float32)
+
+
+def robot_rows(table: np.ndarray, positions: Any, option: Any, blocked: Any, clock: float,
+               toward: np.ndarray, capacity: np.ndarray, named: np.ndarray) -> np.ndarray:
+    """One env's ``robots`` array (``robot_columns``); ``option`` None outside option mode,
+    ``toward`` (map nodes, G) the next node toward each region, ``capacity`` per map node
+    (0: unlimited). ``envs.kernel._write_robots`` writes the same numbers for the vector env."""
+    pos = np.asarray(positions, dtype=np.int64)
+    R, G = len(pos), toward.shape[1]
+    W = table.shape[1]
+    out = np.zeros((R, robot_feature_size(G, option is not None)), dtype=np.float32)
+    out[:, :W] = table[pos]
+    at = W
+    if option is not None:
+        out[np.arange(R), W + np.asarray(option)] = 1.0
+        at += G + 1
+    out[:, at] = np.asarray(blocked, dtype=np.float32)
+    out[:, at + 1] = min(float(clock), 1.0)
+    nxt = toward[pos]                                             # (R, G)
+    load = (pos[None, :, None] == nxt[:, None, :]).sum(1) \
+        - (pos[:, None] == nxt)                                   # others there (R, G)
+    cap = capacity[nxt]
+    out[:, at + 2:at + 2 + G] = (nxt != pos[:, None]) & (cap > 0) & (load >= cap)
+    out[:, -1] = named
+    return out
 
 
 def _regions_of_atom(spec: Any, atom: str) -> str | None:

@@ -497,7 +497,7 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
 @njit(cache=True, nogil=True)
 def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, reward,
                 terminated, truncated, done, choosing, count, owners, observed, graphs,
-                success, failed, flat, graph, option, robot_table):  # pragma: no cover
+                success, failed, flat, graph, robot_in):  # pragma: no cover
     """The second half of a step: rewards, episode ends, action masks and observations.
 
     ``monitor`` holds the (N,) reward (in option mode the option steps' rewards instead),
@@ -513,7 +513,7 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
     observation buffer (or None), layout of ``MarketCore``: every agent's (x, y), then
     ``(active, done, failed, progress)`` per spec node (padding 0), then steps / max_steps
     (capped at 1); ``graph`` (or None) is ``(nodes, node_mask, parent, robots)``, written as
-    ``envs.graph`` documents, with ``option`` (N, A) and ``robot_table`` (map nodes, 2G+2).
+    ``envs.graph`` documents, with ``robot_in`` the inputs of ``_write_robots``.
 
     The observations are the env's own buffers, kept from step to step: the monitor writes a
     row's statuses and progress only at a reset or when a node changes (the row is not
@@ -575,16 +575,7 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
         stream_bytes[8 * done_words + b] = np.int8((acc >> np.uint64(8 * b)) & np.uint64(0xFF))
     if graph is not None:
         nodes, node_mask, parent, robots = graph
-        W = robot_table.shape[1]
-        for i in range(N):
-            for a in range(A):
-                p = positions[i, a]
-                for c in range(W):
-                    robots[i, a, c] = robot_table[p, c]
-                if option is not None:
-                    for c in range(W, robots.shape[2] - 1):
-                        robots[i, a, c] = 0.0
-                    robots[i, a, W + option[i, a]] = 1.0
+        _write_robots(robots, positions, t, inv_max_steps, *robot_in)
     base = 2 * A
     for s in range(count.shape[0]):
         if count[s] == 0:
@@ -613,6 +604,41 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
             if graph is not None:
                 _write_nodes(graphs[s], fresh, i, j, state, status, progress, nodes, node_mask,
                              parent, robots)
+
+
+@njit(cache=True, nogil=True)
+def _write_robots(robots, positions, t, inv_max_steps, table, option, blocked, toward,
+                  capacity):  # pragma: no cover - compiled
+    """Every row's graph robot features but ``named`` (``envs.graph.robot_rows``, the same
+    numbers): ``table`` the static columns per map node, ``option`` (N, A) or None,
+    ``blocked`` (N, A), ``toward`` (map nodes, G), ``capacity`` per map node (0: unlimited;
+    empty: none anywhere)."""
+    N, A = positions.shape
+    W, G = table.shape[1], toward.shape[1]
+    limited = capacity.shape[0] > 0
+    at = W if option is None else W + G + 1
+    for i in range(N):
+        clock = min(t[i] * inv_max_steps, 1.0)
+        for a in range(A):
+            p = positions[i, a]
+            for c in range(W):
+                robots[i, a, c] = table[p, c]
+            if option is not None:
+                for c in range(W, at):
+                    robots[i, a, c] = 0.0
+                robots[i, a, W + option[i, a]] = 1.0
+            robots[i, a, at] = np.float32(blocked[i, a])
+            robots[i, a, at + 1] = clock
+            for g in range(G):
+                nxt = toward[p, g]
+                full = False
+                if limited and nxt != p and capacity[nxt] > 0:
+                    load = 0
+                    for b in range(A):
+                        if b != a and positions[i, b] == nxt:
+                            load += 1
+                    full = load >= capacity[nxt]
+                robots[i, a, at + 2 + g] = np.float32(full)
 
 
 @njit(cache=True, nogil=True)

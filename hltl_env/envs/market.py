@@ -245,11 +245,15 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | 18+R .. 18+R+G-1          | the regions a leaf names                                        |
     | 18+R+G + r G + g          | pending leaf: robot r standing in region g makes its DFA advance now (from the travel tables: distance 0 to an advancing letter); 0 otherwise |
 
-    Robot features, ``Fr = 2 G + 3`` (``3 G + 4`` in option mode) columns: ``0..G-1`` region
-    one-hot of its node (all 0 in corridors), ``G, G+1`` x, y in [0, 1], ``G+2 .. 2G+1`` hop
-    distance to each region / map diameter (1 if unreachable), in option mode ``2G+2 ..
-    3G+2`` the running option one-hot (index 0 = none/stay), last: the current spec names
-    this robot. ``state()`` stays the flat vector.
+    Robot features, ``Fr = 3 G + 5`` (``4 G + 6`` in option mode) columns
+    (``envs.graph.robot_columns``): ``0..G-1`` region one-hot of its node (all 0 in
+    corridors), ``G, G+1`` x, y in [0, 1], ``G+2 .. 2G+1`` hop distance to each region / map
+    diameter (1 if unreachable), in option mode ``2G+2 .. 3G+2`` the running option one-hot
+    (index 0 = none/stay); then ``blocked`` (its last primitive move was blocked, as
+    ``info["blocked"]``), ``clock`` (steps / max_steps, capped at 1), G ``ahead`` bits (its
+    next step toward region g goes into a node that the other robots fill now; 0 on maps
+    without capacity), last: the current spec names this robot. ``state()`` stays the flat
+    vector.
 
     ## Rewards
 
@@ -562,8 +566,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._slot = (np.array([N], dtype=np.int64), (rows,), (self._option_scratch[0],),
                       (self.positions,), (m.rows,), (m.tables,), (m.start_cache,), (m.work,))
         self._finish_slot = (self._slot[0], (rows,), (observed_arrays(m),), ((np.zeros(1),),),
-                             m.success, m.failed, self._obs, None, None,
-                             np.zeros((1, 1), np.float32))
+                             m.success, m.failed, self._obs, None, None)
         self._dims = (N, A, K, n)
 
     def _init_rows(self) -> None:
@@ -649,8 +652,13 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                     rewards, terminated, truncated, self._done,
                     self._choosing if c.options else None, *self._pool.finish_lists,
                     self._success, self._failed, self._obs, self._graph,
-                    self._option if c.options else None,
-                    c.robot_table if c.graph_mode else np.zeros((1, 1), np.float32))
+                    self._robot_in() if c.graph_mode else None)
+
+    def _robot_in(self) -> tuple:
+        """``envs.kernel._write_robots``'s inputs (graph mode)."""
+        c = self.core
+        return (c.robot_table, self._option if c.options else None, self._blocked, c.toward,
+                c.capacity if c.limited else np.zeros(0, np.int32))
 
     def _pool_obs(self, mask: np.ndarray) -> dict[str, np.ndarray]:
         if self._graph is None:

@@ -16,12 +16,15 @@ from hltl_env.envs.graph import (
     node_columns,
     node_feature_size,
     robot_columns,
+    robot_feature_size,
 )
 from hltl_env.spec.shape import COMPOSITE_KINDS, LEAF_KINDS
 from hltl_env.spec.source import SpecList
 
 MAP = "supermarket_regions"
 INACTIVE, PENDING, DONE, FAILED = range(4)  # columns of the status block
+TWO_ROBOTS = {"root": "t", "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}},
+              "nodes": {"t": "F t_1 & F t_2", "t_1": "F health_r1", "t_2": "F pet_r2"}}
 
 
 def env_of(spec="opp_task1", **kw):
@@ -45,12 +48,13 @@ def test_layout_and_blocks_tile_the_features():
     obs, _ = env.reset(seed=0)
     R, G = 3, len(env.world.region_names)
     F = node_feature_size(R, G)
-    assert obs["nodes"].shape == (18, F) and obs["robots"].shape == (R, 2 * G + 3)
+    assert obs["nodes"].shape == (18, F)
+    assert obs["robots"].shape == (R, robot_feature_size(G, False)) == (R, 3 * G + 5)
     cols = node_columns(R, G)
     covered = sorted(c for a, w in cols.values() for c in range(a, a + w))
     assert covered == list(range(F))
     rc = robot_columns(G, options=True)
-    assert sorted(c for a, w in rc.values() for c in range(a, a + w)) == list(range(3 * G + 4))
+    assert sorted(c for a, w in rc.values() for c in range(a, a + w)) == list(range(4 * G + 6))
     assert env.observation_space.contains(obs)
 
 
@@ -134,7 +138,8 @@ def test_graph_agrees_with_the_flat_observation_along_an_episode():
         go, r2, t2, u2, info = graph.step(a)
         assert r1 == r2
         G = len(graph.world.region_names)
-        opt = go["robots"][:, 2 * G + 2:3 * G + 3]
+        at, width = robot_columns(G, options=True)["option"]
+        opt = go["robots"][:, at:at + width]
         assert (opt.argmax(1) == info["option"]).all() and (opt.sum(1) == 1).all()
         if t1 or u1:
             fo, _ = flat.reset()
@@ -164,12 +169,14 @@ def test_source_pads_rows_and_marks_unnamed_robots():
     assert obs["robots"][:, -1].tolist() == [1, 0, 0]
 
 
+@pytest.mark.parametrize("map_", [MAP, "supermarket"])
 @pytest.mark.parametrize("action_mode", ["neighbor", "option"])
-def test_fixed_spec_vector_env_graph_equals_single_envs(action_mode):
+def test_fixed_spec_vector_env_graph_equals_single_envs(action_mode, map_):
     N = 3
-    venv = HLTLMarketVectorEnv(num_envs=N, spec="opp_task3", map=MAP, action_mode=action_mode,
-                               observation_mode="graph", max_steps=30)
-    singles = [env_of("opp_task3", action_mode=action_mode, max_steps=30) for _ in range(N)]
+    kw = dict(spec="opp_task3", map=map_, action_mode=action_mode, observation_mode="graph",
+              max_steps=30)
+    venv = HLTLMarketVectorEnv(num_envs=N, **kw)
+    singles = [HLTLMarketEnv(**kw) for _ in range(N)]
     obs, _ = venv.reset(seed=7)
     outs = [e.reset(seed=7 + i)[0] for i, e in enumerate(singles)]
     rng, done = np.random.default_rng(0), np.zeros(N, bool)
@@ -187,3 +194,38 @@ def test_fixed_spec_vector_env_graph_equals_single_envs(action_mode):
                 outs[i], ri, *_ = e.step(a[i])
                 assert ri == r[i]
         done = te | tr
+
+
+def test_blocked_clock_and_ahead_on_a_grid_with_capacity():
+    """On the grid (capacity 1 per cell) two robots face each other along the path to a
+    region: ``ahead`` marks that region for the robot whose next cell is taken, the move into
+    it is blocked (``blocked``, as ``info["blocked"]``), and ``clock`` counts the steps."""
+    from hltl_env.world import load_map
+
+    w = load_map("supermarket")
+    core = HLTLMarketEnv(spec=TWO_ROBOTS, map="supermarket", observation_mode="graph",
+                         action_mode="region").unwrapped.core
+    G = len(w.region_names)
+    g = w.region_names.index("health")
+    # a cell outside health whose next step toward health is another cell outside it, and
+    # toward some other region a third cell
+    here = next(p for p in range(w.num_nodes)
+                if w.region_dist[g][p] >= 2 and len(set(core.toward[p].tolist()) - {p}) > 1)
+    there = int(core.toward[here, g])
+    start = {"r1": w.node_names[here], "r2": w.node_names[there]}
+    cols = robot_columns(G, options=False)
+    env = HLTLMarketEnv(spec=TWO_ROBOTS, map="supermarket", observation_mode="graph",
+                        action_mode="region", max_steps=40)
+    obs, _ = env.reset(seed=0, options={"start": start})
+    at = cols["ahead"][0]
+    rob = obs["robots"]
+    assert rob[0, at + g] == 1 and rob[0, cols["blocked"][0]] == 0
+    assert rob[0, cols["clock"][0]] == 0
+    free = [h for h in range(G) if core.toward[here, h] not in (here, there)]
+    assert free and not rob[0, at + free[0]]
+    obs, _, _, _, info = env.step(np.array([g + 1, 0]))  # r1 steps into r2: blocked
+    assert info["blocked"][0] and obs["robots"][0, cols["blocked"][0]] == 1
+    assert obs["robots"][0, cols["clock"][0]] == np.float32(1 / 40)
+    obs, _, _, _, info = env.step(np.array([0, 0]))
+    assert not info["blocked"][0] and obs["robots"][0, cols["blocked"][0]] == 0
+    assert obs["robots"][:, cols["clock"][0]].tolist() == [np.float32(2 / 40)] * 2
