@@ -10,11 +10,15 @@ advance now). This net reads them so that it can transfer:
   the tree (each node adds an MLP of itself, its parent, the mean of its children and the mean
   of all nodes). Padding rows (``node_mask == 0``) are zeroed after every layer and never
   send messages, so they change nothing (tested).
-- **robots**: an MLP on each robot's features, plus a mix with the mean of the others.
+- **robots**: an MLP on each robot's features, plus a message from every other robot: an MLP
+  of where it is relative to this one (dx, dy, distance) and of its features (its option, its
+  ``blocked`` bit), summed over the others. On a map with node capacity this is what shows
+  who is in whose way; the mean of the others' embeddings alone did not (robots jammed).
 - **pointer head**, per (robot r, region g): the sum over nodes of ``adv[node, r, g]`` times a
   projection of the node (the direct "this helps now" signal, weighted by what the node is),
-  an attention from a (robot, region) query over the nodes, the robot's distance to g, and a
-  pooled context go through an MLP to the logit of action ``g + 1`` ("go to region g"); a
+  an attention from a (robot, region) query over the nodes, the robot's distance to g, its
+  ``ahead`` bit for g (the next step toward g is into a full node), and a pooled context go
+  through an MLP to the logit of action ``g + 1`` ("go to region g"); a
   second MLP of (robot, context) gives the logit of action 0 ("stay"). The region is a learned
   embedding of its index (the map is fixed per policy).
 - **value**: an MLP of the masked mean and max of the nodes, the root and the mean robot.
@@ -27,7 +31,8 @@ probability 0). It needs actions ``0 .. G`` per robot (``action_mode="option"`` 
 
 Where the blocks are inside the feature rows is a ``GraphLayout``; ``GraphLayout.default``
 follows the contract's order (the advance table is the last ``R * G`` node features; the robot
-rows are region one-hot, x, y, distances, ...), and the env can give its own.
+rows are region one-hot, x, y, distances, ..., and end with the ``ahead`` block and
+``named``), and the env can give its own.
 """
 
 from __future__ import annotations
@@ -59,19 +64,23 @@ class GraphLayout:
     robot_features: int   # Fr
     advance_start: int    # node features [advance_start, + R * G): the advance table, r-major
     distance_start: int   # robot features [distance_start, + G): distance to each region
+    xy_start: int         # robot features [xy_start, + 2): x, y in [0, 1]
+    ahead_start: int      # robot features [ahead_start, + G): next step toward g is blocked
 
     @classmethod
     def default(cls, robots: int, regions: int, node_features: int,
                 robot_features: int) -> GraphLayout:
-        """The contract's order: advance table last; robot rows start with G + 2 columns
-        (region one-hot, x, y) and then the G distances."""
+        """The contract's order (``envs.graph``): advance table last; robot rows start with
+        G + 2 columns (region one-hot, x, y), then the G distances, and end with the G
+        ``ahead`` columns and ``named``."""
         return cls(robots, regions, node_features, robot_features,
-                   node_features - robots * regions, regions + 2)
+                   node_features - robots * regions, regions + 2, regions,
+                   robot_features - 1 - regions)
 
     @classmethod
     def from_space(cls, space: spaces.Dict, **given: int) -> GraphLayout:
-        """The layout of a graph observation space (``given``: ``advance_start`` /
-        ``distance_start`` / ``regions`` where the env states them)."""
+        """The layout of a graph observation space (``given``: ``regions`` and the
+        ``*_start`` fields where the env states them)."""
         missing = [k for k in GRAPH_KEYS if k not in space.spaces]
         if missing:
             raise HLTLError(f"the graph policy needs a graph observation (observation_mode="
@@ -94,9 +103,11 @@ class GraphLayout:
         if not 0 <= self.advance_start <= self.node_features - R * G:
             raise HLTLError(f"advance table [{self.advance_start}, +{R * G}) does not fit in "
                             f"{self.node_features} node features")
-        if not 0 <= self.distance_start <= self.robot_features - G:
-            raise HLTLError(f"robot distances [{self.distance_start}, +{G}) do not fit in "
-                            f"{self.robot_features} robot features")
+        for name, at, width in (("distances", self.distance_start, G),
+                                ("x, y", self.xy_start, 2), ("ahead", self.ahead_start, G)):
+            if not 0 <= at <= self.robot_features - width:
+                raise HLTLError(f"robot {name} [{at}, +{width}) do not fit in "
+                                f"{self.robot_features} robot features")
 
 
 def _mlp(i: int, h: int, o: int) -> nn.Sequential:
@@ -107,7 +118,8 @@ class _TreeLayer(nn.Module):
     """h + MLP(h, parent's h, mean of the children's h, mean of all nodes' h).
 
     The first layer is applied to h before the gathers (a linear map commutes with them), so
-    no (B, K, 4d) input is built."""
+    no (B, K, 4d) input is built; parent and children go by index (``gather`` and
+    ``scatter_add``), O(K) per node set, not a (K, K) matrix product."""
 
     def __init__(self, d: int):
         super().__init__()
@@ -117,11 +129,13 @@ class _TreeLayer(nn.Module):
         self.out = nn.Linear(d, d)
         self.norm = nn.LayerNorm(d)
 
-    def forward(self, h: th.Tensor, P: th.Tensor, inv_children: th.Tensor, pooled: th.Tensor,
+    def forward(self, h: th.Tensor, tree: tuple[th.Tensor, ...], pooled: th.Tensor,
                 mask: th.Tensor) -> th.Tensor:
+        up_of, has_parent, inv_children = tree
         own, up, down = self.proj(h).split(self.d, -1)
-        x = (own + th.bmm(P, up) + th.bmm(P.transpose(1, 2), down) * inv_children
-             + self.pool(pooled).unsqueeze(1))
+        from_parent = up.gather(1, up_of) * has_parent
+        from_children = th.zeros_like(down).scatter_add_(1, up_of, down * has_parent)
+        x = own + from_parent + from_children * inv_children + self.pool(pooled).unsqueeze(1)
         return self.norm(h + self.out(th.relu(x))) * mask
 
 
@@ -136,6 +150,9 @@ class GraphNet(nn.Module):
         self.node_in = _mlp(L.node_features, d, d)
         self.tree = nn.ModuleList(_TreeLayer(d) for _ in range(layers))
         self.robot_in = _mlp(L.robot_features, d, d)
+        self.pair_where = nn.Linear(3, d)                # (dx, dy, distance) of another robot
+        self.pair_who = nn.Linear(d, d, bias=False)      # ... and its embedding
+        self.pair_out = nn.Linear(d, d)
         self.robot_mix = _mlp(2 * d, d, d)
         self.region = nn.Parameter(th.randn(G, d) * 0.1)
         # the pair head's first layer, split by input so nothing (B, R, G, 5d) is built:
@@ -147,29 +164,45 @@ class GraphNet(nn.Module):
         self.adv_bias = nn.Parameter(th.tensor(1.0))
         self.h_robot, self.h_region = nn.Linear(d, d), nn.Linear(d, d, bias=False)
         self.h_context = nn.Linear(d, d, bias=False)
-        self.h_scalars = nn.Linear(2, d, bias=False)  # (number of advancing nodes, distance)
-        self.pair_out = nn.Linear(d, 1)
+        # (number of advancing nodes, distance, ahead)
+        self.h_scalars = nn.Linear(3, d, bias=False)
+        self.go_out = nn.Linear(d, 1)
         self.stay = _mlp(2 * d, d, 1)
         self.value = _mlp(4 * d, d, 1)
-        for head in (self.pair_out, self.stay[-1]):  # near-uniform policy at the start
+        for head in (self.go_out, self.stay[-1]):  # near-uniform policy at the start
             nn.init.orthogonal_(head.weight, 0.01)
             nn.init.zeros_(head.bias)
         self._R, self._G = R, G
+        self.register_buffer("_not_self", (1.0 - th.eye(R))[None, :, :, None],
+                             persistent=False)
 
     def encode(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, ...]:
         nodes = obs["nodes"].float()
         mask = obs["node_mask"].float().unsqueeze(-1)            # (B, K, 1)
         B, K, _ = nodes.shape
         parent = obs["parent"].long().clamp(-1, K - 1)
-        # P[b, i, p] = 1 when p is i's parent (root and padding: no row)
-        P = nn.functional.one_hot(parent + 1, K + 1)[..., 1:].float() * mask
-        count = P.sum(1).unsqueeze(-1)                           # children per node
-        inv_children = 1.0 / count.clamp(min=1.0)
+        has_parent = (parent >= 0).unsqueeze(-1).float() * mask  # root and padding: none
+        up_of = parent.clamp(min=0).unsqueeze(-1).expand(B, K, self.d)
+        count = th.zeros(B, K, 1).scatter_add_(1, up_of[..., :1], has_parent)  # children
+        tree = (up_of, has_parent, 1.0 / count.clamp(min=1.0))
         n_real = mask.sum(1).clamp(min=1.0)                      # (B, 1)
         h = self.node_in(nodes) * mask
         for layer in self.tree:
-            h = layer(h, P, inv_children, h.sum(1) / n_real, mask)
+            h = layer(h, tree, h.sum(1) / n_real, mask)
         return h, mask, n_real
+
+    def robots(self, robots: th.Tensor) -> th.Tensor:
+        """Robot embeddings (B, R, d): own features plus the others' messages."""
+        R, x0 = self._R, self.layout.xy_start
+        r = self.robot_in(robots)
+        if R == 1:
+            return r + self.robot_mix(th.cat([r, th.zeros_like(r)], -1))
+        xy = robots[..., x0:x0 + 2]
+        rel = xy[:, None, :, :] - xy[:, :, None, :]              # [b, i, j]: j seen from i
+        where = th.cat([rel, rel.abs().sum(-1, keepdim=True)], -1) * 10.0
+        msg = th.relu(self.pair_where(where) + self.pair_who(r)[:, None, :, :])
+        others = (self.pair_out(msg) * self._not_self).sum(2) / (R - 1)
+        return r + self.robot_mix(th.cat([r, others], -1))
 
     def forward(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, th.Tensor]:
         L, R, G, d = self.layout, self._R, self._G, self.d
@@ -179,9 +212,7 @@ class GraphNet(nn.Module):
         pooled = h.sum(1) / n_real                               # (B, d)
         peak = h.masked_fill(mask == 0, -1e4).amax(1)
         robots = obs["robots"].float()
-        r = self.robot_in(robots)                                # (B, R, d)
-        others = (r.sum(1, keepdim=True) - r) / max(R - 1, 1)
-        r = r + self.robot_mix(th.cat([r, others], -1))
+        r = self.robots(robots)                                  # (B, R, d)
         # the advance table of every node, (B, K, R, G); 0 for padding
         a0 = L.advance_start
         adv = obs["nodes"][..., a0:a0 + R * G].float().reshape(B, K, R, G) * mask.unsqueeze(-1)
@@ -194,10 +225,11 @@ class GraphNet(nn.Module):
         ctx = th.einsum("brgk,bkd->brgd", scores.softmax(-1), self.val(h))
         s0 = L.distance_start
         dist = robots[..., s0:s0 + G]                            # (B, R, G)
+        ahead = robots[..., L.ahead_start:L.ahead_start + G]
         hidden = (self.h_robot(r).unsqueeze(2) + self.h_region(self.region)
                   + self.h_context(pooled)[:, None, None, :] + helps + ctx
-                  + self.h_scalars(th.stack([n_helps, dist], -1)))
-        go = self.pair_out(th.relu(hidden)).squeeze(-1)          # (B, R, G)
+                  + self.h_scalars(th.stack([n_helps, dist, ahead], -1)))
+        go = self.go_out(th.relu(hidden)).squeeze(-1)            # (B, R, G)
         stay = self.stay(th.cat([r, pooled[:, None, :].expand(B, R, d)], -1))  # (B, R, 1)
         logits = th.cat([stay, go], -1).reshape(B, R * (G + 1))
         value = self.value(th.cat([pooled, peak, h[:, 0], r.mean(1)], -1)).squeeze(-1)
@@ -260,7 +292,7 @@ class GraphActorCriticPolicy(MaskableActorCriticPolicy):
         data = super()._get_constructor_parameters()
         data.update(d=self.graph_d, layers=self.graph_layers,
                     layout={k: v for k, v in asdict(self.graph_layout).items()
-                            if k in ("advance_start", "distance_start", "regions")})
+                            if k == "regions" or k.endswith("_start")})
         return data
 
     def _run(self, obs: Any, action_masks: Any = None):

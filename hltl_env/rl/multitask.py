@@ -16,7 +16,8 @@ The per-spec experts (``sb3.train_vec_ppo``) learn one spec each. Here one
   to the next level when held-out success reaches ``threshold``, or after ``level_steps[k]``
   primitive steps at level ``k`` (the schedule), and saves a checkpoint.
 - ``train_multitask``: the loop, ``MaskablePPO`` on ``vec.MarketVecEnv`` (option actions,
-  graph observation, the env's spec pool), SMDP rollout buffer; it saves ``MODEL.zip`` and
+  graph observation, the env's spec pool), SMDP rollout buffer with minibatches of similar
+  spec size (``SizeSortedRolloutBuffer``, so padding rows cost little); it saves ``MODEL.zip`` and
   ``MODEL.json`` (learner ``graph_ppo``, the env kwargs, the curve, the throughput).
 - ``graph_batch_policy`` / ``evaluate_specs``: greedy or sampled batched evaluation of a
   graph policy on a list of specs, each spec on its own seeded starts (``evaluate_vec``).
@@ -46,7 +47,7 @@ from hltl_env.spec.source import SpecList, SpecSource
 
 LEARNER = "graph_ppo"
 #: PPO settings of the multi-task runs (``train_multitask(ppo=...)`` overrides them)
-MULTITASK_PPO: dict[str, Any] = {"n_steps": 32, "batch_size": 4096, "n_epochs": 3,
+MULTITASK_PPO: dict[str, Any] = {"n_steps": 32, "batch_size": 4096, "n_epochs": 2,
                                  "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 5e-4,
                                  "ent_coef": 0.01, "clip_range": 0.2, "max_grad_norm": 0.5}
 #: ``GraphActorCriticPolicy`` settings (width, tree rounds)
@@ -340,6 +341,42 @@ class CurriculumCallback(SMDPCallback):
 
 # -- training ------------------------------------------------------------------------------------
 
+def size_sorted_batches(sizes: np.ndarray, batch_size: int,
+                        rng: np.random.Generator) -> list[np.ndarray]:
+    """Minibatches of the indices ``0 .. len(sizes) - 1``, each index once, of samples of
+    similar size (a random order, stably sorted by size, cut every ``batch_size``), in a
+    random order of batches.
+
+    ``trim_padding`` cuts a batch's node rows at its largest spec; with random minibatches
+    that is nearly always the largest spec of the rollout, so a batch of small specs pays for
+    the padding of the big one (on level-3 pools half the rows are padding)."""
+    n = len(sizes)
+    order = rng.permutation(n)
+    order = order[np.argsort(np.asarray(sizes)[order], kind="stable")]
+    batches = [order[i:i + batch_size] for i in range(0, n, batch_size)]
+    return [batches[j] for j in rng.permutation(len(batches))]
+
+
+class SizeSortedRolloutBuffer(SMDPDictRolloutBuffer):
+    """``SMDPDictRolloutBuffer`` whose minibatches hold specs of similar size
+    (``size_sorted_batches``; the same samples per epoch, each once)."""
+
+    def get(self, batch_size: int | None = None):
+        assert self.full, ""
+        if not self.generator_ready:
+            for key, obs in self.observations.items():
+                self.observations[key] = self.swap_and_flatten(obs)
+            for name in ("actions", "values", "log_probs", "advantages", "returns",
+                         "action_masks"):
+                self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
+            self.generator_ready = True
+        n = self.buffer_size * self.n_envs
+        sizes = self.observations["node_mask"].reshape(n, -1).sum(1)
+        rng = np.random.default_rng(int(np.random.randint(2**31)))  # SB3's seeded global
+        for batch in size_sorted_batches(sizes, batch_size or n, rng):
+            yield self._get_samples(batch)
+
+
 @dataclass
 class MultitaskResult:
     path: Path
@@ -369,14 +406,15 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
                     ppo: dict[str, Any] | None = None, policy: dict[str, Any] | None = None,
                     threads: int = 1, progress: bool = True, verbose: int = 0,
                     init: str | Path | None = None, env_extra: dict[str, Any] | None = None,
-                    redraw_every: int = 1) -> MultitaskResult:
+                    redraw_every: int = 1, sorted_batches: bool = True) -> MultitaskResult:
     """Train the graph policy for ``steps`` primitive env steps on ``source`` (module docstring).
 
     ``env_kwargs``: map, reward, action mode (``option``), max_steps; ``env_extra``: kwargs
     only the training vector env takes (its spec pool: 128 slots, no refresh by default; the
     pool is redrawn from the source every ``redraw_every`` curve points and at every level
     change instead, see ``CurriculumCallback._redraw_pool``). ``init``: start from this
-    checkpoint's weights. Saves ``path`` (.zip) and ``path``.json at every curve point and at
+    checkpoint's weights. ``sorted_batches``: minibatches of similar spec size
+    (``SizeSortedRolloutBuffer``; False: SB3's random ones). Saves ``path`` (.zip) and ``path``.json at every curve point and at
     the end; the ``.json`` holds the env kwargs, the curve rows and the throughput."""
     from sb3_contrib import MaskablePPO
 
@@ -390,7 +428,8 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     venv = MarketVecEnv(n_envs, spec=source, observation_mode="graph", **kw, **extra)
     venv.seed(seed)
     model = MaskablePPO(GraphActorCriticPolicy, venv, seed=seed, device="cpu",
-                        rollout_buffer_class=SMDPDictRolloutBuffer, policy_kwargs=pol,
+                        rollout_buffer_class=SizeSortedRolloutBuffer if sorted_batches
+                        else SMDPDictRolloutBuffer, policy_kwargs=pol,
                         verbose=0, **params)
     if init is not None:
         old = MaskablePPO.load(Path(init).with_suffix(".zip"), device="cpu")
@@ -406,7 +445,8 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
                                             "max_nodes": source.max_nodes, "team": team},
                 "steps": venv.primitive_steps, "decisions": int(model.num_timesteps),
                 "episodes": venv.episodes, "seed": seed, "n_envs": n_envs, "ppo": params,
-                "policy": pol, "level": source.level, "pools": [len(p) for p in source.pools],
+                "policy": pol, "sorted_batches": sorted_batches, "threads": threads,
+                "level": source.level, "pools": [len(p) for p in source.pools],
                 "replay": source.replay, "threshold": curriculum.threshold,
                 "level_steps": list(curriculum.level_steps), "steps_per_second": wall,
                 "cpu_steps_per_second": cpu, "curve": cb.rows}

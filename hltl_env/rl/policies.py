@@ -159,7 +159,8 @@ def _check_graph_env(path: str | Path, model: Any, env: Any) -> None:
         g, w = got[key].shape, want[key].shape
         if (g if key == "robots" else g[1:]) != (w if key == "robots" else w[1:]):
             raise HLTLError(f"the env does not fit {path}: {what} {g} here, {w} in the model "
-                            "(another map or team)")
+                            "(another map or team, or a model of an older observation "
+                            "layout: retrain it)")
 
 
 def load_policy(path: str | Path, env: Any) -> ModelPolicy | None:

@@ -17,7 +17,7 @@ from hltl_env.rl.graph_policy import (  # noqa: E402
 
 K, R, G = 6, 3, 4
 F = 8 + R + G + R * G          # some features, the names, then the advance table (contract order)
-FR = G + 2 + G + (G + 1) + 1
+FR = G + 2 + G + (G + 1) + 2 + G + 1  # ... option, blocked, clock, ahead, named
 
 
 def _policy(k=K, seed=0):
@@ -64,7 +64,7 @@ def test_a_masked_action_is_never_sampled():
     t, _ = policy.obs_to_tensor(obs)
     # make the masked-out actions the most likely ones: the mask must still win
     with th.no_grad():
-        policy.net.pair_out.bias.fill_(5.0)
+        policy.net.go_out.bias.fill_(5.0)
     for _ in range(20):
         actions, _, _ = policy(t, action_masks=obs["action_mask"])
         a = actions.numpy()
@@ -111,7 +111,7 @@ def test_the_advance_table_reaches_the_right_logit():
     """Setting bit (r, g) of a pending leaf changes robot r's logit for action g + 1 most."""
     policy, obs = _policy(seed=5), _batch(B=1, seed=5)
     with th.no_grad():
-        policy.net.pair_out.weight.normal_()
+        policy.net.go_out.weight.normal_()
     layout = policy.graph_layout
     base, _ = _logits(policy, obs)
     obs["nodes"][0, 1, layout.advance_start:] = 0
@@ -120,6 +120,33 @@ def test_the_advance_table_reaches_the_right_logit():
     after, _ = _logits(policy, obs)
     change = (after - before).abs().reshape(R, G + 1)
     assert change[2, 2] > 0 and change[2, 2] == change[:, 1:].max()
+
+
+def test_the_ahead_bit_reaches_the_right_logit():
+    """Robot r's ``ahead`` bit for region g (its next step toward g is into a full node)
+    changes robot r's logit for action g + 1 most."""
+    policy, obs = _policy(seed=6), _batch(B=1, seed=6)
+    with th.no_grad():
+        policy.net.go_out.weight.normal_()
+    a0 = policy.graph_layout.ahead_start
+    assert a0 == FR - 1 - G
+    obs["robots"][0, :, a0:a0 + G] = 0
+    before, _ = _logits(policy, obs)
+    obs["robots"][0, 1, a0 + 3] = 1  # robot 1, region 3
+    after, _ = _logits(policy, obs)
+    change = (after - before).abs().reshape(R, G + 1)
+    assert change[1, 4] > 0 and change[1, 4] == change[:, 1:].max()
+
+
+def test_where_the_others_stand_reaches_each_robot():
+    """Moving robot 1 changes robot 0's logits (the pair message), with everything robot 0
+    sees of itself and of the nodes the same."""
+    policy, obs = _policy(seed=7), _batch(B=1, seed=7)
+    x0 = policy.graph_layout.xy_start
+    before, _ = _logits(policy, obs)
+    obs["robots"][0, 1, x0:x0 + 2] = obs["robots"][0, 0, x0:x0 + 2] + 0.025
+    after, _ = _logits(policy, obs)
+    assert (after - before).reshape(R, G + 1)[0].abs().max() > 1e-4
 
 
 def test_bad_layouts_are_refused():
@@ -148,8 +175,8 @@ TINY = [
 def test_training_on_two_tiny_specs_raises_success(tmp_path):
     from sb3_contrib import MaskablePPO
 
-    from hltl_env.rl.multitask import evaluate_specs, padded
-    from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
+    from hltl_env.rl.multitask import SizeSortedRolloutBuffer, evaluate_specs, padded
+    from hltl_env.rl.smdp import SMDPCallback
     from hltl_env.rl.vec import MarketVecEnv
 
     th.set_num_threads(1)
@@ -159,7 +186,7 @@ def test_training_on_two_tiny_specs_raises_success(tmp_path):
                         pool_refresh=None, **kw)
     venv.seed(0)
     model = MaskablePPO(GraphActorCriticPolicy, venv, seed=0, device="cpu",
-                        rollout_buffer_class=SMDPDictRolloutBuffer, n_steps=16, batch_size=256,
+                        rollout_buffer_class=SizeSortedRolloutBuffer, n_steps=16, batch_size=256,
                         n_epochs=4, learning_rate=1e-3, policy_kwargs={"d": 16, "layers": 1})
 
     def success(deterministic):
@@ -182,6 +209,22 @@ def test_training_on_two_tiny_specs_raises_success(tmp_path):
     with th.no_grad():
         np.testing.assert_allclose(model.policy.net(t)[0], again.policy.net(t)[0], atol=1e-6)
     assert again.policy.graph_layout == model.policy.graph_layout
+
+
+def test_size_sorted_batches_cover_every_sample_once_in_size_bands():
+    from hltl_env.rl.multitask import size_sorted_batches
+
+    rng = np.random.default_rng(0)
+    sizes = rng.integers(3, 28, 1000)
+    batches = size_sorted_batches(sizes, 128, np.random.default_rng(1))
+    assert sorted(np.concatenate(batches).tolist()) == list(range(1000))
+    assert [len(b) for b in batches].count(128) == 7
+    bands = sorted((sizes[b].min(), sizes[b].max()) for b in batches)
+    for (_, hi), (lo, _) in zip(bands[:-1], bands[1:], strict=True):
+        assert hi <= lo  # the bands do not overlap: a batch trims to its own largest spec
+    assert np.mean([sizes[b].max() for b in batches]) < sizes.max() - 5
+    again = size_sorted_batches(sizes, 128, np.random.default_rng(2))
+    assert [b.tolist() for b in again] != [b.tolist() for b in batches]  # shuffled order
 
 
 def test_curriculum_source_draws_the_current_level_and_replays_earlier_ones():
