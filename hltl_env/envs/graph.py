@@ -13,7 +13,7 @@ breadth-first order from the root, children in spec order, padded to ``Kmax`` ro
 | ``RELEVANT`` (17)               | relevant in its parent's current DFA state (root: 1)       |
 | ``ROBOTS`` (18..18+R-1)         | the robots a leaf names                                    |
 | ``REGIONS`` (18+R..18+R+G-1)    | the regions a leaf names (``world.region_names`` order)    |
-| ``ADVANCE`` (18+R+G..+R*G)      | pending leaf: bit r*G+g set when robot r standing in region g makes its DFA advance now |
+| ``ADVANCE`` (18+R+G..+R*G)      | pending leaf: bit r*G+g set when robot r standing in region g sets atoms of the leaf that a letter advancing its DFA now needs (with the others' atoms; ``spec.travel.advancing``) |
 
 Per robot (``robot_columns``): region one-hot of its node (G, 0 in corridors), x, y in [0, 1],
 hop distance to each region / map diameter (G; 1 if unreachable), in option mode the running
@@ -38,6 +38,7 @@ import numpy as np
 from gymnasium import spaces
 
 from hltl_env.spec.shape import COMPOSITE_KINDS, LEAF_KINDS, node_kind
+from hltl_env.spec.travel import MAX_ATOMS, advancing
 
 DEPTH, LEAF, KIND, STATUS, REMAINING, RELEVANT, ROBOTS = 0, 1, 2, 12, 16, 17, 18
 # monitor status code (PENDING 0, DONE 1, FAILED 2, INACTIVE 3) -> column within STATUS
@@ -186,20 +187,20 @@ class GraphTables:
             rel.extend(int(x) for x in compiled.relevant[k])
         self.relevant = np.array(rel, dtype=np.int64)
         self.aoff = np.array(aoff, dtype=np.int64)
-        # advance table: per (leaf, DFA state) R x G bits from the travel tables (f = 0: the
-        # robot stands where its share of an advancing letter can be completed)
-        travel = compiled.travel()
+        # advance table: per (leaf, DFA state) R x G bits: robot r in region g sets atoms of
+        # the leaf there that some advancing letter needs (``spec.travel.advancing``, needed)
         members = np.asarray(world.region_mask, dtype=bool)  # (G, nodes)
         adv, voff = [], []
         for k in range(K):
             voff.append(len(adv))
             S = compiled.num_states[k]
-            f = travel[k]
+            dfa, shares = compiled.dfas[k], compiled.node_letters[:, :, k]
+            leaf_table = not compiled.child_bits[k] and len(dfa.aps) <= MAX_ATOMS
+            here = advancing(dfa, shares, needed=True) if leaf_table else None
             for q in range(S):
                 bits = np.zeros((R, G), dtype=np.float32)
-                if f is not None:
-                    here = (f[q] == 0) & involved[:, k][:, None]  # (R, nodes)
-                    bits = (here[:, None, :] & members[None]).any(axis=2).astype(np.float32)
+                if here is not None:
+                    bits = (here[q][:, None, :] & members[None]).any(axis=2).astype(np.float32)
                 adv.append(bits.ravel())
         self.advance = np.array(adv, dtype=np.float32).reshape(-1, R * G)
         self.voff = np.array(voff, dtype=np.int64)

@@ -39,31 +39,53 @@ def travel_tables(compiled: Any) -> list[np.ndarray | None]:
     return out
 
 
-def _leaf_table(dfa: Any, shares: np.ndarray, hops: np.ndarray) -> np.ndarray:
-    """``f`` of one leaf; ``shares[a, n]`` is robot ``a``'s part of the leaf's letter at ``n``."""
+def advancing(dfa: Any, shares: np.ndarray, needed: bool = False) -> np.ndarray:
+    """``good[q, a, n]``: robot ``a`` standing at map node ``n`` has a share of a letter that
+    lowers the DFA's distance from state ``q`` (by some valuation of the other robots' atoms;
+    the robot's bits are set, bits only it can set are not). False in done or failed states
+    and for robots with no atom in the leaf. ``shares[a, n]`` is robot ``a``'s part of the
+    leaf's letter at ``n``.
+
+    ``needed``: only shares the letter needs: some such letter stops lowering without the
+    robot's bits (in ``F health_r1 | F health_r2`` robot 1 away from health, or in
+    ``!packing_r2 U pet_r1`` robot 2 in packing, fits a lowering letter but does nothing)."""
     A, n = shares.shape
     own = np.bitwise_or.reduce(shares, axis=1)  # the bits each robot can set
     settable = int(np.bitwise_or.reduce(own))
     letters = np.arange(dfa.table.shape[1])
-    f = np.zeros((dfa.num_states, A, n))
+    good = np.zeros((dfa.num_states, A, n), dtype=bool)
     for q in range(dfa.num_states):
         d = dfa.distance[q]
         if not 0 < d < np.inf:
-            continue  # done or failed: never read
+            continue
         lower = letters[(dfa.distance[dfa.table[q]] < d) & (letters & ~settable == 0)]
-        T = np.zeros((A, n))
         for a in range(A):
             if not own[a]:
                 continue
             alone = int(own[a]) & ~int(np.bitwise_or.reduce(np.delete(own, a)) if A > 1 else 0)
-            good = np.zeros(n, dtype=bool)
             for share in np.unique(shares[a]):
                 s = int(share)
-                # the robot's bits are set; bits only it can set are not
-                fits = ((lower & s) == s) & ((lower & alone & ~s) == 0)
-                if fits.any():
-                    good |= shares[a] == share
-            T[a] = hops[:, good].min(axis=1) if good.any() else np.inf
+                fits = lower[((lower & s) == s) & ((lower & alone & ~s) == 0)]
+                if needed:
+                    fits = fits[dfa.distance[dfa.table[q, fits & ~s]] >= d] if s else fits[:0]
+                if fits.size:
+                    good[q, a] |= shares[a] == share
+    return good
+
+
+def _leaf_table(dfa: Any, shares: np.ndarray, hops: np.ndarray) -> np.ndarray:
+    """``f`` of one leaf; ``shares[a, n]`` is robot ``a``'s part of the leaf's letter at ``n``."""
+    A, n = shares.shape
+    own = np.bitwise_or.reduce(shares, axis=1)
+    good = advancing(dfa, shares)
+    f = np.zeros((dfa.num_states, A, n))
+    for q in range(dfa.num_states):
+        if not 0 < dfa.distance[q] < np.inf:
+            continue  # done or failed: never read
+        T = np.zeros((A, n))
+        for a in range(A):
+            if own[a]:
+                T[a] = hops[:, good[q, a]].min(axis=1) if good[q, a].any() else np.inf
         finite = T[np.isfinite(T)]
         top = finite.max() if finite.size else 0.0
         f[q] = np.where(np.isfinite(T), T / top if top > 0 else 0.0, 1.0)

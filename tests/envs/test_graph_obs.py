@@ -116,6 +116,26 @@ def test_joint_visit_advance_table_names_both_robots():
     assert row["t1_1_3"] > row["t1_1"]
 
 
+@pytest.mark.parametrize("formula, bits", [
+    ("F health_r1 | F health_r2", [[0, "health"], [1, "health"]]),
+    # r2 waits in grocery until r1 comes: only r2's move into grocery advances it first
+    ("F(!grocery_r1 & grocery_r2 & (grocery_r2 U (grocery_r1 & grocery_r2)))",
+     [[1, "grocery"]]),
+    ("!packing_r2 U pet_r1", [[0, "pet"]]),
+])
+def test_advance_table_names_only_robots_whose_own_atoms_advance(formula, bits):
+    """A robot whose share of an advancing letter is "none of its atoms" gets no bit: in
+    ``F health_r1 | F health_r2`` robot 1 in outdoor does not advance the leaf (robot 2 in
+    health would), so the table must not say it does."""
+    spec = {"root": "t", "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}},
+            "nodes": {"t": "F t_1", "t_1": formula}}
+    env = HLTLMarketEnv(spec=spec, map=MAP, observation_mode="graph")
+    obs, _ = env.reset(seed=0)
+    names = env.world.region_names
+    adv = obs["nodes"][1, ROBOTS + 2 + len(names):].reshape(2, len(names))
+    assert [[int(r), names[g]] for r, g in np.argwhere(adv)] == bits
+
+
 def test_graph_agrees_with_the_flat_observation_along_an_episode():
     """Status and remaining fraction of every node equal the flat observation's active /
     done / failed / progress, step by step (same seed, same actions)."""
