@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env.envs.graph import robot_rows
-from hltl_env.envs.kernel import sample_rows
+from hltl_env.envs.kernel import detour_row, detour_work, sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
 from hltl_env.spec.source import SpecSource
@@ -657,6 +657,7 @@ class Episode:
             np.zeros(A, bool),)
         self._xy = core.xy.tolist()
         self._move, self._mask = core.move_list, core.mask_list
+        self._detour = detour_work(core, 1)
         self._inv_t = 1.0 / core.max_steps
         self._max_steps = core.max_steps
 
@@ -705,9 +706,16 @@ class Episode:
                 option[i], self.invalid[i] = 0, True
         m, gamma = self.monitor, self.core.gamma
         ret, disc, d = 0.0, 1.0, 0
+        detour = self._detour
         while True:
             hs = m.hstate
-            wanted = [move[p][o] for p, o in zip(pos, option)]  # noqa: B905
+            if detour is None:
+                wanted = [move[p][o] for p, o in zip(pos, option)]  # noqa: B905
+            else:  # with capacity: around the robots in the way (``kernel.detour_row``)
+                here, via = np.array(pos, dtype=np.int64), detour[0][0]
+                detour_row(here, np.array(option, dtype=np.int64), via, self.core.move,
+                           *detour[2:])
+                wanted = detour[1][here, via].tolist()
             pos = self._settle(pos, wanted) if self.limited else wanted
             self.t += 1
             d += 1

@@ -172,6 +172,27 @@ def unit_work(num_agents: int, map_nodes: int) -> tuple:
             np.zeros((5, map_nodes), np.int64), np.zeros(1, np.int64))
 
 
+def detour_work(core: Any, rows: int) -> tuple | None:
+    """``detour_row``'s inputs for ``rows`` rows of ``core`` (a ``MarketCore``): None unless
+    option actions on a map with node capacity."""
+    if not (core.options and core.limited):
+        return None
+    n = core.move.shape[0]
+    nbr = np.ascontiguousarray(core.world.neighbors, dtype=np.int64)
+    step = np.where(nbr >= 0, nbr, np.arange(n)[:, None])
+    moves = np.ascontiguousarray(np.concatenate([core.move, step], axis=1), dtype=np.int64)
+    region = np.ascontiguousarray(core.world.region_mask, dtype=np.bool_)
+    goal = np.repeat(np.arange(n)[:, None], core.move.shape[1], axis=1)
+    for _ in range(n):  # follow the region steps to where they stop (inside, or unreachable)
+        nxt = np.take_along_axis(core.move, goal, axis=0)
+        if (nxt == goal).all():
+            break
+        goal = nxt
+    return (np.zeros((rows, core.num_agents), np.int64), moves, nbr, region,
+            np.ascontiguousarray(goal, dtype=np.int64), np.zeros(n, np.int64),
+            np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(1, np.int64))
+
+
 @njit(cache=True, nogil=True)
 def unit_moves(rows, m, positions, via, move, mask, invalid, capacity, blocked,
                work):  # pragma: no cover - compiled
@@ -353,10 +374,72 @@ def move_rows(actions, done, positions, keys, episodes, t, move, mask, starts, w
 
 
 @njit(cache=True, nogil=True)
+def detour_row(pos, option, via, move, nbr, region_mask, goal, tag, first, queue,
+               gen):  # pragma: no cover - compiled
+    """The option moves of one row with node capacity, around robots in the way: ``via[a]``
+    is ``option[a]`` (its step toward the region, column of ``move``) unless a robot holds
+    the region node that path ends in (``goal[node, option]``), or the node the step enters
+    holds a robot that stays there or swaps with it (a robot that moves on is followed);
+    then it is ``move.shape[1] + k``, neighbour k (``nbr``, -1 padded) on a shortest path
+    over the nodes no other robot holds to the nearest node of the region with room
+    (breadth-first, neighbours in order; none: the step stays as it was, and is blocked).
+    ``tag``/``first``/``queue`` (map nodes,) are scratch, ``gen`` (1,) its generation:
+    nothing is cleared between calls. The vector env and the single env call this, so both
+    move alike."""
+    A, D, base = pos.shape[0], nbr.shape[1], move.shape[1]
+    for a in range(A):
+        via[a] = option[a]
+    for a in range(A):
+        g = option[a]
+        p = pos[a]
+        w = move[p, g]
+        if g == 0 or w == p:
+            continue
+        end = goal[p, g]
+        b, held = -1, False
+        for c in range(A):
+            if c != a:
+                if pos[c] == w:
+                    b = c
+                held |= pos[c] == end
+        if not held:
+            if b < 0:
+                continue
+            wb = move[pos[b], option[b]]
+            if wb != pos[b] and wb != p:
+                continue  # it moves on: follow it
+        gen[0] += 1
+        t = gen[0]
+        for c in range(A):
+            tag[pos[c]] = t  # the robots' nodes (and the start) are never entered
+        head, tail, found = 0, 0, -1
+        for k in range(D):
+            q = nbr[p, k]
+            if q >= 0 and tag[q] != t:
+                tag[q], first[q] = t, k
+                queue[tail] = q
+                tail += 1
+        while head < tail:
+            u = queue[head]
+            head += 1
+            if region_mask[g - 1, u]:
+                found = u
+                break
+            for k in range(D):
+                q = nbr[u, k]
+                if q >= 0 and tag[q] != t:
+                    tag[q], first[q] = t, first[u]
+                    queue[tail] = q
+                    tail += 1
+        if found >= 0:
+            via[a] = base + first[found]
+
+
+@njit(cache=True, nogil=True)
 def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived, starts,
                 option, choosing, what, invalid, ignored, duration, ret, scratch, max_steps,
-                gamma, monitor, mode, mon_gamma, capacity, blocked, unit_scratch, count, owners,
-                whats, lpos, rowss, tabless, caches, works):  # pragma: no cover - compiled
+                gamma, monitor, mode, mon_gamma, capacity, blocked, unit_scratch, detour, count,
+                owners, whats, lpos, rowss, tabless, caches, works):  # pragma: no cover
     """``move_rows`` and the monitor for option steps (``core.Episode._step_options``, row by
     row): returns -1 or the flat index of the first action outside ``Discrete(n)``.
 
@@ -376,8 +459,10 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
     ``ret``), terminated and quiet of each row's last primitive step (``quiet``: it changed no
     node's state or status), for ``finish_rows``; ``mode``, ``mon_gamma`` the monitors'
     reward mode and discount. Moves are resolved as in ``move_rows`` under ``capacity`` (None:
-    unlimited; ``unit_scratch``: ``unit_work``); a blocked robot's option ends (it chooses
-    again).
+    unlimited; ``unit_scratch``: ``unit_work``), each row's wanted steps first routed around
+    the robots in the way (``detour_row``; ``detour`` is ``(via (N, A), move with the
+    neighbour columns after the option ones, neighbours, region mask, goal, tag, first,
+    queue, gen)``, None without capacity); a blocked robot's option ends (it chooses again).
     """
     sub, disc, live, glive = scratch
     _, mon_terminated, quiet = monitor
@@ -438,8 +523,16 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 glive[jj] = i
                 t[i] += 1
                 duration[i] += 1
+            if detour is not None:
+                via, moves = detour[0], detour[1]
+                for jj in range(m):
+                    i = glive[jj]
+                    detour_row(positions[i], option[i], via[i], move, detour[2], detour[3],
+                               detour[4], detour[5], detour[6], detour[7], detour[8])
+            else:
+                via, moves = option, move
             if unit and m:
-                unit_moves(glive, m, positions, option, move, mask, None, capacity, blocked,
+                unit_moves(glive, m, positions, via, moves, mask, None, capacity, blocked,
                            unit_scratch)
             for jj in range(m):
                 i = glive[jj]
@@ -449,7 +542,7 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                         blocked[i, a] = False
                 elif not unit:
                     for a in range(A):
-                        want[a] = move[positions[i, a], option[i, a]]
+                        want[a] = moves[positions[i, a], via[i, a]]
                     # (as in move_rows, written out: an inlined helper made the row 3x
                     # slower, measured)
                     if _clash(positions, i, want, owner):

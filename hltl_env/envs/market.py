@@ -35,6 +35,7 @@ from hltl_env.envs.core import (
 )
 from hltl_env.envs.graph import graph_spaces
 from hltl_env.envs.kernel import (
+    detour_work,
     finish_rows,
     move_rows,
     observed_arrays,
@@ -584,6 +585,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._starts = c.flat_start_groups()
         self._what = np.zeros(N, dtype=np.int8)  # per sub-env, this step: STEP or RESET
         self._unit = unit_work(A, c.move.shape[0])  # (``unit_moves``' scratch)
+        self._detour = detour_work(c, N)  # (``detour_row``'s, option moves around robots)
         # option mode: the running options, each row's last step and what option_rows reads
         self._option = np.zeros((N, A), dtype=np.int64)
         self._choosing = np.ones((N, A), dtype=bool)
@@ -692,7 +694,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                         what, invalid, ignored, self._duration, self._return,
                         self._option_scratch, c.max_steps, c.gamma,
                         (self._mon[0], self._mon[2], self._mon[1]), mode, c.gamma,
-                        self._capacity, blocked, self._unit, *pool.lists)
+                        self._capacity, blocked, self._unit, self._detour, *pool.lists)
             self._ignored = ignored
         else:
             move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t, c.move,
@@ -823,7 +825,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                               self._choosing, what, invalid, ignored, self._duration,
                               self._return, self._option_scratch, c.max_steps, c.gamma,
                               self._option_monitor, self._mode, mon.gamma,
-                              self._capacity, blocked, self._unit, *self._slot)
+                              self._capacity, blocked, self._unit, self._detour, *self._slot)
         else:
             bad = move_rows(a, self._done, self.positions, self._keys, self._episodes, self.t,
                             c.move, c.mask, self._starts, what, invalid, self._capacity,

@@ -195,7 +195,7 @@ def test_finish_rows_masks_equal_the_table(n):
             got = np.full((N, A * n), 7, np.int8)
             finish_rows(None, 100, positions, t, xy, mask, monitor, got, None, None, None,
                         None, choosing, *slot, np.zeros(N, bool), np.zeros(N, bool), obs,
-                        None, None, np.zeros((1, 1), np.float32))
+                        None, None)
             want = mask[positions].copy()
             if choosing is not None:
                 want[~choosing] = 0

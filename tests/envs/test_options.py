@@ -14,6 +14,7 @@ from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 
 from hltl_env.envs import HLTLMarketEnv, HLTLMarketVectorEnv, env, parallel_env
+from hltl_env.envs.kernel import detour_row, detour_work
 from hltl_env.errors import HLTLError
 from hltl_env.spec import BatchMonitor
 from tests.envs.scripted import COMBOS, UNLIMITED, assert_same, core
@@ -36,15 +37,33 @@ def policy(rng, mask, A, n, p_any=0.2):
 # -- what one option step is -------------------------------------------------------------------
 
 
+def replay_actions(c, positions, option):
+    """The primitive actions of one option sub-step: the region steps, or on a map with node
+    capacity the neighbour steps ``kernel.detour_row`` chooses (around robots in the way)."""
+    work = detour_work(c, 1)
+    if work is None:
+        return option
+    pos = np.asarray(positions, dtype=np.int64)
+    via = work[0][0]
+    detour_row(pos, np.asarray(option, dtype=np.int64), via, c.move, *work[2:])
+    nbr = work[2]
+    out = []
+    for p, w in zip(pos, work[1][pos, via], strict=True):
+        out.append(0 if w == p else 1 + int(np.flatnonzero(nbr[p] == w)[0]))
+    return np.array(out)
+
+
 @pytest.mark.parametrize("spec, map", COMBOS)
 def test_an_option_step_is_the_region_steps_it_stands_for_discounted(spec, map):
-    """Replayed primitive step by primitive step in a region-mode env: same positions, the
-    SMDP-discounted reward, and it stops at the first primitive step where a robot arrived or
-    was blocked (the grid's capacity), any node's state or status changed, or the episode
-    ended, never earlier."""
+    """Replayed primitive step by primitive step in a region-mode env (on a map with node
+    capacity: a neighbour-mode env, the steps routed around robots in the way as
+    ``kernel.detour_row`` routes them): same positions, the SMDP-discounted reward, and it
+    stops at the first primitive step where a robot arrived or was blocked (the grid's
+    capacity), any node's state or status changed, or the episode ended, never earlier."""
     c = option_core(spec, map, max_steps=120)
     opt = HLTLMarketEnv(core=c)
-    reg = HLTLMarketEnv(core=core(spec, map, action_mode="region", max_steps=120))
+    mode = "region" if detour_work(c, 1) is None else "neighbor"
+    reg = HLTLMarketEnv(core=core(spec, map, action_mode=mode, max_steps=120))
     rng = np.random.default_rng(0)
     o, info = opt.reset(seed=3)
     reg.reset(seed=3)
@@ -57,7 +76,8 @@ def test_an_option_step_is_the_region_steps_it_stands_for_discounted(spec, map):
         ret, disc = 0.0, 1.0
         for k in range(info["duration"]):
             hs = reg.unwrapped.monitor.hstate
-            ro, rr, rterm, rtrunc, rinfo = reg.step(info["option"])
+            ro, rr, rterm, rtrunc, rinfo = reg.step(
+                replay_actions(c, reg.unwrapped.positions, info["option"]))
             ret += disc * rr
             disc *= c.gamma
             nxt = reg.unwrapped.monitor.hstate
@@ -247,3 +267,52 @@ def test_a_partial_vector_reset_restarts_only_the_masked_rows_options():
     assert (info["choosing"][1:] == choosing[1:]).all() and (info["option"][1:] == option[1:]).all()
     mask = obs["action_mask"].reshape(4, 3, c.num_actions)
     assert (mask[1:][~choosing[1:]] == c.busy).all()
+
+
+# -- option moves around robots in the way (node capacity) --------------------------------------
+
+TWO = {"root": "t", "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}},
+       "nodes": {"t": "F t_1 & F t_2", "t_1": "F furniture_r1", "t_2": "F pet_r2"}}
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_an_option_goes_around_a_robot_standing_in_the_way(vector):
+    """r1 stands on furniture's first aisle cell (25,8), r2 right behind it (25,7) goes to
+    furniture: the shortest step is into r1, which stays, so r2 walks around it (through the
+    free aisle column x = 24) into another furniture cell, instead of being blocked forever
+    (the single and the vector env alike)."""
+    kw = dict(spec=TWO, map="supermarket", action_mode="option", max_steps=40)
+    start = {"r1": "25,8", "r2": "25,7"}
+    if vector:
+        e = HLTLMarketVectorEnv(num_envs=2, **kw)
+        e.reset(seed=0, options={"start": start})
+    else:
+        e = HLTLMarketEnv(**kw)
+        e.reset(seed=0, options={"start": start})
+    w = e.unwrapped.world if not vector else e.core.world
+    furniture = w.region_names.index("furniture") + 1
+    names = []
+    for _ in range(8):
+        a = np.array([[0, furniture]] * 2) if vector else np.array([0, furniture])
+        _, _, _, _, info = e.step(a)
+        pos = (e.positions[0] if vector else np.asarray(e.unwrapped.positions)).tolist()
+        names.append([w.node_names[p] for p in pos])
+        assert not np.asarray(info["blocked"]).any()
+        if w.region_mask[furniture - 1, pos[1]]:
+            break
+    assert names == [["25,8", "24,7"], ["25,8", "24,8"], ["25,8", "24,9"], ["25,8", "25,9"]]
+
+
+def test_an_option_follows_a_robot_that_moves_on():
+    """Two robots in a column heading the same way: the one behind follows (no detour)."""
+    work = detour_work(option_core("opp_task1", "supermarket"), 1)
+    c = option_core("opp_task1", "supermarket")
+    w = c.world
+    g = w.region_names.index("furniture") + 1
+    a, b = w.node_names.index("25,6"), w.node_names.index("25,5")
+    pos = np.array([a, b, w.node_names.index("2,0")], dtype=np.int64)
+    via = work[0][0]
+    detour_row(pos, np.array([g, g, 0]), via, c.move, *work[2:])
+    assert via.tolist() == [g, g, 0]  # r2 follows r1 (r1 moves on to 25,7, toward 25,8)
+    detour_row(pos, np.array([0, g, 0]), via, c.move, *work[2:])
+    assert via[1] > c.move.shape[1] - 1  # r1 stays: r2 goes around it
