@@ -50,7 +50,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", default=None, help="JSON of policy settings (d, layers)")
     p.add_argument("--init", default=None, help="start from this checkpoint's weights")
     p.add_argument("--out", default=None, help="checkpoint path (default runs/multitask/...)")
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--threads", type=int, default=2,
+                   help="torch threads for the updates (this machine has 2 cores)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--verbose", type=int, default=1)
     p.add_argument("--plot", nargs="+", default=None, metavar="CSV",

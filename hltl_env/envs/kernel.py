@@ -379,7 +379,9 @@ def detour_row(pos, option, via, move, nbr, region_mask, goal, tag, first, queue
     """The option moves of one row with node capacity, around robots in the way: ``via[a]``
     is ``option[a]`` (its step toward the region, column of ``move``) unless a robot holds
     the region node that path ends in (``goal[node, option]``), or the node the step enters
-    holds a robot that stays there or swaps with it (a robot that moves on is followed);
+    holds a robot that stays there, or swaps with it and comes earlier in the team (only one
+    of two robots head to head steps aside: both did, to the same side, for ever; a robot
+    that moves on is followed);
     then it is ``move.shape[1] + k``, neighbour k (``nbr``, -1 padded) on a shortest path
     over the nodes no other robot holds to the nearest node of the region with room
     (breadth-first, neighbours in order; none: the step stays as it was, and is blocked).
@@ -406,8 +408,8 @@ def detour_row(pos, option, via, move, nbr, region_mask, goal, tag, first, queue
             if b < 0:
                 continue
             wb = move[pos[b], option[b]]
-            if wb != pos[b] and wb != p:
-                continue  # it moves on: follow it
+            if wb != pos[b] and (wb != p or a < b):
+                continue  # it moves on: follow it (of two that swap, the later one yields)
         gen[0] += 1
         t = gen[0]
         for c in range(A):

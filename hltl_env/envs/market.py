@@ -174,8 +174,12 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     region-mode step and one letter of the monitor) until some robot's option ends (it is
     inside its target region; choosing the region it is in ends after one primitive step),
     any node's DFA state or status changes (an event or an activation: every option ends, as
-    the targets may have become useless), or the episode ends; always at least one. A robot
-    whose move is blocked (capacity) ends its option too, so it chooses again. Robots
+    the targets may have become useless), or the episode ends; always at least one. With node
+    capacity an option goes around robots in the way (``envs.kernel.detour_row``): when a
+    robot holds the region node its path ends in, or the next node holds a robot that stays
+    or swaps with it, it steps along a shortest path over free nodes to the nearest region
+    node with room (a robot that moves on is followed). A robot whose move is still blocked
+    ends its option too, so it chooses again. Robots
     whose option runs on keep it: their mask allows only ``0``, their action is ignored (a
     non-zero one sets ``info["ignored"]``), and ``info["choosing"]`` says who chooses now.
 
@@ -244,7 +248,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | 17                        | relevant in its parent's current DFA state (root: 1)            |
     | 18 .. 18+R-1              | the robots a leaf names                                         |
     | 18+R .. 18+R+G-1          | the regions a leaf names                                        |
-    | 18+R+G + r G + g          | pending leaf: robot r standing in region g makes its DFA advance now (from the travel tables: distance 0 to an advancing letter); 0 otherwise |
+    | 18+R+G + r G + g          | pending leaf: robot r standing in region g sets atoms of the leaf that a letter advancing its DFA now needs (``spec.travel.advancing(needed=True)``: in "F health_r1 or F health_r2" only health, for both robots); 0 otherwise |
 
     Robot features, ``Fr = 3 G + 5`` (``4 G + 6`` in option mode) columns
     (``envs.graph.robot_columns``): ``0..G-1`` region one-hot of its node (all 0 in

@@ -297,6 +297,7 @@ class CurriculumCallback(SMDPCallback):
         wall, cpu = self.throughput()
         row["steps_per_s"], row["cpu_steps_per_s"] = wall, cpu
         row["train_seconds"] = time.perf_counter() - self._t0 - self.eval_seconds
+        row["eval_seconds"] = self.eval_seconds + time.perf_counter() - t0  # (so far)
         self.rows.append(row)
         self.curve.append((int(steps), row["heldout"], math.nan))
         if self.verbose:

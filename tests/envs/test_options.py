@@ -316,3 +316,18 @@ def test_an_option_follows_a_robot_that_moves_on():
     assert via.tolist() == [g, g, 0]  # r2 follows r1 (r1 moves on to 25,7, toward 25,8)
     detour_row(pos, np.array([0, g, 0]), via, c.move, *work[2:])
     assert via[1] > c.move.shape[1] - 1  # r1 stays: r2 goes around it
+
+
+def test_two_robots_head_to_head_pass_each_other():
+    """r1 goes west to the dock, r2 east to packing, face to face in the corridor: only r2
+    (the later one) steps aside, so they pass (when both did, to the same side, they met
+    again one row over, for ever)."""
+    spec = {"root": "t", "agents": {"r1": {"start": "dock"}, "r2": {"start": "dock"}},
+            "nodes": {"t": "F t_1 & F t_2", "t_1": "F dock_r1", "t_2": "F packing_r2"}}
+    e = HLTLMarketEnv(spec=spec, map="supermarket", action_mode="option", max_steps=60)
+    e.reset(seed=0, options={"start": {"r1": "27,1", "r2": "26,1"}})
+    w = e.unwrapped.world
+    dock, packing = w.region_names.index("dock") + 1, w.region_names.index("packing") + 1
+    _, _, _, _, info = e.step(np.array([dock, packing]))  # runs until one arrives
+    x = [int(w.node_names[p].split(",")[0]) for p in e.unwrapped.positions]
+    assert x[0] < 26 and x[1] > 27 and info["duration"] > 5
