@@ -14,6 +14,7 @@ it); CPU time is the process's (with 2 threads it counts both cores).
 - ``... 2 threads``: and 2 torch threads (this machine's cores) for the updates.
 
     .venv/bin/python scripts/bench_train_loop.py [--steps 200000] [--repeats 2] [--maps M ...]
+        [--configs NAME ...]
 """
 
 from __future__ import annotations
@@ -63,7 +64,11 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--specs", type=int, default=128, help="level-3 specs in the pool")
     ap.add_argument("--maps", nargs="+", default=["supermarket_regions", "supermarket"])
+    ap.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=list(CONFIGS),
+                    metavar="NAME", help="configurations to run (default: all; 'before' is "
+                                         "always run, as the baseline)")
     args = ap.parse_args()
+    configs = {k: v for k, v in CONFIGS.items() if k == "before" or k in args.configs}
     console = Console(width=150)
     table = Table(title=f"whole training loop, primitive env-steps/s (best of {args.repeats}, "
                         f"{args.steps:,} steps each, level-3 specs)")
@@ -73,9 +78,9 @@ def main() -> None:
     for map_ in args.maps:
         source = source_of(map_, args.specs)
         run(source, map_, 20_000, CONFIGS["before"])  # compile and warm up
-        best = {k: (0.0, 0.0, 0.0) for k in CONFIGS}
+        best = {k: (0.0, 0.0, 0.0) for k in configs}
         for _ in range(args.repeats):
-            for name, config in CONFIGS.items():  # interleaved rounds
+            for name, config in configs.items():  # interleaved rounds
                 t0 = time.perf_counter()
                 wall, cpu = run(source, map_, args.steps, config)
                 load = os.getloadavg()[0]
