@@ -467,10 +467,18 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
 
 
 def load_graph_ppo(path: str | Path):
-    """The ``MaskablePPO`` of a graph-policy checkpoint."""
+    """The ``MaskablePPO`` of a graph-policy checkpoint; one written by an older graph policy
+    (other weight shapes) is an ``HLTLError`` that says so."""
     from sb3_contrib import MaskablePPO
 
-    return MaskablePPO.load(Path(path).with_suffix(".zip"), device="cpu")
+    path = Path(path).with_suffix(".zip")
+    try:
+        return MaskablePPO.load(path, device="cpu")
+    except RuntimeError as e:
+        if "size mismatch" not in str(e) and "Missing key" not in str(e):
+            raise
+        raise HLTLError(f"{path} was saved by an older graph policy or observation layout "
+                        "(its weights do not fit the current net): retrain it") from None
 
 
 def graph_model_policy(model: Any, env: Any, deterministic: bool = True):

@@ -209,6 +209,11 @@ def test_training_on_two_tiny_specs_raises_success(tmp_path):
     with th.no_grad():
         np.testing.assert_allclose(model.policy.net(t)[0], again.policy.net(t)[0], atol=1e-6)
     assert again.policy.graph_layout == model.policy.graph_layout
+    # a checkpoint of an older net (a head of another shape) is refused in one line
+    model.policy.net.h_scalars = th.nn.Linear(2, 16, bias=False)
+    model.save(tmp_path / "old.zip")
+    with pytest.raises(HLTLError, match="older graph policy or observation layout"):
+        load_graph_ppo(tmp_path / "old.zip")
 
 
 def test_size_sorted_batches_cover_every_sample_once_in_size_bands():
