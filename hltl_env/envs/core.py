@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env.envs.graph import robot_rows
-from hltl_env.envs.kernel import detour_row, detour_work, sample_rows
+from hltl_env.envs.kernel import detour_row, detour_tables, detour_work, sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
 from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
 from hltl_env.spec.source import SpecSource
@@ -290,6 +290,9 @@ class MarketCore:
         self.busy[0] = 1
         for a in (self.move, self.mask, self.arrived, self.busy, self.toward):
             a.setflags(write=False)
+        # options around robots in the way (capacity): ``kernel.detour_row``'s tables
+        self.detour_tables = detour_tables(self.move, w) if self.options and self.limited \
+            else None
         self.move_list: list[list[int]] = self.move.tolist()
         self.mask_list: list[list[int]] = self.mask.tolist()
         self.arrived_list: list[list[int]] = self.arrived.tolist()
@@ -786,7 +789,7 @@ class Episode:
         g = c.graph
         blocked = self.blocked if self.limited else [False] * c.num_agents
         robots = robot_rows(c.robot_table, self.positions, self.option if self.options else None,
-                            blocked, self.t / c.max_steps, c.toward, c.capacity, c.named)
+                            blocked, self.t, c.max_steps, c.toward, c.capacity, c.named)
         return {"nodes": self._nodes.copy(), "node_mask": g.node_mask.copy(),
                 "parent": g.parent_row.copy(), "robots": robots}
 

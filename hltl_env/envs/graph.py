@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from hltl_env.envs.kernel import write_robots
 from hltl_env.spec.shape import COMPOSITE_KINDS, LEAF_KINDS, node_kind
 from hltl_env.spec.travel import MAX_ATOMS, advancing
 
@@ -95,29 +96,21 @@ def robot_table(world: Any, xy: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(out, dtype=np.float32)
 
 
-def robot_rows(table: np.ndarray, positions: Any, option: Any, blocked: Any, clock: float,
-               toward: np.ndarray, capacity: np.ndarray, named: np.ndarray) -> np.ndarray:
-    """One env's ``robots`` array (``robot_columns``); ``option`` None outside option mode,
-    ``toward`` (map nodes, G) the next node toward each region, ``capacity`` per map node
-    (0: unlimited). ``envs.kernel._write_robots`` writes the same numbers for the vector env."""
-    pos = np.asarray(positions, dtype=np.int64)
-    R, G = len(pos), toward.shape[1]
-    W = table.shape[1]
-    out = np.zeros((R, robot_feature_size(G, option is not None)), dtype=np.float32)
-    out[:, :W] = table[pos]
-    at = W
-    if option is not None:
-        out[np.arange(R), W + np.asarray(option)] = 1.0
-        at += G + 1
-    out[:, at] = np.asarray(blocked, dtype=np.float32)
-    out[:, at + 1] = min(float(clock), 1.0)
-    nxt = toward[pos]                                             # (R, G)
-    load = (pos[None, :, None] == nxt[:, None, :]).sum(1) \
-        - (pos[:, None] == nxt)                                   # others there (R, G)
-    cap = capacity[nxt]
-    out[:, at + 2:at + 2 + G] = (nxt != pos[:, None]) & (cap > 0) & (load >= cap)
-    out[:, -1] = named
-    return out
+def robot_rows(table: np.ndarray, positions: Any, option: Any, blocked: Any, t: int,
+               max_steps: int, toward: np.ndarray, capacity: np.ndarray,
+               named: np.ndarray) -> np.ndarray:
+    """One env's ``robots`` array (``robot_columns``): the vector env's writer
+    (``envs.kernel.write_robots``) on a batch of one, then ``named``. ``option`` is None
+    outside option mode, ``toward`` (map nodes, G) the next node toward each region,
+    ``capacity`` per map node (0: unlimited)."""
+    pos = np.asarray(positions, dtype=np.int64)[None]
+    R, G = pos.shape[1], toward.shape[1]
+    out = np.zeros((1, R, robot_feature_size(G, option is not None)), dtype=np.float32)
+    write_robots(out, pos, np.array([t], np.int64), 1.0 / max_steps, table,
+                  None if option is None else np.asarray(option, dtype=np.int64)[None],
+                  np.asarray(blocked, dtype=np.bool_)[None], toward, capacity)
+    out[0, :, -1] = named
+    return out[0]
 
 
 def _regions_of_atom(spec: Any, atom: str) -> str | None:

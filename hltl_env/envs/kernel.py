@@ -172,25 +172,36 @@ def unit_work(num_agents: int, map_nodes: int) -> tuple:
             np.zeros((5, map_nodes), np.int64), np.zeros(1, np.int64))
 
 
-def detour_work(core: Any, rows: int) -> tuple | None:
-    """``detour_row``'s inputs for ``rows`` rows of ``core`` (a ``MarketCore``): None unless
-    option actions on a map with node capacity."""
-    if not (core.options and core.limited):
-        return None
-    n = core.move.shape[0]
-    nbr = np.ascontiguousarray(core.world.neighbors, dtype=np.int64)
+def detour_tables(move: np.ndarray, world: Any) -> tuple:
+    """``detour_row``'s read-only tables, built once per ``MarketCore``: the move table with
+    the neighbour steps after the option columns, the neighbours, the region mask, and
+    ``goal[node, option]``, where the option's region steps from ``node`` stop."""
+    n = move.shape[0]
+    nbr = np.ascontiguousarray(world.neighbors, dtype=np.int64)
     step = np.where(nbr >= 0, nbr, np.arange(n)[:, None])
-    moves = np.ascontiguousarray(np.concatenate([core.move, step], axis=1), dtype=np.int64)
-    region = np.ascontiguousarray(core.world.region_mask, dtype=np.bool_)
-    goal = np.repeat(np.arange(n)[:, None], core.move.shape[1], axis=1)
+    moves = np.ascontiguousarray(np.concatenate([move, step], axis=1), dtype=np.int64)
+    region = np.ascontiguousarray(world.region_mask, dtype=np.bool_)
+    goal = np.repeat(np.arange(n)[:, None], move.shape[1], axis=1)
     for _ in range(n):  # follow the region steps to where they stop (inside, or unreachable)
-        nxt = np.take_along_axis(core.move, goal, axis=0)
+        nxt = np.take_along_axis(move, goal, axis=0)
         if (nxt == goal).all():
             break
         goal = nxt
-    return (np.zeros((rows, core.num_agents), np.int64), moves, nbr, region,
-            np.ascontiguousarray(goal, dtype=np.int64), np.zeros(n, np.int64),
-            np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(1, np.int64))
+    out = (moves, nbr, region, np.ascontiguousarray(goal, dtype=np.int64))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+def detour_work(core: Any, rows: int) -> tuple | None:
+    """``detour_row``'s inputs for ``rows`` rows of ``core`` (a ``MarketCore``): its
+    ``detour_tables`` and fresh scratch; None unless option actions on a map with capacity."""
+    if core.detour_tables is None:
+        return None
+    n = core.move.shape[0]
+    return ((np.zeros((rows, core.num_agents), np.int64),) + core.detour_tables
+            + (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64),
+               np.zeros(1, np.int64)))
 
 
 @njit(cache=True, nogil=True)
@@ -495,6 +506,8 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 option[i, a], invalid[i, a] = 0, True
     want, current, link, stack, bl, head, hold, owner = _move_scratch(A, move.shape[0])
     unit = _unit_capacity(capacity)
+    # the moves: the options' own steps, or with detours the steps detour_row picks
+    via, moves = (option, move) if detour is None else (detour[0], detour[1])
     for s in range(count.shape[0]):
         if count[s] == 0:
             continue
@@ -526,13 +539,10 @@ def option_rows(actions, done, positions, keys, episodes, t, move, mask, arrived
                 t[i] += 1
                 duration[i] += 1
             if detour is not None:
-                via, moves = detour[0], detour[1]
                 for jj in range(m):
                     i = glive[jj]
                     detour_row(positions[i], option[i], via[i], move, detour[2], detour[3],
                                detour[4], detour[5], detour[6], detour[7], detour[8])
-            else:
-                via, moves = option, move
             if unit and m:
                 unit_moves(glive, m, positions, via, moves, mask, None, capacity, blocked,
                            unit_scratch)
@@ -608,7 +618,7 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
     observation buffer (or None), layout of ``MarketCore``: every agent's (x, y), then
     ``(active, done, failed, progress)`` per spec node (padding 0), then steps / max_steps
     (capped at 1); ``graph`` (or None) is ``(nodes, node_mask, parent, robots)``, written as
-    ``envs.graph`` documents, with ``robot_in`` the inputs of ``_write_robots``.
+    ``envs.graph`` documents, with ``robot_in`` the inputs of ``write_robots``.
 
     The observations are the env's own buffers, kept from step to step: the monitor writes a
     row's statuses and progress only at a reset or when a node changes (the row is not
@@ -670,7 +680,7 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
         stream_bytes[8 * done_words + b] = np.int8((acc >> np.uint64(8 * b)) & np.uint64(0xFF))
     if graph is not None:
         nodes, node_mask, parent, robots = graph
-        _write_robots(robots, positions, t, inv_max_steps, *robot_in)
+        write_robots(robots, positions, t, inv_max_steps, *robot_in)
     base = 2 * A
     for s in range(count.shape[0]):
         if count[s] == 0:
@@ -702,10 +712,10 @@ def finish_rows(what, max_steps, positions, t, xy, mask, monitor, action_mask, r
 
 
 @njit(cache=True, nogil=True)
-def _write_robots(robots, positions, t, inv_max_steps, table, option, blocked, toward,
+def write_robots(robots, positions, t, inv_max_steps, table, option, blocked, toward,
                   capacity):  # pragma: no cover - compiled
-    """Every row's graph robot features but ``named`` (``envs.graph.robot_rows``, the same
-    numbers): ``table`` the static columns per map node, ``option`` (N, A) or None,
+    """Every row's graph robot features but ``named`` (the single env's
+    ``envs.graph.robot_rows`` calls this on a batch of one): ``table`` the static columns per map node, ``option`` (N, A) or None,
     ``blocked`` (N, A), ``toward`` (map nodes, G), ``capacity`` per map node (0: unlimited;
     empty: none anywhere)."""
     N, A = positions.shape

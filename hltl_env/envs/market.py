@@ -661,7 +661,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                     self._robot_in() if c.graph_mode else None)
 
     def _robot_in(self) -> tuple:
-        """``envs.kernel._write_robots``'s inputs (graph mode)."""
+        """``envs.kernel.write_robots``'s inputs (graph mode)."""
         c = self.core
         return (c.robot_table, self._option if c.options else None, self._blocked, c.toward,
                 c.capacity if c.limited else np.zeros(0, np.int32))
