@@ -10,8 +10,11 @@ it); CPU time is the process's (with 2 threads it counts both cores).
 - ``before``: the settings the first multi-task runs used: 3 PPO epochs, SB3's random
   minibatches, 1 torch thread;
 - ``sorted``: minibatches of similar spec size (``SizeSortedRolloutBuffer``), else the same;
-- ``sorted, 2 epochs``: and 2 PPO epochs per rollout (the settings of the current runs);
-- ``... 2 threads``: and 2 torch threads (this machine's cores) for the updates.
+- ``sorted, 2 epochs``: and 2 PPO epochs per rollout;
+- ``... 2 threads``: and 2 torch threads (this machine's cores) for the updates;
+- ``sorted, 1 epoch of 2048, 2 threads``: one PPO epoch in minibatches of 2048, so as many
+  gradient steps per rollout as 2 epochs of 4096 at half the compute (the settings of the
+  current runs, ``rl.multitask.MULTITASK_PPO``).
 
     .venv/bin/python scripts/bench_train_loop.py [--steps 200000] [--repeats 2] [--maps M ...]
         [--configs NAME ...]
@@ -33,6 +36,8 @@ CONFIGS = {
     "sorted": dict(ppo={"n_epochs": 3}, sorted_batches=True, threads=1),
     "sorted, 2 epochs": dict(ppo={"n_epochs": 2}, sorted_batches=True, threads=1),
     "sorted, 2 epochs, 2 threads": dict(ppo={"n_epochs": 2}, sorted_batches=True, threads=2),
+    "sorted, 1 epoch of 2048, 2 threads": dict(ppo={"n_epochs": 1, "batch_size": 2048},
+                                               sorted_batches=True, threads=2),
 }
 
 

@@ -213,23 +213,28 @@ class GraphNet(nn.Module):
         peak = h.masked_fill(mask == 0, -1e4).amax(1)
         robots = obs["robots"].float()
         r = self.robots(robots)                                  # (B, R, d)
-        # the advance table of every node, (B, K, R, G); 0 for padding
-        a0 = L.advance_start
-        adv = obs["nodes"][..., a0:a0 + R * G].float().reshape(B, K, R, G) * mask.unsqueeze(-1)
-        helps = th.einsum("bkrg,bkd->brgd", adv, self.adv_proj(h))
-        n_helps = adv.sum(1)                                     # (B, R, G)
-        q = self.q_robot(r).unsqueeze(2) + self.q_region(self.region)  # (B, R, G, d)
-        scores = th.einsum("brgd,bkd->brgk", q, self.key(h)) / math.sqrt(d)
-        scores = scores + self.adv_bias * adv.permute(0, 2, 3, 1)
-        scores = scores.masked_fill(mask.squeeze(-1)[:, None, None, :] == 0, -1e4)
-        ctx = th.einsum("brgk,bkd->brgd", scores.softmax(-1), self.val(h))
-        s0 = L.distance_start
-        dist = robots[..., s0:s0 + G]                            # (B, R, G)
-        ahead = robots[..., L.ahead_start:L.ahead_start + G]
-        hidden = (self.h_robot(r).unsqueeze(2) + self.h_region(self.region)
-                  + self.h_context(pooled)[:, None, None, :] + helps + ctx
-                  + self.h_scalars(th.stack([n_helps, dist, ahead], -1)))
-        go = self.go_out(th.relu(hidden)).squeeze(-1)            # (B, R, G)
+        # the advance table of every node as (B, R * G, K), r-major; 0 for padding
+        a0, RG = L.advance_start, R * G
+        adv = (obs["nodes"][..., a0:a0 + RG].float() * mask).transpose(1, 2)
+        # attention scores (q_robot + q_region) . key, as two small products, not a (B, R, G, d)
+        # query; plus the advance bias; padding masked out
+        key = self.key(h).transpose(1, 2)                        # (B, d, K)
+        scores = (th.bmm(self.q_robot(r), key).unsqueeze(2)      # (B, R, 1, K)
+                  + th.matmul(self.q_region(self.region), key).unsqueeze(1)).reshape(B, RG, K)
+        scores = scores / math.sqrt(d) + self.adv_bias * adv
+        scores = scores.masked_fill(mask.transpose(1, 2) == 0, -1e4)
+        # hidden = W_r robot + W_g region + W_p context + w * (distance, ahead)
+        #          + sum_k adv[k] (adv_proj(h_k) + w_n)   (the helps and the count of them)
+        #          + attention context
+        s0, e0 = L.distance_start, L.ahead_start
+        scalars = th.stack([robots[..., s0:s0 + G], robots[..., e0:e0 + G]], -1)  # (B, R, G, 2)
+        w_n, w_scalars = self.h_scalars.weight[:, 0], self.h_scalars.weight[:, 1:]
+        base = ((self.h_robot(r) + self.h_context(pooled).unsqueeze(1)).unsqueeze(2)
+                + self.h_region(self.region)).reshape(B * RG, d)
+        hidden = th.addmm(base, scalars.reshape(B * RG, 2), w_scalars.t()).view(B, RG, d)
+        hidden = th.baddbmm(hidden, adv, self.adv_proj(h) + w_n)
+        hidden = th.baddbmm(hidden, scores.softmax(-1), self.val(h))
+        go = self.go_out(th.relu(hidden)).view(B, R, G)
         stay = self.stay(th.cat([r, pooled[:, None, :].expand(B, R, d)], -1))  # (B, R, 1)
         logits = th.cat([stay, go], -1).reshape(B, R * (G + 1))
         value = self.value(th.cat([pooled, peak, h[:, 0], r.mean(1)], -1)).squeeze(-1)

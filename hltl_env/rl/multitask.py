@@ -47,7 +47,7 @@ from hltl_env.spec.source import SpecList, SpecSource
 
 LEARNER = "graph_ppo"
 #: PPO settings of the multi-task runs (``train_multitask(ppo=...)`` overrides them)
-MULTITASK_PPO: dict[str, Any] = {"n_steps": 32, "batch_size": 4096, "n_epochs": 2,
+MULTITASK_PPO: dict[str, Any] = {"n_steps": 32, "batch_size": 2048, "n_epochs": 1,
                                  "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 5e-4,
                                  "ent_coef": 0.01, "clip_range": 0.2, "max_grad_norm": 0.5}
 #: ``GraphActorCriticPolicy`` settings (width, tree rounds)

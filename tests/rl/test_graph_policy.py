@@ -122,14 +122,15 @@ def test_the_advance_table_reaches_the_right_logit():
     assert change[2, 2] > 0 and change[2, 2] == change[:, 1:].max()
 
 
-def test_the_ahead_bit_reaches_the_right_logit():
-    """Robot r's ``ahead`` bit for region g (its next step toward g is into a full node)
-    changes robot r's logit for action g + 1 most."""
+@pytest.mark.parametrize("column", ["ahead_start", "distance_start"])
+def test_a_robot_region_column_reaches_the_right_logit(column):
+    """Robot r's ``ahead`` bit for region g (its next step toward g is into a full node), and
+    its distance to g, change robot r's logit for action g + 1 most."""
     policy, obs = _policy(seed=6), _batch(B=1, seed=6)
     with th.no_grad():
         policy.net.go_out.weight.normal_()
-    a0 = policy.graph_layout.ahead_start
-    assert a0 == FR - 1 - G
+    a0 = getattr(policy.graph_layout, column)
+    assert policy.graph_layout.ahead_start == FR - 1 - G
     obs["robots"][0, :, a0:a0 + G] = 0
     before, _ = _logits(policy, obs)
     obs["robots"][0, 1, a0 + 3] = 1  # robot 1, region 3
