@@ -31,6 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from rl_common import planner_makespans  # noqa: E402
 
+from hltl_env.files import open_atomic, write_text_atomic  # noqa: E402
+
 OPP = ("opp_task1", "opp_task2", "opp_task3")
 FIELDS = ("map", "set", "spec", "nodes", "robots", "episodes", "greedy_success",
           "sampled_success", "violation_rate", "mean_steps", "planner_makespan",
@@ -180,8 +182,7 @@ def summary(rows: list[dict]) -> list[dict]:
 
 
 def write(rows: list[dict], skipped: dict[str, list[str]], docs: Path) -> None:
-    docs.mkdir(parents=True, exist_ok=True)
-    with open(docs / "multitask_results.csv", "w", newline="") as f:
+    with open_atomic(docs / "multitask_results.csv", "w") as f:
         w = csv.DictWriter(f, FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
@@ -218,7 +219,7 @@ def write(rows: list[dict], skipped: dict[str, list[str]], docs: Path) -> None:
     for m, sk in skipped.items():
         if sk:
             lines += ["", f"## Skipped NL eval specs ({m})", ""] + [f"- {s}" for s in sk]
-    (docs / "multitask_results.md").write_text("\n".join(lines) + "\n")
+    write_text_atomic(docs / "multitask_results.md", "\n".join(lines) + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -251,7 +252,7 @@ def main(argv: list[str] | None = None) -> int:
     if side.exists():
         old_skipped = {k: v for k, v in json.loads(side.read_text()).items() if k != args.map}
     skipped_all = {**old_skipped, args.map: skipped}
-    side.write_text(json.dumps(skipped_all, indent=1) + "\n")
+    write_text_atomic(side, json.dumps(skipped_all, indent=1) + "\n")
     write(old + rows, skipped_all, docs)
     print(f"wrote {docs / 'multitask_results.md'} ({len(rows)} specs on {args.map}; "
           f"{len(skipped)} skipped)")

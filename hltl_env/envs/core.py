@@ -661,6 +661,7 @@ class Episode:
         self._xy = core.xy.tolist()
         self._move, self._mask = core.move_list, core.mask_list
         self._detour = detour_work(core, 1)
+        self._detour_in = (np.zeros(A, np.int64), np.zeros(A, np.int64))  # positions, options
         self._inv_t = 1.0 / core.max_steps
         self._max_steps = core.max_steps
 
@@ -715,9 +716,9 @@ class Episode:
             if detour is None:
                 wanted = [move[p][o] for p, o in zip(pos, option)]  # noqa: B905
             else:  # with capacity: around the robots in the way (``kernel.detour_row``)
-                here, via = np.array(pos, dtype=np.int64), detour[0][0]
-                detour_row(here, np.array(option, dtype=np.int64), via, self.core.move,
-                           *detour[2:])
+                (here, opt), via = self._detour_in, detour[0][0]
+                here[:], opt[:] = pos, option
+                detour_row(here, opt, via, self.core.move, *detour[2:])
                 wanted = detour[1][here, via].tolist()
             pos = self._settle(pos, wanted) if self.limited else wanted
             self.t += 1

@@ -38,7 +38,7 @@ import numpy as np
 import torch as th
 
 from hltl_env.errors import HLTLError
-from hltl_env.files import write_text_atomic
+from hltl_env.files import open_atomic, write_text_atomic
 from hltl_env.rl.evaluate import BatchPolicy, EvalResult, evaluate_vec
 from hltl_env.rl.graph_policy import GRAPH_KEYS, GraphActorCriticPolicy
 from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
@@ -393,9 +393,7 @@ def write_curve(rows: Sequence[dict[str, Any]], path: str | Path) -> None:
     if not rows:
         return
     keys = list(dict.fromkeys(k for r in rows for k in r))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
+    with open_atomic(path, "w") as f:
         w = csv.DictWriter(f, keys)
         w.writeheader()
         w.writerows(rows)
@@ -439,7 +437,8 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     path.parent.mkdir(parents=True, exist_ok=True)
 
     def save(cb: CurriculumCallback) -> None:
-        model.save(path)
+        with open_atomic(path) as f:  # a checkpoint is whole or the previous one
+            model.save(f)
         wall, cpu = cb.throughput()
         team = {a: {"start": g.start} for a, g in source.agents.items()}
         meta = {"learner": LEARNER, "env": {**kw, "observation_mode": "graph",
