@@ -235,13 +235,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, help="(unused: the model's seed is reported)")
     p.add_argument("--eval-seed", type=int, default=10_000)
     p.add_argument("--only", nargs="*", default=None, help="spec names or sets to run")
-    p.add_argument("--docs", default="docs")
+    p.add_argument("--docs", default="docs", help="where docs/rl_results.csv (the experts) is")
+    p.add_argument("--out", default=None,
+                   help="directory for multitask_results.{csv,md} (default: --docs), e.g. "
+                        "for a model of another seed")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     rows, skipped = eval_specs(args.model, args.map, args.episodes, args.heldout, args.seed,
                                args.eval_seed, args.only, args.other_episodes)
     attach_experts(rows, Path(args.docs) / "rl_results.csv")
-    docs = Path(args.docs)
+    docs = Path(args.out or args.docs)
     old, old_skipped = [], {}
     if (docs / "multitask_results.csv").exists():
         with open(docs / "multitask_results.csv") as f:
