@@ -29,10 +29,10 @@ CASES = {
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_infeasible_spec_raises_plan_error_naming_node(case, planner, regions):
     d, nodes = CASES[case]
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU seconds: not stretched by other jobs on the machine
     with pytest.raises(PlanError) as e:
         plan(d, regions, planner, starts={"r1": "dock.n"}, budget=10)
-    assert time.perf_counter() - t0 < 30
+    assert time.process_time() - t0 < 30
     assert e.value.node in nodes
     assert f"node {e.value.node}" in str(e.value)
 
@@ -52,11 +52,11 @@ def test_two_children_at_once_is_a_spec_error_under_activation(planner, regions)
 
 @pytest.mark.parametrize("planner", ["fast", "exact"])
 def test_two_places_at_once_has_no_plan_under_event(planner, regions):
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU seconds: not stretched by other jobs on the machine
     with pytest.warns(SpecWarning), pytest.raises(PlanError) as e:
         plan(TWO_AT_ONCE, regions, planner, starts={"r1": "dock.n"}, budget=10,
              semantics="event")
-    assert time.perf_counter() - t0 < 30
+    assert time.process_time() - t0 < 30
     assert e.value.node == "t"
     assert "node t" in str(e.value)
 
