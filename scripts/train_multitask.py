@@ -96,12 +96,15 @@ def plot(csvs: list[Path], out: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> dict:
+    from hltl_env.files import check_writable
     from hltl_env.rl import multitask as mt
 
     args = parser().parse_args(argv)
     if args.plot:
         print("wrote", plot([Path(p) for p in args.plot], Path("docs/multitask_curves.png")))
         return {"plot": args.plot}
+    out = Path(args.out or f"runs/multitask/{args.map}-s{args.seed}")
+    check_writable(out.with_suffix(".zip"))  # before drawing the specs (minutes), not after
     sizes = [int(x) for x in args.pools.split(",")]
     levels = list(range(len(sizes)))
     K = mt.max_nodes_of(args.map, levels, OPP)
@@ -118,7 +121,6 @@ def main(argv: list[str] | None = None) -> dict:
               "action_mode": "option"}
     curriculum = mt.Curriculum(args.threshold, [int(x) for x in args.level_steps.split(",")],
                                held, args.heldout_episodes)
-    out = Path(args.out or f"runs/multitask/{args.map}-s{args.seed}")
     extra = {} if args.pool_size is None else {"pool_size": args.pool_size}
     r = mt.train_multitask(source, kwargs, args.steps, out, curriculum,
                            [mt.EvalSet("opp", list(OPP), args.opp_episodes)], seed=args.seed,
@@ -135,4 +137,9 @@ def main(argv: list[str] | None = None) -> dict:
 
 
 if __name__ == "__main__":
-    sys.exit(0 if main() else 1)
+    from hltl_env.errors import HLTLError
+
+    try:
+        sys.exit(0 if main() else 1)
+    except HLTLError as e:  # a bad argument or output path: one line, not a traceback
+        sys.exit(f"train_multitask.py: {e}")

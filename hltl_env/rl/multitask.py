@@ -38,7 +38,7 @@ import numpy as np
 import torch as th
 
 from hltl_env.errors import HLTLError
-from hltl_env.files import open_atomic, write_text_atomic
+from hltl_env.files import check_writable, open_atomic, write_text_atomic
 from hltl_env.rl.evaluate import BatchPolicy, EvalResult, evaluate_vec
 from hltl_env.rl.graph_policy import GRAPH_KEYS, GraphActorCriticPolicy
 from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
@@ -419,6 +419,7 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
 
     from hltl_env.rl.vec import MarketVecEnv
 
+    path = check_writable(Path(path).with_suffix(".zip"))  # before training, not after
     th.set_num_threads(threads)
     params = {**MULTITASK_PPO, **(ppo or {})}
     pol = {**POLICY_DEFAULTS, **(policy or {})}
@@ -433,8 +434,6 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     if init is not None:
         old = MaskablePPO.load(Path(init).with_suffix(".zip"), device="cpu")
         model.policy.load_state_dict(old.policy.state_dict())
-    path = Path(path).with_suffix(".zip")
-    path.parent.mkdir(parents=True, exist_ok=True)
 
     def save(cb: CurriculumCallback) -> None:
         with open_atomic(path) as f:  # a checkpoint is whole or the previous one

@@ -248,3 +248,25 @@ def test_curriculum_source_draws_the_current_level_and_replays_earlier_ones():
     assert 0.2 < names.count("tiny_seq") / 400 < 0.4  # the replay share
     with pytest.raises(HLTLError, match="levels are 0..1"):
         src.set_level(2)
+
+
+def test_a_checkpoint_path_that_cannot_be_written_fails_before_training(tmp_path, monkeypatch):
+    """``train_multitask`` to a path that is a directory: an ``OutputError`` naming it, before
+    any env is built or step trained (not at the first save, minutes later)."""
+    from hltl_env.files import OutputError
+    from hltl_env.planning.sample import DEFAULT_TEAM
+    from hltl_env.rl import multitask as mt
+    from hltl_env.rl import vec
+    from hltl_env.spec.model import load_spec
+
+    def no_env(*args, **kwargs):
+        raise AssertionError("the env was built before the output path was checked")
+
+    monkeypatch.setattr(vec, "MarketVecEnv", no_env)
+    (tmp_path / "m.zip").mkdir()
+    source = mt.CurriculumSource([[load_spec(s) for s in TINY]], DEFAULT_TEAM,
+                                 "supermarket_regions", max_nodes=5)
+    kw = {"map": "supermarket_regions", "action_mode": "option", "max_steps": 45}
+    with pytest.raises(OutputError, match="m.zip: it is a directory"):
+        mt.train_multitask(source, kw, 10**9, tmp_path / "m", mt.Curriculum(), n_envs=4,
+                           eval_every=0, progress=False)
