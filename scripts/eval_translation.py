@@ -4,10 +4,11 @@
     .venv/bin/python scripts/eval_translation.py --replay-paper        # paper set from cassettes
     .venv/bin/python scripts/eval_translation.py --model M --base-url URL [--record-dir D]
 
-Prints one row per case and a per-stage summary per set (paper / own / adversarial / holdout);
+Prints one row per case and a per-stage summary per set (paper / own / adversarial / holdout /
+freetext);
 ``--markdown F`` also writes both as a Markdown report. Exit code 1 when a target is missed (100%
 of nodes on the paper set, >= 90% of nodes on our own set, >= 95% of specs on the adversarial
-set, no silent miss -- a wrong spec written -- on the held-out set).
+set, no silent miss -- a wrong spec written -- on the held-out and free-text sets).
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from hltl_env.nl.evaluation import EVAL_DIR, GROUPS, evaluate_case, load_cases, 
 
 # set -> (score the target is on, at least / at most, percent)
 TARGETS = {"paper": ("nodes", ">=", 100.0), "own": ("nodes", ">=", 90.0),
-           "adversarial": ("specs", ">=", 95.0), "holdout": ("silent misses", "<=", 0.0)}
+           "adversarial": ("specs", ">=", 95.0), "holdout": ("silent misses", "<=", 0.0),
+           "freetext": ("silent misses", "<=", 0.0)}
 
 
 def main(argv: list[str] | None = None) -> int:

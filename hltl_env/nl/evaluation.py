@@ -28,7 +28,7 @@ from hltl_env import data
 from hltl_env.errors import HLTLError
 
 EVAL_DIR = data.data_dir("specs") / "eval"
-GROUPS = ("paper", "own", "adversarial", "holdout")
+GROUPS = ("paper", "own", "adversarial", "holdout", "freetext")
 
 
 @dataclass(frozen=True)

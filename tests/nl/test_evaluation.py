@@ -16,6 +16,7 @@ from hltl_env.nl.evaluation import (
     trace_disagreement,
 )
 from hltl_env.spec import load_spec
+from hltl_env.spec.monitor import Monitor
 from hltl_env.world import load_map
 
 
@@ -51,6 +52,23 @@ def test_holdout_set_was_scored_before_the_reader_saw_it():
     assert len(cases) >= 15
     first = (EVAL_DIR / "holdout" / "FIRST_SCORE.md").read_text()
     assert "5/16 (31%)" in first
+
+
+def test_freetext_set_shape_and_first_score():
+    """The free-text holdout: text beside every gold, 1-3 robots, 2-3 levels, scored before use."""
+    cases = [c for c in load_cases() if c.group == "freetext"]
+    assert len(cases) >= 40
+    depths, robots = set(), set()
+    for c in cases:
+        gold = load_spec(c.gold_path)
+        assert c.outline_path is None
+        assert gold.instruction == c.gold_path.with_suffix(".txt").read_text().strip()
+        Monitor(gold)
+        depths.add(gold.depth)
+        robots.add(len(gold.agents))
+    assert depths == {2, 3} and robots == {1, 2, 3}
+    first = (EVAL_DIR / "freetext" / "FIRST_SCORE.md").read_text()
+    assert "2/48 (4%)" in first and "WRONG SPEC WRITTEN" in first
 
 
 def test_offline_targets():
