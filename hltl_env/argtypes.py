@@ -46,13 +46,13 @@ def seconds_up_to(hi: float) -> Callable[[str], float]:
 
 
 def add_semantics(p: argparse.ArgumentParser, what: str) -> None:
-    """``--semantics {activation,event}`` (DESIGN.md section 5), ``what`` saying what for."""
+    """``--semantics {activation,event}`` (docs/semantics.md), ``what`` saying what for."""
     p.add_argument("--semantics", default="activation", choices=("activation", "event"),
                    help=f"hierarchy semantics {what}: activation (default: a child node starts "
                         "when its parent needs it, so 'a, then b' counts b only after a is "
                         "done) or event (every node runs from step 0; 'then' orders "
-                        "completions only, the Hierarchical-LTL-STAP reading); see DESIGN.md "
-                        "section 5")
+                        "completions only, the Hierarchical-LTL-STAP reading); see "
+                        "docs/semantics.md")
 
 
 SEED = int_in(0, MAX_SEED)

@@ -86,7 +86,7 @@ MAX_STEPS = 1_000_000
 
 def active_children(spec, semantics: str = "activation") -> dict[str, list[list[str]]]:
     """Per node: for every state of its DFA, the children active (relevant) there, in the
-    order of the DFA's propositions -- ``CompiledSpec.relevant`` (DESIGN.md section 5, rule 5).
+    order of the DFA's propositions -- ``CompiledSpec.relevant`` (docs/semantics.md, rule 5).
     Under ``"event"`` every child, always. Leaves map to lists of empty lists."""
     from hltl_env.logic import translate
     from hltl_env.spec.monitor import node_relevance

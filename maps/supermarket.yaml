@@ -1,4 +1,4 @@
-# The order-picking supermarket of the H-LTL planning papers (see reference/supermarket.md).
+# The order-picking supermarket of the H-LTL planning papers (see docs/maps.md).
 # Format: hltl_env/world/mapfile.py. 40 x 15 grid, 4-connected, 600 - 60 = 540 free cells.
 name: supermarket
 description: >-

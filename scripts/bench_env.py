@@ -7,10 +7,10 @@ per-node info. Both follow one stream of uniformly random actions (masked-out mo
 and reset at the same steps (the baseline replays the env's episode ends), so the ratio is the
 price of tracking the hierarchy. Rounds alternate env and baseline; the best round counts.
 
-Targets (issue 3): the parallel and joint envs keep >= 75% of their baseline's speed; the vector
+Targets: the parallel and joint envs keep >= 75% of their baseline's speed; the vector
 env reaches 5 million env-steps/s at N = 4096 on one core (BLAS is pinned to one thread). That
 table runs the map without node capacities (the baselines do not resolve moves); two more
-tables follow: each env with the map's capacities beside the same env without them (issue 14),
+tables follow: each env with the map's capacities beside the same env without them,
 and the vector env under each action mode (option steps and the primitive steps inside them).
 
     python scripts/bench_env.py [--spec opp_task1] [--map supermarket] [--rounds 3]

@@ -1,6 +1,6 @@
 """Env-steps/s of the vector env with a pool of 64 specs vs one spec, in the same run.
 
-Issue 17: a multi-task learner draws a new spec per episode; the vector env keeps a bounded pool
+A multi-task learner draws a new spec per episode; the vector env keeps a bounded pool
 of compiled specs (``hltl_env.envs.pool``). This measures what the pool costs: N sub-envs
 (1024 and 256), option and neighbour actions, flat and graph observations, random valid
 actions, for

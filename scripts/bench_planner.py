@@ -20,7 +20,7 @@ per seed, in-process, after one untimed warm-up plan per row (the numba kernels'
 excluded); the target is checked on CPU time (``time.process_time``, which other jobs on a shared
 machine do not inflate), the wall clock is shown beside it.
 
-Plans are made and checked under ``--semantics`` (default ``activation``, DESIGN.md section 5:
+Plans are made and checked under ``--semantics`` (default ``activation``, docs/semantics.md:
 "a, then b" counts b only after a is done). ``event`` is the Hierarchical-LTL-STAP reading; the
 shipped specs are written for activation (a plain ``F dock_rX`` is done at reset under event),
 so under ``event`` those rows show "-".
@@ -184,7 +184,7 @@ def main() -> int:
                   "every robot's moves, i.e. our travel. Ours: in-process CPU time per seed "
                   "after a warm-up (numba compilation excluded) and the wall clock, on this "
                   "machine (shared; not an M2 Pro); makespan = steps until the root is done "
-                  f"under DESIGN.md section 5 ({sem} semantics); every plan replayed through "
+                  f"under docs/semantics.md ({sem} semantics); every plan replayed through "
                   "the monitor and the env's move rule (collision-free). Targets apply to "
                   "the rows with a bound in the last column; the shipped opp_task3 cannot reach "
                   "147.7 (see the README) and the role rows plan 6 robots, so they are shown "

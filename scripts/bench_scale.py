@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""How the envs' cost grows with the team and the spec: a grid of generated specs (issue 18).
+"""How the envs' cost grows with the team and the spec: a grid of generated specs.
 
 For robots x leaves (``hltl_env.planning.generate.generate``, seed 0, on the 40 x 15 grid by
 default), uniformly random actions on one core: env-steps/s and robot-steps/s of the single

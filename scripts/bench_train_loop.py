@@ -1,5 +1,5 @@
 """Env-steps/s of the whole multi-task training loop (rollouts and PPO updates), settings of
-the last release vs now, in the same run (issue 17's throughput target: >= 20,000).
+the last release vs now, in the same run (the throughput target: >= 20,000).
 
 Each configuration trains the graph policy (``rl.multitask.train_multitask``) for ``--steps``
 primitive env steps on a pool of level-3 sampled specs (the size of the opp tasks, up to 27

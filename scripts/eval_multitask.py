@@ -1,4 +1,4 @@
-"""Zero-shot evaluation of a multi-task graph policy on specs it never trained on (issue 17).
+"""Zero-shot evaluation of a multi-task graph policy on specs it never trained on.
 
     python scripts/eval_multitask.py runs/multitask/supermarket_regions-s0.zip \
         --map supermarket_regions            # writes docs/multitask_results.{csv,md}
@@ -186,7 +186,7 @@ def write(rows: list[dict], skipped: dict[str, list[str]], docs: Path) -> None:
         w = csv.DictWriter(f, FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    lines = ["# One policy for any spec: zero-shot results (issue 17)", "",
+    lines = ["# One policy for any spec: zero-shot results", "",
              "Written by `scripts/eval_multitask.py`. One graph-conditioned MaskablePPO policy per "
              "map (`hltl_env.rl.graph_policy`), trained on sampled specs (`SpecSampler`, "
              "`split=\"train\"`) with a curriculum, evaluated on specs it never saw. Success is "

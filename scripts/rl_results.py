@@ -330,7 +330,7 @@ def main() -> None:
         elif bad.exists():
             rows.append(row_of(cell, json.loads(bad.read_text())))
         elif not args.spec and not args.map and not args.only:
-            rows.append(row_of(cell, {"failed": "not run (machine time on this 2-core machine)"}))
+            rows.append(row_of(cell, {"failed": "not run yet"}))
     order = ("maskable_ppo", "shared_ppo", "rllib_ppo", "crm", "dqn_crm", "dqn")
     rows.sort(key=lambda r: (SPECS.index(r["spec"]), MAPS.index(r["map"]),
                              order.index(r["learner"]), REWARDS.index(r["reward"])))

@@ -1,4 +1,4 @@
-"""Train one graph-conditioned policy on sampled specs with a curriculum (issue 17).
+"""Train one graph-conditioned policy on sampled specs with a curriculum.
 
     python scripts/train_multitask.py --map supermarket_regions --steps 20000000 \
         --out runs/multitask/regions-s0          # MODEL.zip, MODEL.json, MODEL.csv (the curve)
@@ -87,7 +87,7 @@ def plot(csvs: list[Path], out: Path) -> Path:
         ax.set_ylabel("greedy success", fontsize=8)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
-    fig.suptitle("graph-conditioned MaskablePPO on sampled specs (issue 17)", fontsize=10)
+    fig.suptitle("graph-conditioned MaskablePPO on sampled specs", fontsize=10)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=80)

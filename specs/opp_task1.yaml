@@ -1,6 +1,6 @@
 # Order-picking task 1 of the seed paper (Appendix C.A). Tree and levels as in GPT-4's HTN (Fig. 9);
 # each node's formula follows the task-wise description of Table II, read as a person reads it
-# under the activation semantics (DESIGN.md section 5): a child starts when its parent needs it,
+# under the activation semantics (docs/semantics.md): a child starts when its parent needs it,
 # and what happens for it before does not count and does not harm. Idioms:
 #   "A, then B" / "B after A"  F(A & F B)      B starts only once A is done
 #   "in any order"             F A & F B       both start at once

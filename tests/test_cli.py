@@ -126,7 +126,7 @@ def test_semantics_option_is_documented(command, capsys):
     with pytest.raises(SystemExit):
         main([command, "--help"])
     out = " ".join(capsys.readouterr().out.split())
-    assert "--semantics {activation,event}" in out and "DESIGN.md section 5" in out
+    assert "--semantics {activation,event}" in out and "docs/semantics.md" in out
 
 
 def test_show_spec_dot_is_graphviz(capsys):

@@ -1,6 +1,6 @@
 """What every market env shares: spec + world resolution, move and mask tables, observation layout.
 
-The envs are thin adapters (DESIGN.md section 6); this module turns the kwargs they all accept
+The envs are thin adapters (docs/envs.md); this module turns the kwargs they all accept
 into plain numpy tables once, so a step is table look-ups plus one monitor step:
 
 - ``move[node, action] -> node`` and ``mask[node, action] -> int8`` for the chosen action mode

@@ -147,7 +147,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     """
     ## Description
 
-    Several robots move on the supermarket graph (DESIGN.md section 4) while the environment runs
+    Several robots move on the supermarket graph (docs/maps.md) while the environment runs
     the automaton of **every node** of a hierarchical LTL spec (``spec=``) and pays out their
     progress as reward. One learner controls all robots: the action is one move per robot. The
     PettingZoo twin with one learner per robot is ``hltl_env.envs.parallel_env``.
@@ -168,7 +168,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     robot stays and ``info["blocked"]`` says so (lower robot indices win a contested node;
     following a robot that leaves is allowed). Maps without capacity never block.
 
-    With ``action_mode="option"`` (semi-MDP options, DESIGN.md section 6) the space is the
+    With ``action_mode="option"`` (semi-MDP options, docs/envs.md) the space is the
     region mode's, but ``k`` means *go to region k-1 along a shortest path and stay there*
     (``0``: stay for one primitive step). One env step runs primitive steps (each a
     region-mode step and one letter of the monitor) until some robot's option ends (it is
@@ -199,7 +199,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | 2A + 4K             | steps elapsed / ``max_steps``                          | 0   | 1   |
 
     A node with none of active, done, failed set is inactive: under ``semantics="activation"``
-    (default) a node runs only while its parent needs it (DESIGN.md section 5); under
+    (default) a node runs only while its parent needs it (docs/semantics.md); under
     ``"event"`` every node is active from the first step until it is done or failed.
 
     ``action_mask`` is the concatenation of every robot's mask (1 = the action moves or stays as
@@ -223,7 +223,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     ## Graph observation (``observation_mode="graph"``)
 
     A ``Dict`` of padded arrays a learner batches, the same for every spec of a source (the
-    contract of issue 17; column constants in ``hltl_env.envs.graph``). ``Kmax`` is
+    multi-task contract; column constants in ``hltl_env.envs.graph``). ``Kmax`` is
     ``source.max_nodes`` (a fixed spec: its node count), ``R`` the robots, ``G`` the map's
     regions (``world.region_names`` order), ``n`` the actions per robot:
 
@@ -262,7 +262,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     ## Rewards
 
-    The spec monitor's (DESIGN.md section 5), the same for every robot: ``"progress"`` (default)
+    The spec monitor's (docs/semantics.md), the same for every robot: ``"progress"`` (default)
     pays each node's normalised drop in distance to acceptance (1 in total for a node that gets
     done, 0 for one that fails) plus +1 / -1 on success / failure; ``"potential"`` pays
     ``gamma * Phi(s') - Phi(s)`` with ``Phi = -sum of distances`` plus the +1 / -1;
@@ -311,7 +311,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     | ``max_steps`` | 500            | truncation length                                        |
     | ``action_mode``| ``"neighbor"``| ``neighbor``, ``region`` or ``option``                   |
     | ``start``     | spec's regions | ``{agent: region, node name or index}``                  |
-    | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (DESIGN.md section 5)       |
+    | ``semantics`` | ``"activation"``| ``activation`` or ``event`` (docs/semantics.md)       |
     | ``observation_mode``| ``"flat"`` | ``flat`` (the vector above) or ``graph`` (the arrays above) |
     | ``render_mode``| None          | ``ansi``, ``human``; ``rgb_array``, ``rerun`` (``viz``)  |
     | ``renderer``  | None           | an object with ``render(frame)`` used for other modes    |

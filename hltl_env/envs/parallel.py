@@ -79,7 +79,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     | 2A + 4K             | steps elapsed / ``max_steps``                          | 0   | 1   |
 
     None of active, done, failed: the node is inactive (``semantics="activation"``, the
-    default: it has not started, or its parent no longer needs it; DESIGN.md section 5).
+    default: it has not started, or its parent no longer needs it; docs/semantics.md).
 
     ``state()`` is the global vector (every robot in ``possible_agents`` order), as
     ``state_space`` describes.

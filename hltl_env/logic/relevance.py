@@ -1,4 +1,4 @@
-"""Which event propositions make a difference in a DFA state (DESIGN.md section 5, rule 5).
+"""Which event propositions make a difference in a DFA state (docs/semantics.md, rule 5).
 
 An *event* proposition (a child's completion, in a hierarchy) is relevant in state ``q`` when its
 occurrence alone changes where ``q`` goes: some valuation ``A`` of the other propositions, with no

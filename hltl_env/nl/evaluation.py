@@ -7,7 +7,7 @@ judge is strict twice over:
   same children) and its formula is language-equivalent to the gold one
   (``hltl_env.logic.equivalent``);
 - *per spec*: the root's done step (and failed step) agrees with the gold's on random region
-  traces run through the hierarchy monitor (activation semantics, DESIGN.md section 5), so two
+  traces run through the hierarchy monitor (activation semantics, docs/semantics.md), so two
   trees that read alike node by node but behave differently as a whole are told apart.
 
 Per stage: *structure* = cases whose tree matches; *relations* = parent nodes correct;

@@ -5,7 +5,7 @@ or the one its ancestors name, or the only agent), the places it names (region n
 synonyms the map file declares: *medicine* -> ``health``, *docking zone* -> ``dock``; plural and
 singular alike), and the words between them (*then*, *or*, *avoiding*, *together*). Idioms, as in
 the shipped specs (places are events at the step a robot is there; a leaf starts when its parent
-needs it, DESIGN.md section 5 "activation"):
+needs it, docs/semantics.md "activation"):
 
 - "Robot_k goes to R"                       ``F R_rk``
 - "... R1, then R2"                         ``F(R1_rk & F R2_rk)``

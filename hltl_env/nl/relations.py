@@ -3,7 +3,7 @@
 The relations stage (an LLM, or the rule-based reader below) says, for one parent, how its
 children relate; :func:`compile_relations` turns that into the parent's formula over child ids,
 deterministically. Child ids are *composite propositions*, true at the one letter at which the
-child is done, and the hierarchy runs under the activation semantics (DESIGN.md section 5): a
+child is done, and the hierarchy runs under the activation semantics (docs/semantics.md): a
 child starts when its parent needs it, and what happens for it before does not count and does
 not harm. That fixes the idioms: "then" and "after" are chains, in which a later task starts
 only once the earlier one is done, and nothing is a veto unless the words say "avoid" or "not

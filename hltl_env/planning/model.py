@@ -1,6 +1,6 @@
 """The planner's view of a spec: a hashable hierarchy state and a step function over it.
 
-This is the monitor of ``hltl_env.spec`` (same tables, same rules, DESIGN.md section 5) in a
+This is the monitor of ``hltl_env.spec`` (same tables, same rules, docs/semantics.md) in a
 form a search can branch on: a state is a tuple with one int per node -- the DFA state while
 the node is pending (active), ``DONE`` or ``FAILED`` once frozen, ``INACTIVE`` while it waits
 for its parent to need it (activation semantics) -- and ``step(state, atoms_mask)`` returns a

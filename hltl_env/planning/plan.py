@@ -1,7 +1,7 @@
 """``plan(spec, world) -> Plan``: the one entry point of both planners.
 
 Every returned plan has been replayed through ``hltl_env.spec.Monitor`` under the semantics it
-was planned for (``semantics="activation"``, the default, or ``"event"``; DESIGN.md section 5)
+was planned for (``semantics="activation"``, the default, or ``"event"``; docs/semantics.md)
 and accepted; a plan the monitor rejects is never returned.
 """
 
@@ -158,8 +158,8 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     returns the fast plan, ``Plan.planner`` says so; without any plan the error says "within
     the budget", never that the spec is unsatisfiable); ``improve``: cap in seconds on the
     fast planner's improvement rounds (otherwise bounded by counts, so plans do not depend on
-    machine speed). On maps with node capacities every plan is collision-free (DESIGN.md
-    section 6; the replay also runs the env's move rule). Specs with ``roles`` are bound to
+    machine speed). On maps with node capacities every plan is collision-free (docs/envs.md;
+    the replay also runs the env's move rule). Specs with ``roles`` are bound to
     robots (``Plan.binding``, ``Plan.spec`` is the bound spec). ``semantics``:
     ``"activation"`` (default) or ``"event"``; both planners plan under it and the monitor
     replay checks it.

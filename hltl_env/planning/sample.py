@@ -1,4 +1,4 @@
-"""Random hierarchical specs on one map and team, each validated and planner-checked (issue 17).
+"""Random hierarchical specs on one map and team, each validated and planner-checked.
 
 A multi-task learner (one policy for any spec) trains on a distribution of specs and is tested on
 specs it never saw. ``SpecSampler`` is that distribution: a ``SpecSource`` whose ``sample(rng)``
@@ -8,7 +8,7 @@ budget), so infeasible specs never reach a learner; a draw that fails is re-draw
 (``redraws``, by reason in ``redraw_reasons``).
 
 Relation kinds of a composite node with children ``a, b, c`` (the idioms of
-``specs/opp_task1.yaml`` under the activation semantics, DESIGN.md section 5):
+``specs/opp_task1.yaml`` under the activation semantics, docs/semantics.md):
 
 ========== =========================================== ===================================
 kind       formula                                     reading

@@ -7,7 +7,7 @@ machines, Toro Icarte et al. 2022) needs the same step as a function:
 
 A *configuration* is the tuple ``(state_0..state_{K-1}, status_0..status_{K-1})`` in
 ``spec.node_ids`` order (DFA state and pending/done/failed/inactive status of every node). It
-follows the compiled spec's semantics (activation or event, DESIGN.md section 5). Everything
+follows the compiled spec's semantics (activation or event, docs/semantics.md). Everything
 else the monitor tracks is derived from it: the frozen-children masks (children that are done
 or failed) and the effective distances (distance table of the frozen mask, at the state; the
 reset distance for an inactive node). Rewards are the monitor's (``hltl_env.spec.monitor``,

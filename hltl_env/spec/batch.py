@@ -86,8 +86,8 @@ class BatchMonitor:
     restarts the given rows (all by default); ``step(positions)`` advances every row that has
     not terminated and returns the rewards (N,); ``advance(what, positions)`` does either, per
     row. ``event`` marks this letter's events (1 done, 2 failed). ``status`` is ``PENDING``,
-    ``DONE``, ``FAILED`` or ``INACTIVE`` (``semantics="activation"``, the default, DESIGN.md
-    section 5; ``"event"`` runs every node from letter 0); ``active`` is ``status == PENDING``.
+    ``DONE``, ``FAILED`` or ``INACTIVE`` (``semantics="activation"``, the default, docs/semantics.md;
+    ``"event"`` runs every node from letter 0); ``active`` is ``status == PENDING``.
 
     The loop is compiled (``hltl_env.spec.kernel``); ``rows``, ``tables``, ``start_cache`` and
     ``work`` (its scratch) are the arrays in the order it takes them. Letters have any number

@@ -1,6 +1,6 @@
 """The compiled inner loop of ``BatchMonitor``: one letter for many episodes, row by row.
 
-``advance_rows`` is ``advance_nodes`` plus ``Monitor._advance`` (DESIGN.md section 5, rules 1-7)
+``advance_rows`` is ``advance_nodes`` plus ``Monitor._advance`` (docs/semantics.md, rules 1-7)
 on the rows of numpy arrays, compiled with numba, with the same float operations in the same
 order, so that rewards and progress equal the plain-Python monitor's bit for bit. Under
 activation semantics (the ``activity`` table) a letter is read bottom-up and then activity is

@@ -15,7 +15,7 @@ A spec file (one task per file, see ``specs/``)::
       t1_2: "F dock_r1"                            # starts once t1_1 is done
 
 A node's children are the node ids its formula mentions (composite propositions). Validation
-(``validate``) checks every rule of DESIGN.md section 5 and raises ``SpecError`` naming the file,
+(``validate``) checks every rule of docs/semantics.md and raises ``SpecError`` naming the file,
 the line, the node and the column.
 """
 
@@ -455,7 +455,7 @@ def _natural(s: str) -> list:
 
 
 def validate(spec: Spec, world: Any = None) -> Spec:
-    """Check every rule of DESIGN.md section 5; return the spec with its tree filled in."""
+    """Check every rule of docs/semantics.md; return the spec with its tree filled in."""
     file, lines = spec.source, spec.lines
 
     def err(msg: str, node: str | None = None, column: int | None = None) -> SpecError:

@@ -1,6 +1,6 @@
 """The hierarchy monitor: automaton progress of every node of a spec, and the reward it pays.
 
-Semantics (DESIGN.md section 5), shared with the vector kernel, the planners and the RL stepper:
+Semantics (docs/semantics.md), shared with the vector kernel, the planners and the RL stepper:
 
 1. Letter 0 is the label of the initial positions (``reset``); letter t the label after step t.
 2. A node is *inactive*, *pending* (active), *done* or *failed*. With ``semantics="activation"``
@@ -97,7 +97,7 @@ def node_relevance(dfa: Any, children: int, semantics: str = "activation") -> li
 class CompiledSpec:
     """A spec turned into tables: DFAs, child bits, distance tables, relevance, grounding.
 
-    ``semantics`` (``"activation"`` or ``"event"``, DESIGN.md section 5) fixes ``relevant``:
+    ``semantics`` (``"activation"`` or ``"event"``, docs/semantics.md) fixes ``relevant``:
     per node and DFA state, the local bits of the children that are active there (under
     ``"event"`` every child, always).
     """
@@ -285,7 +285,7 @@ def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
                   reset_distance: Sequence[float], norm: Sequence[float],
                   activity: list[tuple] = (), initial_distance: Sequence[float] = (),
                   start: bool = False) -> tuple[float, list[tuple[int, int]], list[int]]:
-    """Read one letter through the nodes bottom-up (rules 1-4 and 7 of DESIGN.md 5), then
+    """Read one letter through the nodes bottom-up (rules 1-4 and 7 of docs/semantics.md), then
     recompute activity top-down (rule 6, from ``activity``: ``CompiledSpec.activity_plan()``),
     in place.
 
@@ -410,7 +410,7 @@ def remaining(compiled: CompiledSpec, travels: Sequence[Any], state: Sequence[in
 def check_semantics(semantics: str) -> str:
     if semantics not in SEMANTICS:
         raise HLTLError(f"unknown semantics {semantics!r} (allowed: {', '.join(SEMANTICS)}; "
-                        "see DESIGN.md section 5)")
+                        "see docs/semantics.md)")
     return semantics
 def check_reward_mode(reward: str) -> str:
     if reward not in REWARDS:

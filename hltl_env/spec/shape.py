@@ -2,7 +2,7 @@
 
 A policy that must work on specs it never saw needs node features that mean the same in every
 spec. The DFA state says where a node is, but not what the node *is*; the idioms the specs use
-(DESIGN.md section 5, ``specs/opp_task1.yaml``) do: "a, then b" is ``F(a & F b)``, "in any
+(docs/semantics.md, ``specs/opp_task1.yaml``) do: "a, then b" is ``F(a & F b)``, "in any
 order" ``F a & F b``, and so on. ``node_kind`` recognises them over ``hltl_env.logic`` ASTs
 and says ``"other"`` when no pattern fits (the DFA-state features still describe the node).
 

@@ -332,7 +332,7 @@ class EpisodeRecorder:
         self.rec.log("events", rr.TextLog(text, level=level, color=color))
 
     def _log_activity(self, status: Sequence[int] | None, start: bool) -> None:
-        """DEBUG lines for the nodes whose activity changed (rule 6 of DESIGN.md section 5)."""
+        """DEBUG lines for the nodes whose activity changed (rule 6 of docs/semantics.md)."""
         if status is None or (not start and status == self._status):
             return  # the common case: nothing changed
         from hltl_env.spec import INACTIVE, PENDING, STATUS_NAMES

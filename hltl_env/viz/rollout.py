@@ -103,8 +103,8 @@ def replay(spec: Any, world: Any, paths: Mapping[str, Sequence[int]] | Sequence[
     """Run per-agent node paths (``path[0]`` = start) through the spec's monitor.
 
     Shorter paths wait at their last node. With ``stop_at_end`` the rollout stops when the root
-    is done or failed, as an episode would. ``semantics`` is the monitor's (DESIGN.md section
-    5): ``"activation"`` (default) or ``"event"``.
+    is done or failed, as an episode would. ``semantics`` is the monitor's (docs/semantics.md):
+    ``"activation"`` (default) or ``"event"``.
     """
     spec = spec if isinstance(spec, Spec) else load_spec(spec, world)
     rows = _as_paths(spec, paths)

@@ -51,7 +51,7 @@ Both forms:
   >= 1 for every node, or a mapping ``{node name: k}`` (graph form: declared nodes; the others,
   corridor nodes included, stay unlimited). Absent means unlimited (``WorldMap.capacity`` holds
   0 for unlimited). The envs resolve moves against it and the planners plan around it
-  (DESIGN.md section 6).
+  (docs/envs.md).
 - A disconnected graph is allowed (``WorldMap.connected`` is then ``False`` and ``dist`` holds
   ``-1`` between components).
 

@@ -3,7 +3,7 @@
 One rule, shared by the single env, the PettingZoo env, the vector kernel and the planners'
 verification, so that a plan the planners call collision-free is exactly a plan no env blocks.
 
-The rule (DESIGN.md section 6), for one step of every robot (``wanted[i] == current[i]`` is a
+The rule (docs/envs.md), for one step of every robot (``wanted[i] == current[i]`` is a
 stay; ``capacity[v] == 0`` means unlimited):
 
 1. A robot that stays is never blocked.

@@ -2,7 +2,7 @@
 # 3 types (2 each); each designated robot of the original is a role the planner fills with a
 # robot of that role's type (one role = one robot). Same tree and formulas, with <region>_rK
 # renamed to <region>_<role>; the sentence each formula stands for is commented in
-# specs/opp_task2.yaml (activation semantics, DESIGN.md section 5).
+# specs/opp_task2.yaml (activation semantics, docs/semantics.md).
 name: opp_task2_roles
 instruction: >-
   Robot_1 is tasked with collecting various items in a marketplace. The items include furniture,

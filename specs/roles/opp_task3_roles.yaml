@@ -2,7 +2,7 @@
 # 3 types (2 each); each designated robot of the original is a role the planner fills with a
 # robot of that role's type (one role = one robot). Same tree and formulas, with <region>_rK
 # renamed to <region>_<role>; the sentence each formula stands for is commented in
-# specs/opp_task3.yaml (activation semantics, DESIGN.md section 5).
+# specs/opp_task3.yaml (activation semantics, docs/semantics.md).
 name: opp_task3_roles
 instruction: >-
   Three robots are tasked with retrieving items from a market. Robot_1 is responsible for

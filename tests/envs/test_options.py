@@ -1,4 +1,4 @@
-"""``action_mode="option"`` (DESIGN.md section 6) in the joint, parallel and vector envs: an
+"""``action_mode="option"`` (docs/envs.md) in the joint, parallel and vector envs: an
 option step is the region-mode primitive steps it stands for, it ends where the rule says,
 busy robots keep their option, and the vector env equals the single envs number for number."""
 

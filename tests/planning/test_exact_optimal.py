@@ -1,6 +1,6 @@
 """The exact planner is makespan-optimal on the regions map under both semantics: it agrees with
 a brute-force breadth-first search over (every robot's map node, hierarchy state), one step at a
-time with every joint move, on small hierarchies (each row of DESIGN.md's table, a rendezvous
+time with every joint move, on small hierarchies (each row of docs/semantics.md's table, a rendezvous
 on entry, a "go back to the dock") and on opp_task2."""
 
 from __future__ import annotations

@@ -154,7 +154,7 @@ class CompiledSpec:
 def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
                   status: list[int], frozen: list[int], distance: list[float],
                   reset_distance: Sequence[float], norm: Sequence[float]) -> tuple[float, list[int]]:
-    """Read one letter through the nodes bottom-up (rules 1-4 of DESIGN.md 5), in place.
+    """Read one letter through the nodes bottom-up (rules 1-4 of docs/semantics.md), in place.
 
     ``letters`` holds the atomic part of each node's letter; child events are added as the walk
     goes up. Returns the progress reward of the letter and the nodes that changed, in walk order

@@ -5,7 +5,7 @@ A region trace maps each robot (``"r1"``) to the region it is in at each step (`
 regions); step 0 is the start. :func:`region_trace` builds one from map nodes (a plan, an env
 rollout), :func:`parse_trace` from a short text (``"dock - furniture*3 - outdoor"``).
 
-The checks follow the strict reading of the sentences (DESIGN.md section 5, activation): "after
+The checks follow the strict reading of the sentences (docs/semantics.md, activation): "after
 X, Y" means a visit of Y *after* X counts, what happens before does not (and does not harm).
 Each returns ``True`` when the trace respects its sentence. :data:`CHECKS` lists them per task.
 """

@@ -1,4 +1,4 @@
-"""Activation semantics (DESIGN.md section 5): hand-worked traces for every row of the design's
+"""Activation semantics (docs/semantics.md): hand-worked traces for every row of the design's
 table and the dishwasher example, in both semantics; on random hierarchies, ``semantics="event"``
 equals the monitor before activation existed, and the activation invariants hold."""
 

@@ -1,4 +1,4 @@
-"""Spec loading and validation: every rule of DESIGN.md section 5, each error message checked."""
+"""Spec loading and validation: every rule of docs/semantics.md, each error message checked."""
 
 import os
 import warnings

@@ -1,4 +1,4 @@
-"""The hierarchy monitor on hand-written traces: every semantic rule of DESIGN.md section 5."""
+"""The hierarchy monitor on hand-written traces: every semantic rule of docs/semantics.md."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The reward properties of DESIGN.md section 5 (issue 13), on the shipped specs and both maps with
+"""The reward properties of docs/semantics.md, on the shipped specs and both maps with
 five scripted policies -- the planner's, a random one, "stay", "fail fast" and "all but the last
 node" -- and on hand-worked traces."""
 

@@ -10,7 +10,7 @@ import pytest
 
 from hltl_env.world import load_map
 
-SECTIONS = {  # reference/supermarket.md: aisle columns beside each shelf, y = 8..12
+SECTIONS = {  # docs/maps.md: aisle columns beside each shelf, y = 8..12
     "grocery": (5, 8), "health": (10, 13), "outdoor": (15, 18),
     "pet": (20, 23), "furniture": (25, 28), "electronics": (30, 33),
 }
