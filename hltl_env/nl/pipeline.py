@@ -53,7 +53,10 @@ from hltl_env.nl.relations import (
     outline_relations,
     read_relations,
 )
-from hltl_env.nl.tree import OutlineError, TaskTree, node_id, number_of, parse_outline
+from hltl_env.nl.reader import read_text
+from hltl_env.nl.reader.words import Vocabulary, names_robots
+from hltl_env.nl.splitter import split_text
+from hltl_env.nl.tree import _TASK_LINE, OutlineError, TaskTree, node_id, number_of, parse_outline
 
 T = TypeVar("T")
 STAGES = ("decompose", "structure", "relations", "grounding", "assemble", "verify")
@@ -95,6 +98,23 @@ def lexicon_for(world: Any = None, agents: Mapping[str, str | None] | None = Non
     if world is None:
         raise TranslationError("grounding needs a map (--map) or declared propositions")
     return Lexicon.from_world(world, dict(agents or {}))
+
+
+def vocabulary(lex: Lexicon) -> Vocabulary:
+    """The reader's vocabulary for a grounding lexicon (map places, or declared propositions
+    read as places of their own)."""
+    if lex.propositions:
+        return Vocabulary({p: (p.replace("_", " "),) for p in lex.propositions},
+                          tuple(lex.agents))
+    return Vocabulary(dict(lex.places), tuple(lex.agents))
+
+
+def is_single_robot_command(text: str) -> bool:
+    """Free text about one unnamed robot ("go through the blue room to the green room"): not an
+    outline, no robot named. The reader takes it whole."""
+    if sum(1 for line in text.splitlines() if _TASK_LINE.match(line.strip())) >= 2:
+        return False
+    return not names_robots(text)
 
 
 class _Run:
@@ -314,9 +334,18 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
                                "or give --model/--base-url, or --replay a cassette")
     lex = lexicon_for(world, agents, propositions)
 
-    if outline is None and llm is None:
-        from hltl_env.nl.splitter import split_text
-
+    single = outline is None and llm is None and is_single_robot_command(instruction)
+    if single:
+        # One robot, no outline: the grammar reads the whole text into one node (a refusal
+        # names the word or the two readings; nothing falls back to guessing).
+        if not lex.agents:
+            lex = lexicon_for(world, {"r1": None}, propositions)
+            agents = dict(lex.agents)
+        outline = "1. " + " ".join(instruction.split()).replace("(", "[").replace(")", "]")
+        atom_of = (lambda p, r: p) if lex.propositions else "{}_{}".format
+        formula = run.once("grounding", "reader", lambda: str(read_text(
+            instruction, vocabulary(lex), tuple(lex.agents)[:1], atom_of)))
+    elif outline is None and llm is None:
         outline = run.once("decompose", "splitter", lambda: split_text(instruction))
     if outline is None:
         if not instruction.strip():
@@ -325,7 +354,7 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     else:
         tree = run.once("structure", "outline", lambda: structure(outline))
 
-    ledger = Ledger() if not (use_rel or use_gnd) else None
+    ledger = Ledger() if not (use_rel or use_gnd or single) else None
     if ledger is not None:
         from hltl_env.nl.references import resolve_place_references
 
@@ -333,11 +362,13 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     groups = _leaf_groups(tree)
     relations: dict[str, ParentRelations] = {}
     leaves: dict[str, LeafGrounding] = {}
+    if single:
+        leaves[tree.root] = LeafGrounding(tree.root, formula, tuple(lex.agents)[:1])
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         rel_f = {p.number: pool.submit(relate, run, tree, p.number, use_rel, None, lex, ledger)
                  for p in tree.parents}
         gnd_f = {g: pool.submit(ground, run, tree, ls, lex, use_gnd, None, ledger)
-                 for g, ls in groups.items()}
+                 for g, ls in groups.items() if not single}
         for p, f in rel_f.items():
             relations[p] = f.result()
         for f in gnd_f.values():

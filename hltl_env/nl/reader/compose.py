@@ -1,0 +1,317 @@
+"""Semantic composition: a parse tree of ``grammar.lark`` -> what the sentence asks, bottom-up.
+
+Each grammar rule has one meaning here:
+
+- a *target* is a set of places with a mode: one place, a choice ("X or Y": any one of them),
+  or a conjunction ("X and Y": all of them, in any order);
+- a *leg* gives a target a role: goal ("to X", "until X"), waypoint ("through X", "via X",
+  "pass X": visited before the clause's goals), a start ("from X": where the robot is, not a
+  task), a later goal ("before X"), or a place to avoid ("through the room that is not X");
+- a *part* is one clause: its steps in order (waypoints, then goals), the places it avoids, its
+  robots (the subject, else the robot named last), "first", a count;
+- a negated clause turns its waypoints into places to avoid ("don't go through X towards Y":
+  avoid X, still go to Y); without waypoints, its goals ("do not enter X");
+- connectives order the parts: *seq* (then, and, to get to, until ...) puts the next part after,
+  *rev* (after, once, by (first) ...ing) before the part it follows, *par* (while) beside it:
+  a "while" part may only avoid, since two simultaneous routes are not one plan.
+
+The result is a :class:`Reading`: the steps of the whole sentence in order and the places to
+avoid until the last step is done, per robot, which :mod:`.formulas` turns into LTLf.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from lark import Token as LarkToken
+from lark import Tree
+
+from hltl_env.errors import TranslationError
+
+
+class ReadError(TranslationError):
+    """A sentence the reader cannot turn into one meaning; ``span`` is the character range."""
+
+    def __init__(self, message: str, span: tuple[int, int] | None = None):
+        super().__init__(message)
+        self.span = span
+
+
+@dataclass(frozen=True)
+class Target:
+    places: tuple[str, ...]
+    mode: str = "one"            # "one": any of the places; "all": every place, any order
+
+    def __str__(self) -> str:
+        return (" and " if self.mode == "all" else " or ").join(self.places)
+
+
+@dataclass(frozen=True)
+class Step:
+    """Visit ``target`` (by ``robots``: every one of them, or ``any`` one of them)."""
+
+    target: Target
+    robots: tuple[str, ...] = ()
+    any_robot: bool = False
+    together: bool = False       # all the robots at the same time (one joint letter)
+    repeat: int = 1              # visit, leave, visit again ...
+
+
+@dataclass
+class Part:
+    steps: list[Step] = field(default_factory=list)
+    avoid: list[Target] = field(default_factory=list)
+    robots: tuple[str, ...] = ()
+    any_robot: bool = False
+    first: bool = False
+    count: int = 1
+    together: bool = False
+    via_only: bool = False       # only waypoints: "(but only) via X" belongs before a goal
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One sentence's meaning: steps in order, and places to avoid until the last is done."""
+
+    steps: tuple[Step, ...]
+    avoid: tuple[tuple[str, tuple[str, ...]], ...] = ()   # (place, robots)
+
+    def key(self) -> tuple:
+        return (self.steps, tuple(sorted(set(self.avoid))))
+
+
+class Composer:
+    """Composes one parse tree; ``tokens`` map terminal positions back to the words."""
+
+    def __init__(self, tokens: list, robots: tuple[str, ...]):
+        self.tokens = tokens
+        self.default_robots = robots
+        self.last_place: tuple[str, ...] = ()
+        self.last_goal: tuple[str, ...] = ()
+
+    # -- places ------------------------------------------------------------------------------
+    def target(self, t: Tree | LarkToken) -> Target:
+        if isinstance(t, LarkToken):
+            raise ReadError(f"expected a place at {t.value!r}")
+        kind = t.data
+        if kind == "place":
+            place = self.tokens[t.children[0].start_pos].value
+            self.last_place = (place,)
+            return Target((place,))
+        if kind == "pronoun":
+            tok = self.tokens[t.children[0].start_pos]
+            if not (self.last_goal or self.last_place):
+                raise ReadError(f"{tok.text!r} refers to no place named before it",
+                                (tok.start, tok.end))
+            return Target(self.last_goal or self.last_place)
+        if kind == "place_any":
+            return self.target(_trees(t)[0])
+        subs = [self.target(c) for c in _trees(t)]
+        places = tuple(dict.fromkeys(p for s in subs for p in s.places))
+        if any(s.mode == "all" and len(s.places) > 1 for s in subs):
+            raise ReadError("'and' inside 'or' is not read")
+        if kind == "choice":
+            return Target(places, "one")
+        if kind == "conj":
+            return Target(places, "all")
+        raise ReadError(f"unexpected {kind}")
+
+    def goal(self, t: Tree) -> Target:
+        g = self.target(t)
+        self.last_goal = g.places
+        return g
+
+    def negtarget(self, t: Tree) -> Target:
+        return self.target(_trees(t)[-1])
+
+    # -- clauses -----------------------------------------------------------------------------
+    def legs(self, t: Tree | None, part: Part, goals: list[Target], vias: list[Target],
+             later: list[Target]) -> None:
+        if t is None:
+            return
+        for leg in _trees(t):
+            kind = leg.data
+            sub = _trees(leg)
+            if kind == "avoid_leg":
+                part.avoid.append(self.negtarget(sub[0]))
+            elif kind == "to_leg":
+                goals.append(self.goal(sub[0]))
+            elif kind == "there_leg":
+                goals.append(self.target(Tree("pronoun", leg.children)))
+            elif kind == "via_leg":
+                tgt = self.target(sub[0])
+                if tgt.mode == "all" and len(tgt.places) > 1:
+                    raise ReadError(f"'through {tgt}' is ambiguous: through both, or through "
+                                    "either of them? (say 'through X or Y', or 'through X and "
+                                    "then Y')")
+                vias.append(tgt)
+            elif kind == "before_leg":
+                later.append(self.target(sub[0]))
+            elif kind == "from_leg":
+                self.target(sub[0])          # where it starts: not a task
+            else:
+                raise ReadError(f"unexpected {kind}")
+
+    def go(self, t: Tree, part: Part) -> tuple[list[Target], list[Target], list[Target]]:
+        goals: list[Target] = []
+        vias: list[Target] = []
+        later: list[Target] = []
+        trees = [c for c in _trees(t) if c.data != "verb"]
+        if t.data == "go_enter":
+            goals.append(self.goal(trees[0]))
+            trees = trees[1:]
+        elif t.data == "go_enter_not":
+            part.avoid.append(self.negtarget(trees[0]))
+            trees = trees[1:]
+        elif t.data == "go_pass":
+            vias.append(self.target(trees[0]))
+            trees = trees[1:]
+        for c in trees:
+            self.legs(c, part, goals, vias, later)
+        return goals, vias, later
+
+    def body(self, t: Tree, part: Part) -> None:
+        kind = t.data
+        if kind == "legs":                       # "..., then to Y"
+            t = Tree("go_legs", [t])
+            kind = t.data
+        elif kind in _TARGETS:                   # "..., then Y"
+            part.steps.append(Step(self.target(t)))
+            return
+        if kind in ("go_legs", "go_enter", "go_pass", "go_enter_not"):
+            goals, vias, later = self.go(t, part)
+            part.via_only = bool(vias) and not goals and not later and not part.steps
+            part.steps += [Step(x) for x in (*vias, *goals, *later)]
+        elif kind in ("neg_go", "neg_legs"):
+            sub = _trees(t)[0]
+            goals, vias, later = self.go(sub if kind == "neg_go" else Tree("go_legs", [sub]),
+                                         part)
+            if vias:
+                part.avoid += vias
+                part.steps += [Step(x) for x in (*goals, *later)]
+            else:
+                part.avoid += goals + later
+        elif kind == "neg_place":
+            part.avoid.append(self.target(_trees(t)[0]))
+        elif kind == "avoid_place":
+            sub = _trees(t)
+            part.avoid.append(self.target(sub[0]))
+            goals: list[Target] = []
+            vias: list[Target] = []
+            later: list[Target] = []
+            if len(sub) > 1:
+                self.legs(sub[1], part, goals, vias, later)
+            part.steps += [Step(x) for x in (*vias, *goals, *later)]
+        elif kind == "stop":
+            sub = _trees(t)
+            if sub:
+                part.steps.append(Step(self.target(sub[0])))
+        elif kind == "stop_after":
+            self.body(_trees(t)[0], part)
+        elif kind == "meet":
+            sub = _trees(t)
+            part.together = True
+            if sub:
+                part.steps.append(Step(self.target(sub[0])))
+        else:
+            raise ReadError(f"unexpected {kind}")
+
+    def part(self, t: Tree) -> Part:
+        part = Part()
+        for c in t.children:
+            if isinstance(c, LarkToken):
+                if c.type == "FIRST":
+                    part.first = True
+                continue
+            if c.data == "subject":
+                part.robots, part.any_robot = self.robots(c)
+            elif c.data == "count":
+                word = self.tokens[c.children[0].start_pos].value
+                part.count = 3 if word in ("thrice", "three times", "3 times") else 2
+            else:
+                self.body(c, part)
+        return part
+
+    def _place(self, p: Part, how: str, order: list[Part], beside: list[Part]) -> None:
+        """Put part ``p`` into the sentence's order, as connective ``how`` says."""
+        if p.robots:
+            self._robots = p.robots
+        else:
+            p.robots = self._robots
+        if not order:
+            order.append(p)
+            return
+        prev = order[-1]
+        if how == "par" and not prev.steps:
+            how = "seq"                          # "avoid X while going to Y"
+        if how in ("seq", "par") and p.via_only and prev.steps and not prev.via_only:
+            how = "rev"                          # "go to Y (but only) via X", "..., while via X"
+        elif how == "par" and prev.via_only and p.steps:
+            how = "seq"                          # "go through X while moving to Y"
+        if how in ("seq", "then"):
+            order.append(p)
+        elif how == "rev":
+            order.insert(len(order) - 1, p)
+        elif p.steps:
+            raise ReadError("a 'while' clause names places to visit at the same time as "
+                            "another: say which comes first")
+        else:
+            beside.append(p)
+
+    def robots(self, t: Tree) -> tuple[tuple[str, ...], bool]:
+        toks = [x for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
+        names = tuple(dict.fromkeys(self.tokens[x.start_pos].value for x in toks
+                                    if x.type == "ROBOT"))
+        return names, any(x.type in ("EITHER", "OR") for x in toks)
+
+    # -- the sentence ------------------------------------------------------------------------
+    def sentence(self, t: Tree) -> Reading:
+        items = list(t.children[0].children if t.data == "start" else t.children)
+        order: list[Part] = []
+        beside: list[Part] = []
+        pending = "seq"
+        lead: tuple[str, Part] | None = None
+        self._robots = self.default_robots
+        for c in items:
+            if isinstance(c, LarkToken):
+                continue
+            if c.data in ("seq", "rev", "par", "then"):
+                pending = c.data
+                continue
+            if c.data.startswith("lead_"):
+                lead = (c.data, self.part(_trees(c)[0]))
+                continue
+            p = self.part(c)
+            self._place(p, pending, order, beside)
+            pending = "seq"
+            if lead is not None:             # the subordinate clause that opened the sentence
+                kind, q = lead
+                lead = None
+                how = {"lead_after": "seq", "lead_par": "par", "lead_before": "rev"}[kind]
+                self._place(q, how, order, beside)
+        firsts = [p for p in order if p.first]
+        order = firsts + [p for p in order if not p.first]
+        steps: list[Step] = []
+        avoid: list[tuple[str, tuple[str, ...]]] = []
+        for p in [*order, *beside]:
+            for a in p.avoid:
+                avoid += [(place, p.robots) for place in a.places]
+        for p in order:
+            part_steps = [replace(s, robots=p.robots, any_robot=p.any_robot,
+                                  together=p.together) for s in p.steps]
+            if p.count > 1:
+                if not part_steps:
+                    raise ReadError("a count ('twice') needs a place to visit")
+                part_steps[-1] = replace(part_steps[-1], repeat=p.count)
+            for s in part_steps:
+                if steps and steps[-1] == s and s.repeat == 1:
+                    continue                 # "enter it", "go to X ... and stop in X"
+                steps.append(s)
+        return Reading(tuple(steps), tuple(dict.fromkeys(avoid)))
+
+
+_TARGETS = frozenset({"place", "pronoun", "choice", "conj", "place_any"})
+
+
+def _trees(t: Tree) -> list[Tree]:
+    return [c for c in t.children if isinstance(c, Tree)]
