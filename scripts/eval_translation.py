@@ -3,12 +3,17 @@
     .venv/bin/python scripts/eval_translation.py                       # offline: outlines + rules
     .venv/bin/python scripts/eval_translation.py --replay-paper        # paper set from cassettes
     .venv/bin/python scripts/eval_translation.py --model M --base-url URL [--record-dir D]
+    .venv/bin/python scripts/eval_translation.py --corpus T.tsv --map M.yaml [--show wrong]
 
 Prints one row per case and a per-stage summary per set (paper / own / adversarial / holdout /
 freetext);
 ``--markdown F`` also writes both as a Markdown report. Exit code 1 when a target is missed (100%
 of nodes on the paper set, >= 90% of nodes on our own set, >= 95% of specs on the adversarial
 set, no silent miss -- a wrong spec written -- on the held-out and free-text sets).
+
+``--corpus`` scores a (text, LTL) table instead (``hltl_env.nl.corpus``): each command
+translated offline and judged exactly against its gold formula on the map's physical traces,
+as right / silently wrong / refused / crashed, with the milliseconds per command.
 """
 
 from __future__ import annotations
@@ -43,7 +48,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rules", action="store_true",
                     help="with an LLM: LLM decompose, rule-based relations and grounding")
     ap.add_argument("--markdown", type=Path, help="also write the per-case results to this file")
+    ap.add_argument("--corpus", type=Path, help="score a text<TAB>ltl table (with --map)")
+    ap.add_argument("--map", help="the corpus's map (name or file)")
+    ap.add_argument("--show", choices=["wrong", "refused", "all"],
+                    help="with --corpus: list these rows")
     args = ap.parse_args(argv)
+    if args.corpus:
+        return score_corpus_file(args.corpus, args.map, args.show, args.markdown)
 
     from hltl_env.nl.cassettes import resolve_cassette
     from hltl_env.nl.client import Cassette, CassetteLLM, OpenAIChat
@@ -115,6 +126,64 @@ def main(argv: list[str] | None = None) -> int:
     if args.markdown:
         _write_markdown(args.markdown, mode, results, rows, cols, argv)
     return code
+
+
+def score_corpus_file(path: Path, map_name: str | None, show: str | None,
+                      markdown: Path | None) -> int:
+    """``--corpus``: the verdict counts, a table, optionally the rows of one verdict."""
+    import time
+
+    from hltl_env.errors import HLTLError
+    from hltl_env.files import write_text_atomic
+    from hltl_env.nl.corpus import VERDICTS, read_corpus, score_corpus
+    from hltl_env.nl.pipeline import infer_agents, translate
+    from hltl_env.world import load_map
+
+    console = Console()
+    try:
+        world = load_map(map_name or "supermarket")
+        rows = read_corpus(path)
+    except HLTLError as e:
+        console.print(f"[red]error:[/] {e}", highlight=False)
+        return 2
+
+    def one(text: str):
+        return translate(text, world=world, agents=infer_agents(text, world),
+                         name="corpus").spec
+
+    t0 = time.perf_counter()
+    from rich.progress import track
+
+    verdicts = score_corpus(track(rows, description=f"scoring {path.name}", console=console,
+                                  transient=True), world, one)
+    wall = time.perf_counter() - t0
+    n = len(verdicts)
+    counts = {v: sum(x.verdict == v for x in verdicts) for v in VERDICTS}
+    ms = 1000 * sum(x.seconds for x in verdicts) / max(n, 1)
+    t = Table(title=f"{path.name} on map {world.name}: {n} commands, offline reader")
+    for col in ("verdict", "commands", "share"):
+        t.add_column(col, justify="left" if col == "verdict" else "right")
+    for v in VERDICTS:
+        t.add_row(v, str(counts[v]), f"{100 * counts[v] / max(n, 1):.1f}%")
+    console.print(t)
+    console.print(f"translation: {ms:.2f} ms per command in-process (mean); "
+                  f"{wall:.1f} s wall for the whole table, judging included", highlight=False)
+    wanted = {"wrong": ("silently wrong",), "refused": ("refused", "crashed"),
+              "all": VERDICTS}.get(show or "", ())
+    for x in verdicts:
+        if x.verdict in wanted:
+            trace = " ".join("{" + ",".join(sorted(a)) + "}" for a in x.trace)
+            console.print(f"[bold]{x.verdict}[/] line {x.row.line}: {x.row.text}\n"
+                          f"  gold {x.row.ltl}\n  got  {x.produced}"
+                          + (f"\n  differs on {trace}" if trace else ""), highlight=False,
+                          soft_wrap=True)
+    if markdown:
+        lines = [f"Corpus `{path.name}`, map `{world.name}`, offline reader: {n} commands.", "",
+                 "| verdict | commands | share |", "|---|---:|---:|"]
+        lines += [f"| {v} | {counts[v]} | {100 * counts[v] / max(n, 1):.1f}% |" for v in VERDICTS]
+        lines += ["", f"{ms:.2f} ms per command (mean, in-process)."]
+        write_text_atomic(markdown, "\n".join(lines) + "\n")
+    return 0 if counts["crashed"] == 0 else 1
 
 
 def _note(r) -> str:

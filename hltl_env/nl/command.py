@@ -59,9 +59,11 @@ def add_translate_command(subparsers: Any, verify_plan: VerifyPlan | None = None
     src.add_argument("--file", "-f", help="read the instruction from a file")
     src.add_argument("--outline", help="start from a numbered task outline (skips decompose; "
                                        "works offline with the rule-based stages)")
-    p.add_argument("--map", "-m", help="map name or file (e.g. supermarket)")
+    p.add_argument("--map", "-m", help="map name or file (default: the shipped supermarket, "
+                                       "unless --propositions or a cassette says otherwise)")
     p.add_argument("--agents", "-a",
-                   help="robots: 'r1,r2,r3', 'r1@dock,r2@packing' or a count '3' (start: dock)")
+                   help="robots: 'r1,r2,r3', 'r1@dock,r2@packing' or a count '3' (start: dock; "
+                        "default: the robots the text names, or r1 for 'the robot')")
     p.add_argument("--propositions", help="YAML/JSON file {name: description} for a mapless spec")
     p.add_argument("-o", "--output", help="spec file to write (default: print the YAML)")
     p.add_argument("--name", help="spec name (default: the output file's stem)")
@@ -200,7 +202,7 @@ def _run(args: argparse.Namespace, err: Any) -> int:
     from hltl_env.files import check_writable, write_text_atomic
     from hltl_env.nl.cassettes import cassette_args, resolve_cassette
     from hltl_env.nl.client import Cassette, CassetteLLM, OpenAIChat
-    from hltl_env.nl.pipeline import translate
+    from hltl_env.nl.pipeline import infer_agents, is_single_robot_command, translate
     from hltl_env.world import load_map
 
     if args.output:
@@ -233,12 +235,14 @@ def _run(args: argparse.Namespace, err: Any) -> int:
         instruction = recorded.get("instruction", "")
     if not instruction and outline is None:
         raise TranslationError("give the instruction as TEXT, --file F or --outline F")
-    map_name = args.map or recorded.get("map")
-    world = load_map(map_name) if map_name else None
-    agents = parse_agents(args.agents, world) if args.agents else dict(recorded.get("agents") or {})
     props = recorded.get("propositions")
     if args.propositions:
         props = _propositions(args.propositions)
+    map_name = args.map or recorded.get("map") or (None if props else "supermarket")
+    world = load_map(map_name) if map_name else None
+    agents = parse_agents(args.agents, world) if args.agents else dict(recorded.get("agents") or {})
+    if not agents:
+        agents = infer_agents(instruction or outline or "", world)
     name = args.name or recorded.get("name") or (Path(args.output).stem if args.output else None)
     rules = "rules" if (args.rules or llm is None) else "llm"
     verify = None if args.no_plan else args.verify_plan
@@ -250,7 +254,9 @@ def _run(args: argparse.Namespace, err: Any) -> int:
         err.print(f"  {ev.stage:<10} {ev.target:<14} attempt {ev.attempt} {mark}{extra}",
                   highlight=False)
 
-    offline = "offline: outline + rules" if outline is not None else "offline: splitter + rules"
+    offline = ("offline: outline + rules" if outline is not None else
+               "offline: grammar reader" if is_single_robot_command(instruction) else
+               "offline: splitter + rules")
     err.print(f"[bold]translate[/] ({'replay ' + str(args.replay) if args.replay else llm.model if llm else offline})")
     tr = translate(instruction, outline=outline, world=world, agents=agents, propositions=props,
                    llm=llm, relations_by=rules, grounding_by=rules, name=name or "translated",

@@ -42,6 +42,7 @@ from hltl_env.nl.grounding import (
     Lexicon,
     check_leaf_formula,
     ground_leaf,
+    robots_named,
 )
 from hltl_env.nl.relations import (
     ParentRelations,
@@ -107,6 +108,16 @@ def vocabulary(lex: Lexicon) -> Vocabulary:
         return Vocabulary({p: (p.replace("_", " "),) for p in lex.propositions},
                           tuple(lex.agents))
     return Vocabulary(dict(lex.places), tuple(lex.agents))
+
+
+def infer_agents(text: str, world: Any = None) -> dict[str, str | None]:
+    """The robots a text names (``Robot_2``, ``r2``, "the second robot"), in number order,
+    each starting at the map's dock if it has one; a text naming none is about one robot,
+    ``r1`` ("the robot")."""
+    start = "dock" if world is not None and "dock" in getattr(world, "region_names", ()) \
+        else None
+    numbers = sorted({int(n) for n in robots_named(text)}) or [1]
+    return {f"r{n}": start for n in numbers}
 
 
 def is_single_robot_command(text: str) -> bool:
