@@ -147,6 +147,8 @@ class Composer:
                 vias.append(tgt)
             elif kind == "before_leg":
                 later.append(self.target(sub[0]))
+            elif kind == "after_leg":            # "go to X after Y": Y is visited first
+                vias.append(self.target(sub[0]))
             elif kind == "from_leg":
                 self.target(sub[0])          # where it starts: not a task
             else:
