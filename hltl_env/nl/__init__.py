@@ -34,15 +34,8 @@ from hltl_env.nl.client import (
 )
 from hltl_env.nl.grounding import GroundingError, LeafGrounding, Lexicon, ground_leaf
 from hltl_env.nl.pipeline import StageEvent, Translation, translate, write_spec
-from hltl_env.nl.relations import (
-    KINDS,
-    ParentRelations,
-    Relation,
-    RelationError,
-    compile_relations,
-    outline_relations,
-    read_relations,
-)
+from hltl_env.nl.relation_model import KINDS, ParentRelations, Relation, RelationError
+from hltl_env.nl.relations import compile_relations, outline_relations, read_relations
 from hltl_env.nl.splitter import split_text
 from hltl_env.nl.tree import (
     OutlineError,

@@ -18,7 +18,8 @@ import re
 import threading
 from collections.abc import Iterable
 
-from hltl_env.errors import TranslationError
+from hltl_env.errors import TranslationError, did_you_mean
+from hltl_env.nl.tree import note_pieces
 
 PLACE_NOUNS = (r"section|area|aisle|zone|department|bay|counter|station|corner|room|shop|"
                r"store|shelf|shelves|hall|floor|wing|dock|desk")
@@ -95,7 +96,6 @@ class Ledger:
         ``understood`` (task -> text) says what was read instead; ``places`` the place names
         known, for the hint on an unknown place.
         """
-        from hltl_env.errors import did_you_mean
 
         for t in tree.preorder():
             texts = []
@@ -115,7 +115,6 @@ class Ledger:
                                 + did_you_mean(group.split()[0], places, limit=40))
                     _fail(t.number, group, f"a {kind} word" if kind != "place" else "a place",
                           understood, hint)
-        from hltl_env.nl.tree import note_pieces
 
         for note in tree.notes:
             for piece in note_pieces(note):

@@ -26,6 +26,11 @@ from typing import Any
 
 from hltl_env import data
 from hltl_env.errors import HLTLError
+from hltl_env.logic import equivalent
+from hltl_env.nl.pipeline import translate
+from hltl_env.spec import load_spec
+from hltl_env.spec.monitor import Monitor
+from hltl_env.world import load_map
 
 EVAL_DIR = data.data_dir("specs") / "eval"
 GROUPS = ("paper", "own", "adversarial", "holdout", "freetext")
@@ -81,11 +86,6 @@ def evaluate_case(case: Case, *, llm_for: Callable[[Case], Any] | None = None,
                   ) -> CaseResult:
     """Translate one case (offline from its outline or free text, or from its instruction with
     ``llm_for(case)``) and compare with the gold spec node by node and on traces."""
-    from hltl_env.logic import equivalent
-    from hltl_env.nl.pipeline import translate
-    from hltl_env.spec import load_spec
-    from hltl_env.world import load_map
-
     gold = load_spec(case.gold_path)
     res = CaseResult(case)
     world = load_map(gold.map) if gold.map else None
@@ -155,8 +155,6 @@ def trace_disagreement(spec: Any, gold: Any, world: Any = None, *, count: int = 
                        length: int = 40, seed: int = 0) -> str | None:
     """``None`` when the root's done and failed steps agree with the gold's on every random
     trace; else what the first disagreeing trace showed."""
-    from hltl_env.spec.monitor import Monitor
-
     b = Monitor(gold, reward="sparse")
     try:
         a = Monitor(spec, reward="sparse")

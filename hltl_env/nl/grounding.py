@@ -33,9 +33,11 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from hltl_env.errors import TranslationError, did_you_mean
+from hltl_env.errors import ParseError, TranslationError, did_you_mean
+from hltl_env.logic import parse
 from hltl_env.nl.consume import PLACE_NOUNS, Ledger
-from hltl_env.nl.tree import Task, TaskTree
+from hltl_env.nl.relation_model import wrap
+from hltl_env.nl.tree import Task, TaskTree, task_refs
 
 
 class GroundingError(TranslationError):
@@ -142,7 +144,7 @@ def robots_named(text: str) -> list[str]:
     return out
 
 
-def _agent_of(number: str, lex: Lexicon, task: str) -> str:
+def agent_of(number: str, lex: Lexicon, task: str) -> str:
     for a in lex.agents:
         if re.sub(r"\D", "", a) == number:
             return a
@@ -179,10 +181,10 @@ def leaf_agents(tree: TaskTree, task: Task, lex: Lexicon) -> list[str]:
         raise GroundingError(f"'{task.instruction}' names no robot, and there are "
                              f"{len(lex.agents)} ({', '.join(lex.agents)}): name one (Robot_1), "
                              "or say 'both robots' / 'any robot'", task=task.number)
-    return [_agent_of(n, lex, task.number) for n in nums]
+    return [agent_of(n, lex, task.number) for n in nums]
 
 
-def _place_mentions(text: str, lex: Lexicon) -> list[tuple[str, int, int]]:
+def place_mentions(text: str, lex: Lexicon) -> list[tuple[str, int, int]]:
     """(place, start, end) in text order, longest phrase first, no overlaps."""
     words = _words(text)
     stems = [w for w, _, _ in words]
@@ -221,7 +223,6 @@ def ground_leaf(tree: TaskTree, number: str, lex: Lexicon, ledger: Ledger | None
                 ) -> LeafGrounding:
     """The offline grounding of one leaf (see the module docstring for the idioms). The words
     it reads go into ``ledger`` (the consumption guarantee, ``hltl_env.nl.consume``)."""
-    from hltl_env.nl.tree import task_refs
 
     task = tree[number]
     # A parenthesis that names tasks is a relation to the siblings, read by the relations stage.
@@ -237,7 +238,7 @@ def ground_leaf(tree: TaskTree, number: str, lex: Lexicon, ledger: Ledger | None
     if (waits := _REMAIN.search(text)) is None:
         _check_one_subject(task)
     elif len(agents) == 2:               # "Robot_1 waits ... until Robot_2 comes": one task,
-        agents = [_agent_of(waits.group(1), lex, number)]   # the other one only arrives
+        agents = [agent_of(waits.group(1), lex, number)]   # the other one only arrives
     named = list(_ROBOT.finditer(task.instruction))
     if len(named) >= 2 and _OR.search(task.instruction, named[0].end(), named[-1].start()):
         mode = "any"                                        # "either Robot_1 or Robot_2 ..."
@@ -248,7 +249,7 @@ def ground_leaf(tree: TaskTree, number: str, lex: Lexicon, ledger: Ledger | None
         mark(m.group(0))
     for m in _ORD_ROBOT.finditer(text):
         mark(m.group(0))
-    mentions = _place_mentions(text, lex)
+    mentions = place_mentions(text, lex)
     if not mentions:
         known = sorted(lex.propositions) if lex.propositions else sorted(
             {w for names in lex.places.values() for w in names})
@@ -396,9 +397,8 @@ def _compose(targets: list[str], ops: list[str], avoid: list[str], agent: str | 
 
 
 def _paren(f: str) -> str:
-    from hltl_env.nl.relations import _wrap
 
-    return _wrap(f)
+    return wrap(f)
 
 
 def _remain_for(tree: TaskTree, task: Task, agents: list[str], targets: list[str],
@@ -411,7 +411,7 @@ def _remain_for(tree: TaskTree, task: Task, agents: list[str], targets: list[str
         for text in (t.condition, t.instruction):
             m = _REMAIN.search(text or "")
             if m and re.sub(r"\D", "", agents[0]) == m.group(1):
-                return agents[0], _agent_of(m.group(2), lex, task.number), targets[0]
+                return agents[0], agent_of(m.group(2), lex, task.number), targets[0]
     return None
 
 
@@ -433,8 +433,6 @@ def check_leaf_formula(number: str, formula: str, lex: Lexicon, composite: Seque
 
     Returns the formula text; raises :class:`GroundingError` with a compiler-like message.
     """
-    from hltl_env.errors import ParseError
-    from hltl_env.logic import parse
 
     try:
         f = parse(formula)

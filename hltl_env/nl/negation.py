@@ -25,8 +25,13 @@ import re
 from collections.abc import Callable, Sequence
 
 from hltl_env.logic import Formula, parse
-from hltl_env.logic.formula import And, Not, Or, U, X
-from hltl_env.nl.relations import Relation, RelationError
+from hltl_env.logic.formula import WX, And, F, G, M, Not, Or, R, U, W, X
+from hltl_env.nl.relation_model import Relation, RelationError
+from hltl_env.nl.tree import task_refs
+
+# an operator's constructor, to rebuild a formula with new arguments
+_REBUILD = {"&": And, "|": Or, "!": Not, "X": X, "WX": WX, "F": F, "G": G, "U": U, "R": R,
+            "W": W, "M": M}
 
 NEGATION = re.compile(r"\b(?:never|not|no|avoid\w*|away from|clear of|out of|without|forbidden|"
                       r"prohibited)\b|\b[a-z]+n't\b", re.IGNORECASE)
@@ -74,9 +79,7 @@ def _guard_after(f: Formula, event: str, bad: Formula) -> tuple[Formula, bool]:
         done |= hit
     if not done:
         return f, False
-    from hltl_env.logic.formula import _build
-
-    return _build(f.op, args), True
+    return _REBUILD[f.op](*args), True
 
 
 def never(formula: str, condition: str, after: Sequence[str], parent: str) -> str:
@@ -135,7 +138,6 @@ def read_constraint(text: str, *, places: Callable[[str], list[tuple[str, int, i
     if not refs:
         return Relation("never", (), (), condition)
     until, after = _UNTIL.search(text), _AFTER.search(text)
-    from hltl_env.nl.tree import task_refs
 
     mark(" ".join(task_refs(text)))
     if until and until.start() > neg.start():

@@ -21,7 +21,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 
-from hltl_env.nl.relations import Relation, RelationError
+from hltl_env.nl.relation_model import Relation, RelationError
 
 _FIRST = (r"first(?:ly|\s+of\s+all)?(?!\s+(?:robot|agent)\b)|to (?:begin|start)(?: with)?|start by|"
           r"begin by")

@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+import hltl_env.nl.prompts as prompts
 from hltl_env.errors import HLTLError, SpecError, TranslationError
-from hltl_env.nl import prompts
 from hltl_env.nl.client import LLM, ChatRequest, extract_json
 from hltl_env.nl.consume import Ledger
 from hltl_env.nl.grounding import (
@@ -44,20 +44,15 @@ from hltl_env.nl.grounding import (
     ground_leaf,
     robots_named,
 )
-from hltl_env.nl.relations import (
-    ParentRelations,
-    Relation,
-    RelationError,
-    check_relations,
-    compile_relations,
-    describe,
-    outline_relations,
-    read_relations,
-)
 from hltl_env.nl.reader import read_text
 from hltl_env.nl.reader.words import Vocabulary, names_robots
+from hltl_env.nl.references import resolve_place_references
+from hltl_env.nl.relation_model import ParentRelations, Relation, RelationError, check_relations
+from hltl_env.nl.relations import compile_relations, describe, outline_relations, read_relations
 from hltl_env.nl.splitter import split_text
-from hltl_env.nl.tree import _TASK_LINE, OutlineError, TaskTree, node_id, number_of, parse_outline
+from hltl_env.nl.tree import TASK_LINE, OutlineError, TaskTree, node_id, number_of, parse_outline
+from hltl_env.spec import load_spec, save_spec
+from hltl_env.spec.monitor import CompiledSpec
 
 T = TypeVar("T")
 STAGES = ("decompose", "structure", "relations", "grounding", "assemble", "verify")
@@ -123,7 +118,7 @@ def infer_agents(text: str, world: Any = None) -> dict[str, str | None]:
 def is_single_robot_command(text: str) -> bool:
     """Free text about one unnamed robot ("go through the blue room to the green room"): not an
     outline, no robot named. The reader takes it whole."""
-    if sum(1 for line in text.splitlines() if _TASK_LINE.match(line.strip())) >= 2:
+    if sum(1 for line in text.splitlines() if TASK_LINE.match(line.strip())) >= 2:
         return False
     return not names_robots(text)
 
@@ -335,8 +330,6 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     call); it raises an ``HLTLError`` (``PlanError(node=...)`` names the node) when there is no
     plan.
     """
-    from hltl_env.spec import load_spec
-
     run = _Run(llm, max_attempts, on_event)
     use_rel = (relations_by or ("llm" if llm else "rules")) == "llm"
     use_gnd = (grounding_by or ("llm" if llm else "rules")) == "llm"
@@ -367,8 +360,6 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
 
     ledger = Ledger() if not (use_rel or use_gnd or single) else None
     if ledger is not None:
-        from hltl_env.nl.references import resolve_place_references
-
         tree = resolve_place_references(tree, lex)
     groups = _leaf_groups(tree)
     relations: dict[str, ParentRelations] = {}
@@ -431,8 +422,6 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
 def _check_activation(spec: Any, world: Any) -> None:
     """The activation validator of the monitor (a parent needing two children done at the same
     letter is an error), so a spec the env would reject is never written."""
-    from hltl_env.spec.monitor import CompiledSpec
-
     if not spec.roles:
         CompiledSpec(spec, None)
 
@@ -485,6 +474,4 @@ def spec_data(name: str, instruction: str, tree: TaskTree, formulas: Mapping[str
 
 def write_spec(translation: Translation, path: str | Path) -> Path:
     """Write the verified spec atomically (called only after :func:`translate` succeeded)."""
-    from hltl_env.spec import save_spec
-
     return save_spec(translation.spec, path)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from hltl_env.nl.client import ChatRequest
 from hltl_env.nl.grounding import Lexicon
-from hltl_env.nl.relations import KINDS
+from hltl_env.nl.relation_model import KINDS
 from hltl_env.nl.tree import Task, TaskTree
 
 SYSTEM = ("You turn a person's multi-sentence instructions for robots into a hierarchical task "

@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 from dataclasses import replace
 
+from hltl_env.nl.grounding import place_mentions
 from hltl_env.nl.tree import TaskTree
 
 _BY_PLACE = re.compile(
@@ -23,10 +24,9 @@ _BY_PLACE = re.compile(
 
 def resolve_place_references(tree: TaskTree, lex) -> TaskTree:
     """The tree with place-named sibling references replaced by task numbers."""
-    from hltl_env.nl.grounding import _place_mentions
 
     def places(text: str) -> set[str]:
-        return {p for p, _, _ in _place_mentions(text, lex)}
+        return {p for p, _, _ in place_mentions(text, lex)}
 
     tasks = dict(tree.tasks)
     for t in tree.preorder():

@@ -50,144 +50,21 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from hltl_env.errors import TranslationError
-from hltl_env.nl.tree import TaskTree, node_id, task_refs
-
-KINDS = ("any_order", "sequence", "precedes", "avoid_until", "until", "either", "exclusive",
-         "together", "attempt", "keep_out", "never")
-_NEEDS_TARGETS = {"precedes", "avoid_until", "until"}
-_ON_ATOMS = {"keep_out", "never"}          # carry an atomic ``condition``
-
-
-class RelationError(TranslationError):
-    """Relations that do not fit the children of their parent (unknown id, cycle, ...)."""
-
-    def __init__(self, message: str, *, parent: str | None = None):
-        super().__init__(f"relations of Task_{parent}: {message}" if parent else message)
-        self.parent = parent
-        self.reason = message
-
-
-@dataclass(frozen=True)
-class Relation:
-    """One relation; ``tasks``/``targets`` are outline numbers (``"1.2"``) of sibling tasks."""
-
-    kind: str
-    tasks: tuple[str, ...]
-    targets: tuple[str, ...] = ()
-    condition: str = ""        # keep_out / never: an atomic formula ("pet_r1")
-
-    def __str__(self) -> str:
-        ts = ", ".join(f"Task_{t}" for t in self.tasks)
-        cond = f"[{self.condition}] " if self.condition else ""
-        return f"{self.kind}({cond}{ts}" + (f" -> {', '.join(f'Task_{t}' for t in self.targets)})"
-                                            if self.targets else ")")
-
-    def to_json(self) -> dict:
-        d = {"kind": self.kind, "tasks": [f"Task_{t}" for t in self.tasks],
-             "targets": [f"Task_{t}" for t in self.targets]}
-        if self.condition:
-            d["condition"] = self.condition
-        return d
-
-
-@dataclass(frozen=True)
-class ParentRelations:
-    """The relations stage's output for one parent: the paper's one-sentence description and
-    the relations it stands for."""
-
-    parent: str
-    relations: tuple[Relation, ...]
-    description: str = ""
-
-
-def check_relations(parent: str, children: Sequence[str], relations: Sequence[Relation]) -> None:
-    """Raise :class:`RelationError` for unknown kinds or ids, missing targets, or cyclic order."""
-    kids = set(children)
-    for r in relations:
-        if r.kind not in KINDS:
-            raise RelationError(f"unknown relation kind '{r.kind}' (allowed: {', '.join(KINDS)})",
-                                parent=parent)
-        for t in r.tasks + r.targets:
-            if t not in kids:
-                raise RelationError(f"Task_{t} is not a child of Task_{parent} (children: "
-                                    f"{', '.join('Task_' + c for c in children)})", parent=parent)
-        if r.kind in _NEEDS_TARGETS and not (r.tasks and r.targets):
-            raise RelationError(f"'{r.kind}' needs both 'tasks' and 'targets'", parent=parent)
-        if r.kind in _ON_ATOMS:
-            if not r.condition:
-                raise RelationError(f"'{r.kind}' needs a 'condition' over atomic propositions",
-                                    parent=parent)
-            if r.kind == "keep_out" and not r.targets:
-                raise RelationError("'keep_out' needs 'targets': the tasks it waits for",
-                                    parent=parent)
-            continue
-        if not r.tasks:
-            raise RelationError(f"'{r.kind}' lists no tasks", parent=parent)
-        if r.kind in _NEEDS_TARGETS and set(r.tasks) & set(r.targets):
-            raise RelationError(f"'{r.kind}' relates a task to itself", parent=parent)
-    succ = _edges(relations)
-    if cycle := _find_cycle(children, succ):
-        raise RelationError("ordering has a cycle: " + " -> ".join(f"Task_{c}" for c in cycle),
-                            parent=parent)
-    optional = {t for r in relations if r.kind in ("either", "exclusive") for t in r.tasks}
-    ordered = {t for a, bs in succ.items() for t in (a, *bs)}
-    if optional & ordered:
-        raise RelationError("a task of 'either'/'exclusive' cannot also be ordered against its "
-                            "siblings: "
-                            + ", ".join(f"Task_{t}" for t in sorted(optional & ordered)),
-                            parent=parent)
-
-
-def _edges(relations: Sequence[Relation]) -> dict[str, list[str]]:
-    succ: dict[str, list[str]] = {}
-    for r in relations:
-        pairs: list[tuple[str, str]] = []
-        if r.kind == "sequence":
-            pairs = list(zip(r.tasks, r.tasks[1:], strict=False))
-        elif r.kind == "precedes":
-            pairs = [(a, b) for a in r.tasks for b in r.targets]
-        for a, b in pairs:
-            if b not in succ.setdefault(a, []):
-                succ[a].append(b)
-    return succ
-
-
-def _reduced(succ: dict[str, list[str]]) -> dict[str, list[str]]:
-    """The order without edges implied by longer paths ("first" + "then" + "last" on three
-    tasks is one chain, not a chain and a shortcut)."""
-    def reach(a: str, skip: str) -> set[str]:
-        seen, stack = set(), [b for b in succ.get(a, []) if b != skip]
-        while stack:
-            n = stack.pop()
-            if n not in seen:
-                seen.add(n)
-                stack.extend(succ.get(n, []))
-        return seen
-
-    return {a: [b for b in bs if b not in reach(a, b)] for a, bs in succ.items()}
-
-
-def _find_cycle(nodes: Sequence[str], succ: dict[str, list[str]]) -> list[str] | None:
-    color: dict[str, int] = {}
-    stack: list[str] = []
-
-    def visit(n: str) -> list[str] | None:
-        color[n] = 1
-        stack.append(n)
-        for m in succ.get(n, ()):
-            if color.get(m) == 1:
-                return stack[stack.index(m):] + [m]
-            if color.get(m) is None and (c := visit(m)):
-                return c
-        color[n] = 2
-        stack.pop()
-        return None
-
-    for n in list(nodes) + list(succ):
-        if color.get(n) is None and (c := visit(n)):
-            return c
-    return None
+from hltl_env.errors import HLTLError
+from hltl_env.nl.consume import CUES
+from hltl_env.nl.grounding import agent_of, leaf_agents, place_mentions, robots_named
+from hltl_env.nl.negation import never, read_constraint
+from hltl_env.nl.ordering import sibling_order
+from hltl_env.nl.relation_model import (
+    ParentRelations,
+    Relation,
+    RelationError,
+    check_relations,
+    edges,
+    reduced,
+    wrap,
+)
+from hltl_env.nl.tree import TaskTree, node_id, note_pieces, task_refs
 
 
 def compile_relations(parent: str, children: Sequence[str], relations: Sequence[Relation],
@@ -200,7 +77,7 @@ def compile_relations(parent: str, children: Sequence[str], relations: Sequence[
     index = {c: i for i, c in enumerate(children)}
     terms: list[tuple[int, int, str]] = []          # (first child index, kind rank, text)
     covered: set[str] = set()
-    succ = _reduced(_edges(relations))
+    succ = reduced(edges(relations))
     for r in relations:
         if r.kind == "avoid_until":
             for a in r.tasks:
@@ -244,7 +121,7 @@ def compile_relations(parent: str, children: Sequence[str], relations: Sequence[
                 raise RelationError("'attempt' needs the formulas of the tasks' first steps",
                                     parent=parent)
             for t in r.tasks:
-                terms.append((index[t], 3, _wrap(first_step(t))))
+                terms.append((index[t], 3, wrap(first_step(t))))
     for c in children:
         if c not in covered:
             terms.append((index[c], 0, f"F {node_id(c)}"))
@@ -256,7 +133,6 @@ def compile_relations(parent: str, children: Sequence[str], relations: Sequence[
     formula = " & ".join(seen) if seen else "true"
     nevers = [r for r in relations if r.kind == "never"]
     if nevers:
-        from hltl_env.nl.negation import never
 
         for r in nevers:
             formula = never(formula, r.condition, [node_id(t) for t in r.tasks], parent)
@@ -275,16 +151,6 @@ def _chain(ids: list[str]) -> str:
     for i in reversed(ids[:-1]):
         text = f"F({i} & {text})"
     return text
-
-
-def _wrap(formula: str) -> str:
-    """Parenthesise a formula that has a binary operator at its top level."""
-    f, depth = formula.strip(), 0
-    for i, ch in enumerate(f):
-        depth += (ch == "(") - (ch == ")")
-        if depth == 0 and (ch in "&|" or f[i:i + 2] == "->" or f[i:i + 3] in (" U ", " R ", " W ", " M ")):
-            return f"({f})"
-    return f
 
 
 # --------------------------------------------------------------------------------------------
@@ -520,7 +386,6 @@ _ENOUGH = re.compile(r"\b(?:is|are|would be)?\s*(?:enough|sufficient|needed|requ
 
 
 def _unknown_cue(text: str) -> bool:
-    from hltl_env.nl.consume import CUES
 
     return any(p.search(text) for k, p in CUES if k in ("negation", "ordering", "choice", "count"))
 
@@ -559,7 +424,6 @@ def outline_relations(tree: TaskTree, parent: str, lex=None, ledger=None) -> Par
     "together" child comes after Y's arrival). A parent with none of these: its children in
     any order. The words read go into ``ledger`` (``consume.Ledger``).
     """
-    from hltl_env.nl.ordering import sibling_order
 
     task = tree[parent]
     kids = list(task.children)
@@ -607,7 +471,6 @@ def outline_relations(tree: TaskTree, parent: str, lex=None, ledger=None) -> Par
         if about_siblings(k, inst):               # "As soon as 1.1 is done, Robot_2 goes ..."
             rels += read_relations(inst, kids, lift=lift, subject=k, mark=marker(k))
     if parent == tree.root and lex is not None:
-        from hltl_env.nl.tree import note_pieces
 
         for note in tree.notes:                 # "Condition: no robot may enter the pet area."
             for piece in note_pieces(note):
@@ -629,9 +492,8 @@ def outline_relations(tree: TaskTree, parent: str, lex=None, ledger=None) -> Par
     def first_place(k: str) -> int | None:
         if lex is None or tree[k].children:
             return None
-        from hltl_env.nl.grounding import _place_mentions
 
-        found = _place_mentions(tree[k].instruction, lex)
+        found = place_mentions(tree[k].instruction, lex)
         return found[0][1] if found else None
 
     rels += sibling_order(kids, lambda k: tree[k].instruction, lambda k: tree[k].condition,
@@ -656,12 +518,9 @@ def _constraint(tree: TaskTree, number: str, text: str, refs: list[str], lex,
                 mark: Callable[[str], None]) -> Relation | None:
     """A negation over places in task ``number``'s parenthesis (``negation.read_constraint``);
     "they"/nobody means the robots of the task's leaves."""
-    from hltl_env.errors import HLTLError
-    from hltl_env.nl.grounding import _agent_of, _place_mentions, leaf_agents, robots_named
-    from hltl_env.nl.negation import read_constraint
 
     def robots(t: str) -> list[str]:
-        return [_agent_of(n, lex, number) for n in robots_named(t)]
+        return [agent_of(n, lex, number) for n in robots_named(t)]
 
     team: list[str] = []
     for leaf in [t for t in tree.preorder() if t.is_leaf and
@@ -672,7 +531,7 @@ def _constraint(tree: TaskTree, number: str, text: str, refs: list[str], lex,
             continue
     if not team:
         team = list(lex.agents)
-    return read_constraint(text, places=lambda t: _place_mentions(t, lex), robots=robots,
+    return read_constraint(text, places=lambda t: place_mentions(t, lex), robots=robots,
                            default_robots=team, atom=lex.atom, refs=refs, mark=mark)
 
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import re
 
 from hltl_env.errors import TranslationError
-from hltl_env.nl.tree import _TASK_LINE
+from hltl_env.nl.tree import TASK_LINE
 
 _SENTENCES = re.compile(r"(?<=[.!?;])\s+|\n\s*\n")
 _CONNECTOR = re.compile(
@@ -73,7 +73,7 @@ def split_text(text: str) -> str:
     there is nothing to do in it."""
     if not text or not text.strip():
         raise TranslationError("nothing to translate: the instruction is empty")
-    if sum(1 for line in text.splitlines() if _TASK_LINE.match(line.strip())) >= 2:
+    if sum(1 for line in text.splitlines() if TASK_LINE.match(line.strip())) >= 2:
         return text                               # already an outline
     tasks: list[tuple[str, list[int], list[str]]] = []   # (text, after which tasks, either-with)
     constraints: list[str] = []

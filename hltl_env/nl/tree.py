@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, replace
 
 from hltl_env.errors import TranslationError
 
-_TASK_LINE = re.compile(
+TASK_LINE = re.compile(
     r"^\s*(?:[-*+\u2022]\s*)*(?:\*\*)?(?:task[ _]?)?(\d+(?:\.\d+)*)\.?\)?(?:\*\*)?[:.)]?\s+(\S.*)$",
     re.IGNORECASE,
 )
@@ -202,7 +202,7 @@ def parse_outline(text: str) -> TaskTree:
         if m := _NOTE_LINE.match(line):
             notes.append(m.group(2).strip())
             continue
-        m = _TASK_LINE.match(line)
+        m = TASK_LINE.match(line)
         if not m:
             continue                      # commentary around the outline ("This HTN provides ...")
         head, cond = _split_condition(m.group(2))

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from itertools import permutations
 
 from hltl_env.logic import And, F, Formula, Not, Or, U, atom
-from hltl_env.nl.reader.compose import Reading, ReadError, Step
+from hltl_env.nl.reader.compose import ReadError, Reading, Step
 
 MAX_ANY_ORDER = 4      # "a, b, c and d in any order" is 24 chains; more is refused
 

@@ -20,7 +20,7 @@ from lark.exceptions import UnexpectedInput
 from lark.lexer import Lexer
 
 from hltl_env.logic import Formula, equivalent
-from hltl_env.nl.reader.compose import Composer, Reading, ReadError
+from hltl_env.nl.reader.compose import Composer, ReadError, Reading
 from hltl_env.nl.reader.formulas import reading_formula
 from hltl_env.nl.reader.words import Token, Vocabulary, tokenize
 
