@@ -25,6 +25,7 @@ A stage's bad answer goes back to that stage's LLM conversation with the error, 
 
 from __future__ import annotations
 
+import functools
 import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -98,11 +99,18 @@ def lexicon_for(world: Any = None, agents: Mapping[str, str | None] | None = Non
 
 def vocabulary(lex: Lexicon) -> Vocabulary:
     """The reader's vocabulary for a grounding lexicon (map places, or declared propositions
-    read as places of their own)."""
+    read as places of their own); one per map and team, built once."""
     if lex.propositions:
-        return Vocabulary({p: (p.replace("_", " "),) for p in lex.propositions},
-                          tuple(lex.agents))
-    return Vocabulary(dict(lex.places), tuple(lex.agents))
+        places = tuple((p, (p.replace("_", " "),)) for p in lex.propositions)
+    else:
+        places = tuple((r, tuple(w)) for r, w in lex.places.items())
+    return _vocabulary(places, tuple(lex.agents))
+
+
+@functools.lru_cache(maxsize=64)
+def _vocabulary(places: tuple[tuple[str, tuple[str, ...]], ...], robots: tuple[str, ...]
+                ) -> Vocabulary:
+    return Vocabulary(dict(places), robots)
 
 
 def infer_agents(text: str, world: Any = None) -> dict[str, str | None]:
