@@ -45,13 +45,23 @@ from hltl_env.nl.grounding import (
     ground_leaf,
     robots_named,
 )
-from hltl_env.nl.reader import read_text
+from hltl_env.nl.reader import ReadError, read_text
+from hltl_env.nl.reader.discourse import read_discourse
 from hltl_env.nl.reader.words import Vocabulary, names_robots
 from hltl_env.nl.references import resolve_place_references
 from hltl_env.nl.relation_model import ParentRelations, Relation, RelationError, check_relations
 from hltl_env.nl.relations import compile_relations, describe, outline_relations, read_relations
 from hltl_env.nl.splitter import split_text
-from hltl_env.nl.tree import TASK_LINE, OutlineError, TaskTree, node_id, number_of, parse_outline
+from hltl_env.nl.tree import (
+    TASK_LINE,
+    OutlineError,
+    Task,
+    TaskTree,
+    format_outline,
+    node_id,
+    number_of,
+    parse_outline,
+)
 from hltl_env.spec import load_spec, save_spec
 from hltl_env.spec.monitor import CompiledSpec
 
@@ -111,6 +121,41 @@ def vocabulary(lex: Lexicon) -> Vocabulary:
 def _vocabulary(places: tuple[tuple[str, tuple[str, ...]], ...], robots: tuple[str, ...]
                 ) -> Vocabulary:
     return Vocabulary(dict(places), robots)
+
+
+def _discourse(text: str, lex: Lexicon) -> tuple[TaskTree, dict, dict] | None:
+    """Free text naming robots, read by the grammar into a tree (``reader.discourse``), or
+    ``None`` when the reader refuses it (the splitter and outline reader then try)."""
+    atom_of = (lambda p, r: p) if lex.propositions else "{}_{}".format
+    try:
+        d = read_discourse(text, vocabulary(lex), tuple(lex.agents), atom_of)
+    except ReadError:
+        return None
+    tasks: dict[str, Task] = {}
+    relations: dict[str, ParentRelations] = {}
+    leaves: dict[str, LeafGrounding] = {}
+    for g in d.groups:
+        for leaf in g.leaves:
+            tasks[leaf.number] = Task(leaf.number, leaf.text)
+            leaves[leaf.number] = LeafGrounding(leaf.number, leaf.formula)
+    never = [Relation("never", (), (), " | ".join(d.nevers))] if d.nevers else []
+    if d.flat:
+        g = d.groups[0]
+        rels = tuple(g.relations + never)
+        tasks["1"] = Task("1", "Carry out the instruction", children=tuple(x.number for x in
+                                                                              g.leaves))
+        relations["1"] = ParentRelations("1", rels, describe(rels))
+    else:
+        for g in d.groups:
+            tasks[g.number] = Task(g.number, f"Group {g.number}",
+                                   children=tuple(x.number for x in g.leaves))
+            relations[g.number] = ParentRelations(g.number, tuple(g.relations),
+                                                  describe(g.relations))
+        rels = tuple(d.root_relations + never)
+        tasks["1"] = Task("1", "Carry out the instruction",
+                          children=tuple(g.number for g in d.groups))
+        relations["1"] = ParentRelations("1", rels, describe(rels))
+    return TaskTree(tasks, "1"), relations, leaves
 
 
 def infer_agents(text: str, world: Any = None) -> dict[str, str | None]:
@@ -347,6 +392,7 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     lex = lexicon_for(world, agents, propositions)
 
     single = outline is None and llm is None and is_single_robot_command(instruction)
+    disc = None
     if single:
         # One robot, no outline: the grammar reads the whole text into one node (a refusal
         # names the word or the two readings; nothing falls back to guessing).
@@ -358,15 +404,23 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
         formula = run.once("grounding", "reader", lambda: str(read_text(
             instruction, vocabulary(lex), tuple(lex.agents)[:1], atom_of)))
     elif outline is None and llm is None:
-        outline = run.once("decompose", "splitter", lambda: split_text(instruction))
-    if outline is None:
+        disc = _discourse(instruction, lex)
+        if disc is not None:
+            tree, disc_relations, disc_leaves = disc
+            outline = format_outline(tree)
+            run.event("decompose", "reader", 1, True)
+        else:
+            outline = run.once("decompose", "splitter", lambda: split_text(instruction))
+    if disc is not None:
+        pass
+    elif outline is None:
         if not instruction.strip():
             raise TranslationError("nothing to translate: the instruction is empty")
         outline, tree = decompose(run, instruction, lex)
     else:
         tree = run.once("structure", "outline", lambda: structure(outline))
 
-    ledger = Ledger() if not (use_rel or use_gnd or single) else None
+    ledger = Ledger() if not (use_rel or use_gnd or single or disc) else None
     if ledger is not None:
         tree = resolve_place_references(tree, lex)
     groups = _leaf_groups(tree)
@@ -374,11 +428,14 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
     leaves: dict[str, LeafGrounding] = {}
     if single:
         leaves[tree.root] = LeafGrounding(tree.root, formula, tuple(lex.agents)[:1])
+    if disc is not None:
+        relations.update(disc_relations)
+        leaves.update(disc_leaves)
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         rel_f = {p.number: pool.submit(relate, run, tree, p.number, use_rel, None, lex, ledger)
-                 for p in tree.parents}
+                 for p in tree.parents if p.number not in relations}
         gnd_f = {g: pool.submit(ground, run, tree, ls, lex, use_gnd, None, ledger)
-                 for g, ls in groups.items() if not single}
+                 for g, ls in groups.items() if not (single or disc)}
         for p, f in rel_f.items():
             relations[p] = f.result()
         for f in gnd_f.values():

@@ -57,26 +57,26 @@ def reads(text: str, expected: str, vocab: Vocabulary = ROOMS) -> None:
     ("go to the yellow room keep going and stop when you reach the green room",
      "F(yellow_r1 & F green_r1)"),
     # negation with its scope: avoided until the goal is reached
-    ("go to the blue room while avoiding the red room", "!red_r1 U (blue_r1 & !red_r1)"),
+    ("go to the blue room while avoiding the red room", "!red_r1 U blue_r1"),
     ("move to the large blue room while avoiding the small red room",
-     "!red_r1 U (blue_r1 & !red_r1)"),
+     "!red_r1 U blue_r1"),
     ("go to the green room without entering the yellow room",
-     "!yellow_r1 U (green_r1 & !yellow_r1)"),
+     "!yellow_r1 U green_r1"),
     ("don't go through the red room towards the green room",
-     "!red_r1 U (green_r1 & !red_r1)"),
-    ("go to blue but not through red", "!red_r1 U (blue_r1 & !red_r1)"),
-    ("never follow the red path to reach the yellow room", "!red_r1 U (yellow_r1 & !red_r1)"),
+     "!red_r1 U green_r1"),
+    ("go to blue but not through red", "!red_r1 U blue_r1"),
+    ("never follow the red path to reach the yellow room", "!red_r1 U yellow_r1"),
     ("only go through rooms that are not green to get to the blue room",
-     "!green_r1 U (blue_r1 & !green_r1)"),
+     "!green_r1 U blue_r1"),
     ("walk through any room except the green room to enter the red room",
-     "!green_r1 U (red_r1 & !green_r1)"),
-    ("stay out of the red room and go to the blue room", "!red_r1 U (blue_r1 & !red_r1)"),
+     "!green_r1 U red_r1"),
+    ("stay out of the red room and go to the blue room", "!red_r1 U blue_r1"),
     ("keep away from the yellow room on your way to the green room",
-     "!yellow_r1 U (green_r1 & !yellow_r1)"),
+     "!yellow_r1 U green_r1"),
     ("while avoiding the red room follow the shortest path to the green room",
-     "!red_r1 U (green_r1 & !red_r1)"),
+     "!red_r1 U green_r1"),
     ("go to the blue room but do not use the green room to get there",
-     "!green_r1 U (blue_r1 & !green_r1)"),
+     "!green_r1 U blue_r1"),
     # counts
     ("go to the red room twice", "F(red_r1 & F(!red_r1 & F red_r1))"),
     # pronouns
@@ -154,6 +154,5 @@ def test_the_pipeline_reads_a_one_robot_command_into_one_node() -> None:
     assert agents == {"r1": "dock"}
     tr = translate(text, world=world, agents=agents)
     assert list(tr.formulas) == ["t1"]
-    assert equivalent(tr.formulas["t1"], "!pet_r1 U (health_r1 & !pet_r1 & "
-                                         "(!pet_r1 U (packing_r1 & !pet_r1)))")
+    assert equivalent(tr.formulas["t1"], "!pet_r1 U (health_r1 & (!pet_r1 U packing_r1))")
     assert infer_agents("Robot_3 waits for Robot_1", world) == {"r1": "dock", "r3": "dock"}

@@ -55,6 +55,9 @@ class Step:
     any_robot: bool = False
     together: bool = False       # all the robots at the same time (one joint letter)
     repeat: int = 1              # visit, leave, visit again ...
+    wait_for: tuple[str, ...] = ()   # stay at the place until these robots are there too
+    carried: bool = False        # the thing carried ("takes the medicine to ..."): a place to
+                                 # visit unless the robot has been there already
 
 
 @dataclass
@@ -67,6 +70,10 @@ class Part:
     count: int = 1
     together: bool = False
     via_only: bool = False       # only waypoints: "(but only) via X" belongs before a goal
+    carry: Target | None = None  # what a carrying verb takes along
+    condition: bool = False      # "when Robot_1 arrives": a condition, not a task
+    text: str = ""               # the clause's words
+    any_order: bool = False      # ", in either order" closes the sentence
 
 
 @dataclass(frozen=True)
@@ -83,9 +90,12 @@ class Reading:
 class Composer:
     """Composes one parse tree; ``tokens`` map terminal positions back to the words."""
 
-    def __init__(self, tokens: list, robots: tuple[str, ...]):
+    def __init__(self, tokens: list, robots: tuple[str, ...], team: tuple[str, ...] = ()):
         self.tokens = tokens
         self.default_robots = robots
+        self.team = team or robots
+        self._robots = robots
+        self.recent: tuple[str, ...] = ()        # robots named in the sentence before
         self.last_place: tuple[str, ...] = ()
         self.last_goal: tuple[str, ...] = ()
 
@@ -166,7 +176,15 @@ class Composer:
             part.avoid.append(self.negtarget(trees[0]))
             trees = trees[1:]
         elif t.data == "go_pass":
-            vias.append(self.target(trees[0]))
+            tgt = self.target(trees[0])
+            if trees[0].data == "pronoun":
+                raise ReadError("a carried thing ('it', 'them') is not a place to pass")
+            verb = next((c for c in t.children if isinstance(c, LarkToken) and c.type == "PASS"),
+                        None)
+            word = self.tokens[verb.start_pos].value if verb is not None else ""
+            if word in CARRY_VERBS:
+                part.carry = tgt
+            vias.append(tgt)
             trees = trees[1:]
         for c in trees:
             self.legs(c, part, goals, vias, later)
@@ -180,10 +198,14 @@ class Composer:
         elif kind in _TARGETS:                   # "..., then Y"
             part.steps.append(Step(self.target(t)))
             return
+        if kind == "go_object":                  # "picks up a lamp in the furniture section"
+            t = Tree("go_legs", [c for c in t.children if not isinstance(c, LarkToken)])
+            kind = t.data
         if kind in ("go_legs", "go_enter", "go_pass", "go_enter_not"):
             goals, vias, later = self.go(t, part)
             part.via_only = bool(vias) and not goals and not later and not part.steps
-            part.steps += [Step(x) for x in (*vias, *goals, *later)]
+            carry = getattr(part, "carry", None)
+            part.steps += [Step(x, carried=x is carry) for x in (*vias, *goals, *later)]
         elif kind in ("neg_go", "neg_legs"):
             sub = _trees(t)[0]
             goals, vias, later = self.go(sub if kind == "neg_go" else Tree("go_legs", [sub]),
@@ -208,6 +230,10 @@ class Composer:
             sub = _trees(t)
             if sub:
                 part.steps.append(Step(self.target(sub[0])))
+        elif kind == "wait_for":
+            sub = _trees(t)
+            others, _ = self.robots(sub[1])
+            part.steps.append(Step(self.target(sub[0]), wait_for=others))
         elif kind == "stop_after":
             self.body(_trees(t)[0], part)
         elif kind == "meet":
@@ -215,6 +241,8 @@ class Composer:
             part.together = True
             if sub:
                 part.steps.append(Step(self.target(sub[0])))
+            else:
+                part.condition = True            # "Robot_1 arrives": only as "when ..."
         else:
             raise ReadError(f"unexpected {kind}")
 
@@ -227,6 +255,8 @@ class Composer:
                 continue
             if c.data == "subject":
                 part.robots, part.any_robot = self.robots(c)
+            elif c.data == "together":
+                part.together = True
             elif c.data == "count":
                 word = self.tokens[c.children[0].start_pos].value
                 part.count = 3 if word in ("thrice", "three times", "3 times") else 2
@@ -261,12 +291,90 @@ class Composer:
             beside.append(p)
 
     def robots(self, t: Tree) -> tuple[tuple[str, ...], bool]:
+        """A subject's robots, and whether any one of them is enough ("either")."""
         toks = [x for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
         names = tuple(dict.fromkeys(self.tokens[x.start_pos].value for x in toks
                                     if x.type == "ROBOT"))
-        return names, any(x.type in ("EITHER", "OR") for x in toks)
+        kinds = {x.type for x in toks}
+        either = bool(kinds & {"EITHER", "OR"})
+        if names:
+            return names, either
+        if kinds & {"BOTH", "EITHER", "ANY"}:
+            return self.team, either or "ANY" in kinds
+        if "RPRON" in kinds and self.tokens[toks[0].start_pos].value in PLURAL:
+            group = tuple(dict.fromkeys((*self.recent, *self._robots)))
+            return (group if len(group) > 1 else self.team), False
+        return self._robots, False               # "it", "he": the robot named last
 
     # -- the sentence ------------------------------------------------------------------------
+    def parts(self, t: Tree) -> list[tuple[str, Part]]:
+        """The clauses in the order written, each with the connective before it ("first" for
+        the first; "lead" clauses come after the clause they open), robots resolved."""
+        items = list(t.children[0].children if t.data == "start" else t.children)
+        any_order = any(isinstance(c, LarkToken) and c.type == "ANYORDER" for c in items)
+        out: list[tuple[str, Part]] = []
+        pending = "first"
+        lead: tuple[str, Part] | None = None
+        self._robots = self.default_robots
+        for c in items:
+            if isinstance(c, LarkToken):
+                continue
+            if c.data in ("seq", "rev", "par", "then"):
+                pending = c.data if out else "first"
+                continue
+            if c.data.startswith("lead_"):
+                lead = (c.data, self.part(_trees(c)[0]))
+                continue
+            p = self.part(c)
+            p.text = self.words(c)
+            if p.condition:
+                raise ReadError(f"{p.text!r} is a condition, not a task: say 'when ...'")
+            self._resolve(p)
+            out.append((pending, p))
+            pending = "seq"
+            if lead is not None:
+                kind, q = lead
+                lead = None
+                self._resolve(q)
+                if not q.condition:              # "When Robot_1 gets there, ..." orders nothing
+                    out.append(({"lead_after": "then", "lead_par": "par",
+                                 "lead_before": "rev"}[kind], q))
+        if any_order:
+            out = [("par" if link in ("seq", "then") else link, p) for link, p in out]
+        for (_, a), (_, b) in zip(out, out[1:], strict=False):
+            if a.any_robot and len(a.robots) > 1 and b.robots == a.robots and not b.any_robot:
+                raise ReadError(f"'{a.text}' is for either robot, and so is '{b.text}': say it "
+                                "for each robot (one of the robots does both steps)")
+        merged: list[tuple[str, Part]] = []
+        for link, p in out:
+            # "goes to X and stays there until Y arrives": one waiting step at X
+            if (merged and p.steps and p.steps[0].wait_for and merged[-1][1].steps
+                    and merged[-1][1].steps[-1].target == p.steps[0].target
+                    and merged[-1][1].robots == p.robots):
+                prev = merged[-1][1]
+                prev.steps[-1] = replace(p.steps[0])
+                prev.text = f"{prev.text} {p.text}"
+                continue
+            merged.append((link, p))
+        for _, p in merged:
+            p.steps = [replace(s, robots=p.robots, any_robot=p.any_robot,
+                               together=p.together or s.together) for s in p.steps]
+            if p.count > 1 and p.steps:
+                p.steps[-1] = replace(p.steps[-1], repeat=p.count)
+        return merged
+
+    def words(self, t: Tree) -> str:
+        idx = [x.start_pos for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
+        if not idx:
+            return ""
+        return " ".join(self.tokens[i].text for i in range(min(idx), max(idx) + 1))
+
+    def _resolve(self, p: Part) -> None:
+        if p.robots:
+            self._robots = p.robots
+        else:
+            p.robots = self._robots
+
     def sentence(self, t: Tree) -> Reading:
         items = list(t.children[0].children if t.data == "start" else t.children)
         order: list[Part] = []
@@ -313,6 +421,11 @@ class Composer:
 
 
 _TARGETS = frozenset({"place", "pronoun", "choice", "conj", "place_any"})
+PLURAL = frozenset({"they", "both of them", "the two robots", "the two", "the robots",
+                    "all of them", "each of them"})
+CARRY_VERBS = frozenset({"take", "takes", "taking", "took", "bring", "brings", "bringing",
+                         "carry", "carries", "carrying", "deliver", "delivers", "delivering",
+                         "transport", "transports", "drop off", "drops off"})
 
 
 def _trees(t: Tree) -> list[Tree]:

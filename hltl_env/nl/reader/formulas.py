@@ -5,8 +5,8 @@
   follows, ``F x & F y``;
 - a choice ("X or Y") is one letter ``F(x | y)``;
 - "twice" visits, leaves, visits again: ``F(x & F(!x & F x))``;
-- places to avoid hold until the last step, and at it: every ``F p`` becomes ``!q U (p & !q)``
-  ("never q" read as a task: done as soon as the goal is reached without q);
+- places to avoid hold until the last step: every ``F p`` becomes ``!q U p`` ("never q" read
+  as a task: done as soon as the goal is reached without q before it; as in the shipped specs);
 - several robots in one step each visit (any order); "together" is one joint letter
   ``F(x_r1 & x_r2)``; "either robot" is a choice of robots.
 """
@@ -27,6 +27,13 @@ def step_events(step: Step, atom_of: Callable[[str, str], str]) -> list[Formula]
     robots = step.robots
     if not robots:
         raise ReadError("a step without a robot")
+    if step.wait_for:
+        # "r waits at X until s arrives": r is there first, without s, and stays until both are
+        if len(step.target.places) != 1 or len(robots) != 1:
+            raise ReadError("'waits until ... arrives' needs one robot at one place")
+        x = step.target.places[0]
+        me, others = atom(atom_of(x, robots[0])), [atom(atom_of(x, o)) for o in step.wait_for]
+        return [And(me, *(Not(o) for o in others), U(me, And(me, *others)))]
     places = step.target.places
     one_of = step.target.mode == "one"
     def here(place_set: Sequence[str], r: str) -> Formula:
@@ -54,7 +61,7 @@ def reading_formula(reading: Reading, atom_of: Callable[[str, str], str]) -> For
         raise ReadError(f"{', '.join(clash)}: both a place to go to and one to avoid")
 
     def reach(x: Formula) -> Formula:
-        return F(x) if guard is None else U(guard, And(x, guard))
+        return F(x) if guard is None else U(guard, x)
 
     chain: list[list[Formula]] = []
     for s in reading.steps:

@@ -20,7 +20,7 @@ from lark.exceptions import UnexpectedInput
 from lark.lexer import Lexer
 
 from hltl_env.logic import Formula, equivalent
-from hltl_env.nl.reader.compose import Composer, ReadError, Reading
+from hltl_env.nl.reader.compose import Composer, Part, ReadError, Reading
 from hltl_env.nl.reader.formulas import reading_formula
 from hltl_env.nl.reader.words import Token, Vocabulary, tokenize
 
@@ -71,11 +71,13 @@ def _alternatives(t: Tree | LarkToken, budget: list[int]) -> Iterator[Tree | Lar
         yield Tree(t.data, list(combo), t.meta if t._meta is not None else None)
 
 
-def classify(text: str, vocab: Vocabulary) -> list[Token]:
-    """The sentence's meaningful tokens; raises ``ReadError`` naming any unknown word."""
+def classify(text: str, vocab: Vocabulary, objects: bool = False) -> list[Token]:
+    """The sentence's meaningful tokens; raises ``ReadError`` naming any unknown word (with
+    ``objects``, unknown words are left for the grammar, which reads them only as the thing a
+    robot fetches or carries: "picks up a lamp in the furniture section")."""
     tokens = tokenize(text, vocab)
     unknown = [t for t in tokens if t.kind == "UNKNOWN"]
-    if unknown:
+    if unknown and not objects:
         names = ", ".join(f"{t.text!r} (column {t.start + 1})" for t in unknown[:5])
         raise ReadError(f"unknown word{'s' if len(unknown) > 1 else ''} {names}: not a place "
                         f"of the map, a robot, or a word the reader knows",
@@ -127,6 +129,42 @@ def read_sentence(text: str, vocab: Vocabulary, robots: tuple[str, ...] = ()) ->
     return _one_meaning(text, list(readings.values()), robots)
 
 
+def read_parts(text: str, vocab: Vocabulary, robots: tuple[str, ...],
+               team: tuple[str, ...], recent: tuple[str, ...] = ()) -> list[tuple[str, Part]]:
+    """The clauses of one sentence with their connectives (see ``Composer.parts``); every
+    parse must give the same clauses, else the sentence is refused."""
+    tokens = classify(text, vocab, objects=True)
+    if not tokens:
+        raise ReadError(f"nothing to do in {text.strip()!r}")
+    parses = _parses(tuple(t.kind for t in tokens))
+    if isinstance(parses, UnexpectedInput):
+        unknown = [t for t in tokens if t.kind == "UNKNOWN"]
+        if unknown:
+            classify(text, vocab)            # names the unknown words
+        raise _parse_error(text, tokens, parses)
+    found: dict[tuple, list[tuple[str, Part]]] = {}
+    errors: list[ReadError] = []
+    for alt in parses:
+        try:
+            composer = Composer(tokens, robots, team)
+            composer.recent = recent
+            parts = composer.parts(alt)
+        except ReadError as e:
+            errors.append(e)
+            continue
+        key = tuple((link, tuple(p.steps), tuple(map(str, p.avoid)), p.robots)
+                    for link, p in parts)
+        found.setdefault(key, parts)
+    if not found:
+        raise errors[0]
+    if len(found) > 1:
+        a, b = list(found.values())[:2]
+        show = [" / ".join(f"{link}: {p.text}" for link, p in x) for x in (a, b)]
+        raise ReadError(f"{text.strip()!r} has two readings: {show[0]}  or  {show[1]}; "
+                        "rephrase it")
+    return next(iter(found.values()))
+
+
 def _one_meaning(text: str, readings: list[Reading], robots: tuple[str, ...]) -> Reading:
     if len(readings) == 1:
         return readings[0]
@@ -145,7 +183,7 @@ def _one_meaning(text: str, readings: list[Reading], robots: tuple[str, ...]) ->
     return formulas[0][1] if formulas else readings[0]
 
 
-_SENTENCE_END = re.compile(r"(?<=[.!?;])\s+|[.!?;]+\s*$|\n\s*\n")
+SENTENCE_END = re.compile(r"(?<=[.!?;])\s+|[.!?;]+\s*$|\n\s*\n")
 
 
 def read_text(text: str, vocab: Vocabulary, robots: tuple[str, ...] | None = None,
@@ -154,7 +192,7 @@ def read_text(text: str, vocab: Vocabulary, robots: tuple[str, ...] | None = Non
     the atoms ``atom_of(place, robot)`` (default ``<place>_<robot>``). Robots default to the
     vocabulary's (one robot: ``r1``)."""
     team = tuple(robots if robots is not None else vocab.robots) or ("r1",)
-    sentences = [x.strip() for x in _SENTENCE_END.split(text) if x and x.strip(" .!?;\n")]
+    sentences = [x.strip() for x in SENTENCE_END.split(text) if x and x.strip(" .!?;\n")]
     if not sentences:
         raise ReadError("nothing to translate: the instruction is empty")
     steps: list = []
