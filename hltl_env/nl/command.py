@@ -256,7 +256,7 @@ def _run(args: argparse.Namespace, err: Any) -> int:
 
     offline = ("offline: outline + rules" if outline is not None else
                "offline: grammar reader" if is_single_robot_command(instruction) else
-               "offline: splitter + rules")
+               "offline: grammar reader, else splitter + rules")
     err.print(f"[bold]translate[/] ({'replay ' + str(args.replay) if args.replay else llm.model if llm else offline})")
     tr = translate(instruction, outline=outline, world=world, agents=agents, propositions=props,
                    llm=llm, relations_by=rules, grounding_by=rules, name=name or "translated",

@@ -259,8 +259,8 @@ def test_cli_translates_free_text_offline_and_shows_the_outline(tmp_path, capsys
                 "supermarket", "--agents", "r1", "--show-outline", "--no-plan", "-o", str(out)])
     err = capsys.readouterr().err
     assert code == 0, err
-    assert "offline: splitter + rules" in err
-    assert "1.2 Robot_1 goes to the checkout area (after 1.1)" in err
+    assert "offline: grammar reader" in err and "decompose  reader" in err
+    assert "1.1. Robot_1 goes to the pharmacy" in err and "1.2. to the checkout" in err
     assert load_spec(out).nodes["t1"] == "F(t1_1 & F t1_2)"
 
 

@@ -72,6 +72,7 @@ class Part:
     via_only: bool = False       # only waypoints: "(but only) via X" belongs before a goal
     carry: Target | None = None  # what a carrying verb takes along
     condition: bool = False      # "when Robot_1 arrives": a condition, not a task
+    joiners: tuple[str, ...] = ()  # robots met: "Robot_1 meets Robot_3 at X"
     text: str = ""               # the clause's words
     any_order: bool = False      # ", in either order" closes the sentence
 
@@ -90,8 +91,10 @@ class Reading:
 class Composer:
     """Composes one parse tree; ``tokens`` map terminal positions back to the words."""
 
-    def __init__(self, tokens: list, robots: tuple[str, ...], team: tuple[str, ...] = ()):
+    def __init__(self, tokens: list, robots: tuple[str, ...], team: tuple[str, ...] = (),
+                 text: str = ""):
         self.tokens = tokens
+        self.text = text
         self.default_robots = robots
         self.team = team or robots
         self._robots = robots
@@ -239,6 +242,9 @@ class Composer:
         elif kind == "meet":
             sub = _trees(t)
             part.together = True
+            if sub and sub[0].data == "robots":  # "Robot_1 meets Robot_3 at X"
+                part.joiners, _ = self.robots(sub[0])
+                sub = sub[1:]
             if sub:
                 part.steps.append(Step(self.target(sub[0])))
             else:
@@ -300,7 +306,8 @@ class Composer:
         if names:
             return names, either
         if kinds & {"BOTH", "EITHER", "ANY"}:
-            return self.team, either or "ANY" in kinds
+            one = any(x.type == "ANY" and self.tokens[x.start_pos].value in ONE_OF for x in toks)
+            return self.team, either or one
         if "RPRON" in kinds and self.tokens[toks[0].start_pos].value in PLURAL:
             group = tuple(dict.fromkeys((*self.recent, *self._robots)))
             return (group if len(group) > 1 else self.team), False
@@ -320,7 +327,7 @@ class Composer:
             if isinstance(c, LarkToken):
                 continue
             if c.data in ("seq", "rev", "par", "then"):
-                pending = c.data if out else "first"
+                pending = c.data if out else ("opening" if c.data == "then" else "first")
                 continue
             if c.data.startswith("lead_"):
                 lead = (c.data, self.part(_trees(c)[0]))
@@ -367,6 +374,9 @@ class Composer:
         idx = [x.start_pos for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
         if not idx:
             return ""
+        first, last = self.tokens[min(idx)], self.tokens[max(idx)]
+        if self.text:
+            return self.text[first.start:last.end]
         return " ".join(self.tokens[i].text for i in range(min(idx), max(idx) + 1))
 
     def _resolve(self, p: Part) -> None:
@@ -374,6 +384,8 @@ class Composer:
             self._robots = p.robots
         else:
             p.robots = self._robots
+        if p.joiners:
+            p.robots = tuple(dict.fromkeys((*p.robots, *p.joiners)))
 
     def sentence(self, t: Tree) -> Reading:
         items = list(t.children[0].children if t.data == "start" else t.children)
@@ -421,6 +433,7 @@ class Composer:
 
 
 _TARGETS = frozenset({"place", "pronoun", "choice", "conj", "place_any"})
+ONE_OF = frozenset({"any", "whichever", "some", "another"})
 PLURAL = frozenset({"they", "both of them", "the two robots", "the two", "the robots",
                     "all of them", "each of them"})
 CARRY_VERBS = frozenset({"take", "takes", "taking", "took", "bring", "brings", "bringing",

@@ -36,6 +36,7 @@ _ORDINAL = r"(?:first|second|third|fourth|last|final|next|other|1st|2nd|3rd)"
 FRAMES: tuple[tuple[str, str], ...] = (
     (rf"\b{_NUMBER}\s+(?:\w+\s+)?{_GROUPS}\b|\bits own (?:errand|job|task|order)\b", "groups"),
     (rf"\b{_NUMBER}\s+(?:options|alternatives|choices|ways)\b", "options"),
+    (rf"\b{_NUMBER}\s+(?:stops|places|visits|destinations|things to do)\b", "count"),
     (rf"\b(?:several|{_NUMBER}|all|the) robots (?:work|are asked|are tasked|are needed|help|"
      r"share|take part)\b", "team"),
     (r"\b(?:start|starts|begin|begins) (?:at|in|from)\b|\bis not needed\b|\bstays? idle\b",
@@ -44,11 +45,13 @@ FRAMES: tuple[tuple[str, str], ...] = (
      r"(?:either|any) order\b|\bthe order (?:does not|doesn't|don't) matter\b|"
      r"\b(?:does not|doesn't) matter (?:in )?which order\b|\b(?:are|is) independent\b",
      "any_order"),
-    (r"\b(?:either|any|each) (?:option|alternative|way|one of them|of them) (?:completes|"
-     r"finishes|is enough|will do|suffices|works)\b|\bdoes not matter which\b|"
-     r"\bdoesn't matter which\b", "either_done"),
+    (r"\b(?:either|any|each) (?:option|alternative|way|one of them|of them|one)\b.*\b(?:"
+     r"completes|finishes|is enough|will do|suffices|works|is fine|is ok|is okay)\b|"
+     r"\bdoes not matter which\b|\bdoesn't matter which\b", "either_done"),
 )
 _COUNT = {"two": 2, "three": 3, "four": 4, "five": 5, "2": 2, "3": 3, "4": 4, "5": 5}
+BEFORE_PREVIOUS = re.compile(r"^(?:before that|before this|beforehand|earlier),?\s+",
+                             re.IGNORECASE)
 LEAD_CONDITION = re.compile(r"^(?:when|once|after|as soon as)\b", re.IGNORECASE)
 PHASE_PREFIX = re.compile(
     rf"^(?:(?:in|during|for|on) (?:the |its |each )?{_ORDINAL} \w+|(?:in|during|for|on) "
@@ -59,7 +62,8 @@ OPTION_PREFIX = re.compile(r"^(?:(?:the )?(?:first|second|third|other) (?:option
                            r"alternatively|otherwise),?\s+", re.IGNORECASE)
 AFTER_BEFORE = re.compile(
     r"^(?:then|next|after that|afterwards|afterward|finally|later|subsequently|lastly|"
-    r"(?:once|when|after) (?:both|all|that|this|these|they|those|everything|everyone|the \w+)"
+    r"(?:once|when|after|as soon as) (?:both|all|that|this|these|they|those|everything|"
+    r"everyone|the \w+)"
     r"(?: \w+){0,4} (?:done|finished|complete|completed|over|there|ready|back)),?\s+",
     re.IGNORECASE)
 
@@ -88,6 +92,27 @@ class Discourse:
     flat: bool                               # the root's children are leaves
     nevers: list[str] = field(default_factory=list)
     frames: list[str] = field(default_factory=list)
+
+
+def _in_execution_order(g: Group) -> Group:
+    """Leaves renumbered in the order they are done (a stable topological order of the
+    relations), as outlines number them: "B. Before that, A." makes A the first task."""
+    index = {leaf.number: i for i, leaf in enumerate(g.leaves)}
+    preds = {n: set() for n in index}
+    for r in g.relations:
+        for b in r.targets:
+            preds[b].update(r.tasks)
+    order: list[str] = []
+    while len(order) < len(index):
+        ready = [n for n in index if n not in order and preds[n] <= set(order)]
+        if not ready:
+            return g                         # a cycle: the compiler will say so
+        order.append(min(ready, key=index.__getitem__))
+    new = {old: f"{g.number}.{i}" for i, old in enumerate(order, 1)}
+    leaves = [replace(g.leaves[index[old]], number=new[old]) for old in order]
+    rels = [replace(r, tasks=tuple(new[t] for t in r.tasks),
+                    targets=tuple(new[t] for t in r.targets)) for r in g.relations]
+    return Group(g.number, leaves, rels)
 
 
 def _split_any_order(tasks: list[tuple[str, Part]]) -> list[tuple[str, Part]]:
@@ -120,7 +145,7 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
     if not sentences:
         raise ReadError("nothing to translate: the instruction is empty")
     frames: list[str] = []
-    blocks: list[list[tuple[bool, list[tuple[str, Part]]]]] = [[]]   # groups of sentences
+    blocks: list[list[tuple[str, list[tuple[str, Part]]]]] = [[]]    # groups of sentences
     grouping = None
     nevers: list[str] = []
     visited: dict[str, set[str]] = {}
@@ -129,8 +154,11 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
     announced = 0
     for sentence in sentences:
         kind = _frame(sentence)
-        if kind == "any_order" and re.search(r"\b(?:in|within|inside) each\b", sentence.lower()):
-            kind = "any_order_within"        # "in each round ... either order": the default
+        if kind == "any_order" and (re.search(r"\b(?:in|within|inside) each\b", sentence.lower())
+                                    or not re.search(_GROUPS[3:-1], sentence.lower())):
+            # "in each round ... either order", "these can happen in any order": about the
+            # clauses, which are unordered already; only "the jobs are independent" orders groups
+            kind = "any_order_within"
         if kind is not None:
             frames.append(kind)
             if kind in ("groups", "options"):
@@ -147,6 +175,9 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
         elif grouping == "options" and blocks[-1]:
             new_group = True                 # "It can ...". "Or it can ...": one option each
         after_previous = bool(LEAD_CONDITION.match(body))
+        before_previous = False
+        if m := BEFORE_PREVIOUS.match(body):
+            body, before_previous = body[m.end():], True
         if m := AFTER_BEFORE.match(body):
             body, after_previous = body[m.end():], True
         if (grouping == "groups" and after_previous and not new_group and blocks[-1]
@@ -156,6 +187,8 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
             parts = read_parts(body, vocab, robots, team, recent)
         except ReadError as e:
             raise ReadError(f"sentence {sentence!r}: {e}") from None
+        if parts and parts[0][0] == "opening":   # "Then ...", "Second, ..."
+            after_previous = True
         if parts and parts[-1][1].robots:
             robots = parts[-1][1].robots
         recent = tuple(dict.fromkeys(r for _, p in parts for r in p.robots))
@@ -182,14 +215,15 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
             continue
         if new_group and blocks[-1]:
             blocks.append([])
-        blocks[-1].append((after_previous, tasks))
+        blocks[-1].append(("after" if after_previous else "before" if before_previous else "",
+                           tasks))
     groups: list[Group] = []
     multi = grouping is not None and len(blocks) > 1
     for gi, block in enumerate(blocks, 1):
         g = Group(f"1.{gi}" if multi else "1")
         previous: list[str] = []
         everything: list[str] = []
-        for after_previous, tasks in block:
+        for order, tasks in block:
             current: list[str] = []
             last_robots: tuple[str, ...] | None = None
             for link, p in _split_any_order(tasks):
@@ -198,17 +232,20 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
                     (place, p.robots) for a in p.avoid for place in a.places)), atom_of))
                 g.leaves.append(Leaf(number, p.text, formula))
                 ordered = link in ("then", "rev") or (link == "seq" and p.robots == last_robots)
+                ordered = ordered and bool(current)
                 if current and link == "rev":
                     g.relations.append(Relation("precedes", (number,), (current[-1],)))
                 elif current and ordered:
                     g.relations.append(Relation("precedes", (current[-1],), (number,)))
-                elif after_previous and previous:
+                elif order == "after" and previous:
                     g.relations.append(Relation("precedes", tuple(everything), (number,)))
+                elif order == "before" and previous:
+                    g.relations.append(Relation("precedes", (number,), tuple(previous)))
                 current.append(number)
                 last_robots = p.robots
             previous = current
             everything += current
-        groups.append(g)
+        groups.append(_in_execution_order(g))
     if not any(g.leaves for g in groups):
         raise ReadError("the instruction names no place to go to")
     root: list[Relation] = []

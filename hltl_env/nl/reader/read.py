@@ -88,6 +88,8 @@ def classify(text: str, vocab: Vocabulary, objects: bool = False) -> list[Token]
             words[i] = Token("PURPOSE", "to", t.start, t.end, t.text)
     while words and words[-1].kind == "COMMA":
         words.pop()
+    if len(words) > 1 and words[1].kind == "COMMA" and words[0].kind in ("FIRST", "THEN"):
+        del words[1]                       # "First, ...", "Then, ..."
     if len(words) > MAX_WORDS:
         raise ReadError(f"the sentence has {len(words)} words that carry meaning (at most "
                         f"{MAX_WORDS}); split it into sentences")
@@ -146,7 +148,7 @@ def read_parts(text: str, vocab: Vocabulary, robots: tuple[str, ...],
     errors: list[ReadError] = []
     for alt in parses:
         try:
-            composer = Composer(tokens, robots, team)
+            composer = Composer(tokens, robots, team, text)
             composer.recent = recent
             parts = composer.parts(alt)
         except ReadError as e:
