@@ -62,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     cases = [c for c in load_cases(args.dir) if args.set in ("all", c.group)
              and (not args.case or c.name in args.case)]
     llm_for = None
-    mode = "offline (outline + rule-based relations + lexical grounding)"
+    mode = ("offline (grammar reader; outline reader and lexical grounding for outlines and "
+            "for texts the grammar refuses)")
     if args.model or args.replay_dir or args.replay_paper:
         chat = OpenAIChat(args.model, args.base_url, timeout=args.timeout) if args.model else None
 

@@ -96,3 +96,12 @@ def test_unknown_objects_are_read_only_as_things_carried(world) -> None:
     lex = lexicon_for(world, {"r1": "dock"})
     with pytest.raises(ReadError, match="unknown word 'kitchen'"):
         read_discourse("Robot_1 goes to the kitchen.", vocabulary(lex), ("r1",))
+
+
+def test_the_free_text_set_is_never_silently_wrong() -> None:
+    from hltl_env.nl.evaluation import evaluate_case, load_cases
+
+    results = [evaluate_case(c) for c in load_cases() if c.group == "freetext"]
+    assert len(results) >= 40
+    assert not [r.case.name for r in results if r.written and not r.ok]
+    assert sum(r.ok for r in results) >= 25
