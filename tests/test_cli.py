@@ -15,8 +15,10 @@ import pytest
 from rich.console import Console
 
 import hltl_env.cli as cli
-from hltl_env.cli import build_parser, main
+from hltl_env.cli import build_parser, main, output
+from hltl_env.rl.policies import RandomPolicy
 from hltl_env.spec import load_spec
+from hltl_env.viz.spec_text import MAX_TREE_LEVELS
 from tests.viz.hand import HAND_SPECS, write_spec
 
 COMMANDS = ("check-spec", "show-spec", "demo", "run", "view")
@@ -56,7 +58,7 @@ def test_every_registered_subcommand_has_examples():
 @pytest.fixture
 def wide(monkeypatch):
     """The CLI's console at 200 columns, so table rows are one line each."""
-    monkeypatch.setattr(cli, "console", Console(highlight=False, width=200))
+    monkeypatch.setattr(output, "console", Console(highlight=False, width=200))
 
 
 def test_show_spec_prints_tree_and_automata(capsys, wide):
@@ -417,7 +419,7 @@ def test_ctrl_c_during_run_prints_a_summary_and_closes_the_recording(tmp_path, c
     from tests.viz.conftest import Recording
 
     calls = {"n": 0}
-    real = cli._RandomPolicy.__call__
+    real = RandomPolicy.__call__
 
     def interrupted_at_step_7_of_episode_1(self, obs):
         calls["n"] += 1
@@ -425,7 +427,7 @@ def test_ctrl_c_during_run_prints_a_summary_and_closes_the_recording(tmp_path, c
             raise KeyboardInterrupt
         return real(self, obs)
 
-    monkeypatch.setattr(cli._RandomPolicy, "__call__", interrupted_at_step_7_of_episode_1)
+    monkeypatch.setattr(RandomPolicy, "__call__", interrupted_at_step_7_of_episode_1)
     rrd = tmp_path / "r.rrd"
     assert main(["run", "opp_task2", "--map", "supermarket_regions", "--policy", "random",
                  "--episodes", "3", "--max-steps", "10", "--rrd", str(rrd), "-q"]) == 130
@@ -479,7 +481,7 @@ class _ClosedPipe:
                                   ["show-spec", "opp_task1"], ["check-spec", "opp_task1"]])
 def test_a_closed_stdout_ends_quietly_with_141(argv, capsys, monkeypatch):
     monkeypatch.setattr(sys, "stdout", _ClosedPipe())
-    monkeypatch.setattr(cli, "console", cli._Console(highlight=False))  # on the closed pipe
+    monkeypatch.setattr(output, "console", output.PipeConsole(highlight=False))  # on the closed pipe
     assert main(argv) == cli.EXIT_BROKEN_PIPE
     assert capsys.readouterr().err == ""
 
@@ -668,4 +670,4 @@ def test_a_thousand_levels_deep_spec_is_checked_and_drawn_to_a_depth(tmp_path, c
     spec.write_text("name: deep\npropositions: {a: {description: a}}\nroot: t1\nnodes:\n" + nodes)
     assert main(["check-spec", str(spec)]) == 0
     out = " ".join(capsys.readouterr().out.split())
-    assert "1000 levels" in out and f"t1_{cli.MAX_TREE_LEVELS} and" in out
+    assert "1000 levels" in out and f"t1_{MAX_TREE_LEVELS} and" in out

@@ -1,7 +1,7 @@
 """``hltl plan SPEC [--map M] [--planner exact|fast] [--objective makespan|travel] [--seed S]
 [--json OUT]``.
 
-The lead wires it into ``hltl_env/cli.py``::
+``hltl_env.cli.app`` wires it in::
 
     from hltl_env.planning.command import add_plan_command
     add_plan_command(subparsers)        # sets func=run_plan on the "plan" sub-parser

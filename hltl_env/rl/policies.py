@@ -1,4 +1,6 @@
-"""A saved learner as a policy ``hltl run --policy MODEL`` can drive, built from its ``.json``.
+"""The policies ``hltl run --policy`` drives (``make_policy``): the planner's (``PlannerPolicy``),
+uniform over valid moves (``RandomPolicy``), a plain Stable-Baselines3 checkpoint
+(``SB3Policy``), and a saved learner built from its ``.json`` (``ModelPolicy``).
 
 Every training function here saves ``MODEL.zip`` beside ``MODEL.json``, whose ``env`` entry
 holds the env kwargs the model was trained with (action mode, map, step limit, gamma) and
@@ -17,8 +19,11 @@ in one line what does not fit.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from hltl_env.errors import HLTLError
 
@@ -106,6 +111,116 @@ def _graph_env_kwargs(path: str | Path, meta: dict[str, Any], saved: dict[str, A
     out.update(spec=source, map=map_, observation_mode="graph",
                action_mode=saved.get("action_mode", "option"))
     return out
+
+
+SB3_HINT = ("loading a checkpoint needs stable-baselines3 (and sb3-contrib for MaskablePPO); "
+            "install a CPU torch first, pinned, then the extra:\n"
+            "  pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu\n"
+            "  pip install 'hltl_env[rl]'")
+
+
+class PlannerPolicy:
+    """Plans once per episode from the env's start positions, then follows the paths.
+
+    ``plan(spec, world, starts=...)`` is the planner, passed in (rl sits beside planning and
+    does not import it); it returns a plan with per-agent ``paths`` and a ``makespan``."""
+
+    def __init__(self, env: Any, plan: Callable[..., Any]):
+        self.env, self.plan = env, plan
+
+    def reset(self) -> None:
+        base = self.env.unwrapped
+        starts = dict(zip(base.agent_ids, base.positions, strict=True))
+        p = self.plan(base.hltl_spec, base.world, starts=starts)
+        self.paths = [p.paths[a] for a in base.agent_ids]
+        self.t = 0
+        self.makespan = p.makespan
+
+    def __call__(self, obs: Any) -> Any:
+        base = self.env.unwrapped
+        nbr = base.world.neighbors
+        acts = []
+        for path, v in zip(self.paths, base.positions, strict=True):
+            nxt = path[min(self.t + 1, len(path) - 1)]
+            hits = np.flatnonzero(nbr[v] == nxt)
+            acts.append(int(hits[0]) + 1 if nxt != v and hits.size else 0)
+        self.t += 1
+        return np.array(acts, dtype=np.int64)
+
+
+class RandomPolicy:
+    """Uniform over each robot's valid actions (the action mask), seeded."""
+
+    def __init__(self, env: Any, seed: int | None):
+        self.env = env
+        self.rng = np.random.default_rng(seed)
+        self.nvec = env.action_space.nvec
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, obs: Any) -> Any:
+        mask = np.asarray(obs["action_mask"]).reshape(len(self.nvec), -1)
+        return np.array([self.rng.choice(np.flatnonzero(m)) for m in mask], dtype=np.int64)
+
+
+class SB3Policy:
+    """A Stable-Baselines3 checkpoint (``.zip``): MaskablePPO when sb3-contrib has it, else PPO."""
+
+    def __init__(self, env: Any, path: Path):
+        try:
+            import stable_baselines3 as sb3
+        except ImportError:
+            raise HLTLError(f"cannot load {path}: {SB3_HINT}") from None
+        self.env, self.masked = env, False
+        errors = []
+        loaders = []
+        try:
+            from sb3_contrib import MaskablePPO
+
+            loaders.append((MaskablePPO, True))
+        except ImportError:
+            pass
+        loaders += [(sb3.PPO, False), (sb3.A2C, False), (sb3.DQN, False)]
+        for cls, masked in loaders:
+            try:
+                self.model = cls.load(str(path), device="cpu")
+                self.masked = masked
+                break
+            except Exception as e:  # noqa: BLE001 -- try the next algorithm
+                errors.append(f"{cls.__name__}: {e}")
+        else:
+            raise HLTLError(f"cannot load {path} as a Stable-Baselines3 checkpoint:\n  "
+                            + "\n  ".join(errors))
+        want, got = env.observation_space, self.model.observation_space
+        if want != got or env.action_space != self.model.action_space:
+            raise HLTLError(f"{path} was trained on other spaces than this env's "
+                            f"(observation {got} vs {want}; action {self.model.action_space} "
+                            f"vs {env.action_space}); use the same spec, map and action mode")
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, obs: Any) -> Any:
+        kw = {"action_masks": self.env.unwrapped.action_masks()} if self.masked else {}
+        action, _ = self.model.predict(obs, deterministic=True, **kw)
+        return action
+
+
+def make_policy(policy: str, env: Any, plan: Callable[..., Any], seed: int | None) -> Any:
+    """``policy`` is ``planner`` (``plan`` drives it), ``random`` (seeded with ``seed``) or the
+    path of a checkpoint: a model of ``scripts/train_*.py`` (it has a ``.json``) or a plain
+    SB3 ``.zip``. Every policy has ``reset()`` and ``policy(obs) -> action``."""
+    if policy == "planner":
+        return PlannerPolicy(env, plan)
+    if policy == "random":
+        return RandomPolicy(env, seed)
+    path = Path(policy)
+    if not path.exists():
+        raise HLTLError(f"--policy {policy!r}: not 'planner' or 'random', and no such "
+                        "file (give a Stable-Baselines3 checkpoint .zip)")
+    saved = load_policy(path, env)
+    return saved if saved is not None else SB3Policy(env, path)
 
 
 class ModelPolicy:
