@@ -30,7 +30,11 @@ import numpy as np
 
 from hltl_env.errors import PlanError
 from hltl_env.planning.abstraction import AgentGraph, agent_graph
+from hltl_env.planning.decompose import agent_of_atom, join, split
+from hltl_env.planning.mapf import repair_with_waits
 from hltl_env.planning.model import DONE, FAILED, INF, Budget, Model, State
+from hltl_env.planning.polishing import polish
+from hltl_env.planning.scoring import plan_score
 
 __all__ = ["Budget", "solve", "solve_spec"]
 
@@ -358,10 +362,6 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
     (``mapf.repair_with_waits``: the letters, with some repeated where everybody waits while
     one robot gets past another; without the waits the abstraction's optimum often has no
     collision-free version), then the travel polish."""
-    from hltl_env.planning.decompose import agent_of_atom, join, split
-    from hltl_env.planning.fast import plan_score, polish
-    from hltl_env.planning.mapf import repair_with_waits
-
     parts = split(spec, world, agent_of_atom(spec))
     results = []
     for part in parts:

@@ -34,9 +34,12 @@ from collections import deque
 import numpy as np
 
 from hltl_env.errors import PlanError
-from hltl_env.planning.mapf import pibt_step
+from hltl_env.planning import exact
+from hltl_env.planning.decompose import agent_of_atom, join, split
+from hltl_env.planning.mapf import pibt_step, repair, repair_with_waits
 from hltl_env.planning.model import DONE, FAILED, INACTIVE, INF, Budget, Model, State
-from hltl_env.planning.st_search import conflict_free
+from hltl_env.planning.polishing import polish
+from hltl_env.planning.scoring import cost, plan_score
 from hltl_env.world.occupancy import plan_conflicts
 
 _OFF = 1 << 20
@@ -405,13 +408,6 @@ class _Dispatch:
                         node=node)
 
 
-def cost(T: int, paths, objective: str) -> tuple[int, int]:
-    """The sort key of a plan of makespan ``T``: (makespan, travel) or (travel, makespan)."""
-    travel = sum(sum(1 for t in range(1, min(len(p), T + 1)) if p[t] != p[t - 1])
-                 for p in paths)
-    return (T, travel) if objective == "makespan" else (travel, T)
-
-
 def solve_model(model: Model, starts: list[int], *, deadline: float, width: int = 8,
                 max_rollouts: int = 40, objective: str = "makespan",
                 hard: float = float("inf")) -> tuple[int, list[list[int]]]:
@@ -462,9 +458,6 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
     capacities their joined paths are made collision-free by ``mapf.repair`` (when that fails,
     the cheaper once polished of two: the joined paths with waits, ``mapf.repair_with_waits``,
     and the spec planned whole). Then the travel polish (``polish``)."""
-    from hltl_env.planning.decompose import agent_of_atom, split
-    from hltl_env.planning.mapf import repair, repair_with_waits
-
     parts = split(spec, world, agent_of_atom(spec))
     hard = deadline if hard is None else hard
     paths = _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard)
@@ -499,105 +492,7 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
                or big)
 
 
-def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: str,
-           deadline: float, rounds: int = 3) -> dict[str, list[int]]:
-    """Fewer moves, never a worse cost, in rounds until one finds nothing (at most
-    ``rounds``): each robot takes the fewest-moves path with the same labels
-    (``shorten.shortest_same_labels``; it may arrive earlier); each robot, around the others,
-    the fewest-moves path with the same timing in regions, passing through regions in transit
-    if that does no harm (``mapf.reroute``); where a robot joins others in a region, everybody
-    pauses a few steps before and then reroutes (time for a longer way in that saves more
-    later, e.g. to the cell that leaves the other robot's way out free); then robots stop as
-    early as the plan allows (``shorten.trim``). Every candidate is replayed through the model
-    and checked for conflicts before it is kept; one that meets other robots is kept if
-    ``mapf.repair`` re-routes everybody around it with the same labels."""
-    from hltl_env.planning.mapf import repair, reroute
-    from hltl_env.planning.shorten import shortest_same_labels, trim
-
-    model = Model(spec, world, semantics)
-    agents = list(spec.agent_ids)
-    bits = np.asarray(model.agent_bits)
-    cap = world.capacity
-
-    memo: dict = {}
-
-    def score(ps: list[list[int]]):
-        return plan_score(model, ps, objective, memo=memo)
-
-    def fix(ps: list[list[int]]) -> list[list[int]] | None:
-        if not cap.any() or plan_score(model, ps, objective, False, memo) is None:
-            return None  # only collisions are fixed here
-        H = max(len(p) for p in ps)
-        return repair([list(p) + [p[-1]] * (H - len(p)) for p in ps], bits, world, deadline)
-
-    def in_time() -> bool:
-        return time.perf_counter() < deadline
-
-    ps = [list(paths[a]) for a in agents]
-    best = score(ps)
-    if best is None:
-        return paths
-    for _ in range(rounds):
-        start = best
-        H = max(len(p) for p in ps)
-        ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
-        moves = [sum(1 for a, b in zip(p, p[1:], strict=False) if a != b) for p in ps]
-        by_moves = sorted(range(len(ps)), key=lambda i: (-moves[i], i))
-        for i in by_moves:
-            if not in_time():
-                break
-            trial = list(ps)
-            trial[i] = shortest_same_labels(world, ps[i], bits[i])
-            if trial[i] == ps[i]:
-                continue
-            sc = score(trial)
-            if sc is None and (fixed := fix(trial)) is not None:
-                trial, sc = fixed, score(fixed)
-            if sc is not None and sc < best:
-                ps, best = trial, sc
-        H = max(len(p) for p in ps)
-        ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
-        # each robot's fewest moves around the others: first passing through regions in
-        # transit (what the abstraction and the dispatch's routes avoid), else with the same
-        # labels
-        for i in by_moves:
-            for through in (True, False):
-                p = reroute(ps, i, bits, world, deadline, through)
-                if p is None:
-                    continue
-                if (sc := score(ps[:i] + [p] + ps[i + 1:])) is not None and sc < best:
-                    ps[i], best = p, sc
-                    break
-                if _moves(p) >= _moves(ps[i]):
-                    break  # the same labels at every step cannot take fewer moves either
-        # meetings: everybody pauses before a robot joins another in a region, so that it
-        # has time for a longer way in (to a cell that keeps the other's way out free, or
-        # nearer its next goal), then it and the robots it meets take their fewest moves
-        # around the others
-        if cap.any():
-            for i, s_arr, d, partners in _meetings(world, ps, bits):
-                if not in_time():
-                    break
-                trial = [p[:s_arr] + [p[s_arr - 1]] * d + p[s_arr:] for p in ps]
-                for k in [i] + partners:
-                    p = reroute(trial, k, bits, world, deadline, True)
-                    if p is not None:
-                        trial[k] = p
-                sc = score(trial)
-                if sc is not None and sc < best:
-                    ps, best = trial, sc
-        if len(agents) > 1:
-            ps = trim(ps, bits, score, in_time, fix)
-            best = score(ps)
-        if best >= start or not in_time():
-            break
-    H = max(len(p) for p in ps)
-    return {a: list(p) + [p[-1]] * (H - len(p)) for a, p in zip(agents, ps, strict=True)}
-
-
 def _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard):
-    from hltl_env.planning.decompose import join
-
     results = []
     for n, part in enumerate(parts):
         model = Model(part, world, semantics)
@@ -617,72 +512,12 @@ def _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objecti
     return join(results, spec.agent_ids, starts)
 
 
-def _moves(path: list[int]) -> int:
-    return sum(1 for a, b in zip(path, path[1:], strict=False) if a != b)
-
-
-def _meetings(world, ps: list[list[int]], bits, pauses=(3,)):
-    """(robot, step, pause, the others in the region) for every arrival of a robot in a region
-    that another robot is in at that step and that it leaves later (not its final stay), one
-    per pause length."""
-    mask = world.region_mask
-    code = (mask.astype(np.int64) << np.arange(mask.shape[0], dtype=np.int64)[:, None]).sum(0)
-    at = code[np.asarray(ps)]  # (robots, steps): the regions each robot is in
-    out = []
-    for i, p in enumerate(ps):
-        b = bits[i]
-        last = max((t for t in range(1, len(p)) if b[p[t]] != b[p[t - 1]]), default=0)
-        for t in range(1, last):
-            if not b[p[t]] or b[p[t]] == b[p[t - 1]]:
-                continue
-            partners = [j for j in range(len(ps)) if j != i and at[j, t] & at[i, t]]
-            if partners:
-                out.extend((i, t, d, partners) for d in pauses)
-    return out
-
-
-def plan_score(model: Model, ps: list[list[int]], objective: str,
-               conflicts: bool = True, memo: dict | None = None) -> tuple[int, int] | None:
-    """The cost (``cost``) of joint paths replayed through ``model`` up to the root's done
-    step, or None when they are not accepted or (with capacities, unless not ``conflicts``)
-    not collision-free. ``memo``: replays already made (the polish asks twice for some)."""
-    H = max(len(p) for p in ps)
-    ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
-    key = tuple(tuple(p) for p in ps) if memo is not None else None
-    T = memo.get(key, -1) if memo is not None else -1
-    if T == -1:
-        T = _done_step(model, ps)
-        if memo is not None:
-            memo[key] = T
-    if T is None:
-        return None
-    cap = model.world.capacity
-    if conflicts and cap.any() and not conflict_free(ps, cap, T):
-        return None
-    return cost(T, ps, objective)
-
-
-def _done_step(model: Model, ps: list[list[int]]) -> int | None:
-    """The step the root is done at when equal-length ``ps`` are replayed (None: never)."""
-    H = len(ps[0])
-    s = model.initial(model.label([p[0] for p in ps]))
-    T = 0
-    while not model.done(s):
-        T += 1
-        if T >= H or model.failed(s):
-            return None
-        s = model.step(s, model.label([p[T] for p in ps]))
-    return T
-
-
 def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: float,
                    objective: str = "makespan", alone: bool = False):
     """A one-robot part is a small search problem: try to beat the dispatch plan exactly for
     ``objective``, bounded by its cost and by the deadline (the dispatch plan stands if time
     runs out). ``alone``: only the moving robot's path is kept (a part of a split spec; the
     joined plan is repaired), so the robots standing still cannot be in its way."""
-    from hltl_env.planning import exact
-
     left = deadline - time.perf_counter()
     if left <= 0.02:
         return paths

@@ -18,6 +18,7 @@ import numpy as np
 
 from hltl_env.errors import HLTLError, PlanError
 from hltl_env.files import write_text_atomic
+from hltl_env.planning.scoring import cost
 from hltl_env.spec import Monitor, Spec, load_spec
 from hltl_env.world import WorldMap, load_map
 from hltl_env.world.occupancy import replay_blocked
@@ -258,8 +259,6 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
 
 
 def _cost(paths: Mapping[str, list[int]], objective: str) -> tuple[int, int]:
-    from hltl_env.planning.fast import cost
-
     return cost(max(len(p) for p in paths.values()) - 1, list(paths.values()), objective)
 
 
