@@ -104,4 +104,4 @@ def test_the_free_text_set_is_never_silently_wrong() -> None:
     results = [evaluate_case(c) for c in load_cases() if c.group == "freetext"]
     assert len(results) >= 40
     assert not [r.case.name for r in results if r.written and not r.ok]
-    assert sum(r.ok for r in results) >= 25
+    assert sum(r.ok for r in results) >= 29

@@ -208,12 +208,20 @@ def test_timeout_in_a_run_is_a_translation_error(fake_server):
         translate(GOLD2.instruction, world=WORLD, agents={"r1": "dock"}, llm=llm)
 
 
-def test_offline_free_text_goes_through_the_splitter():
+def test_offline_free_text_goes_through_the_grammar_reader():
     tr = translate("Robot_1 goes to the pet area, then it returns to the dock.", world=WORLD,
                    agents={"r1": "dock"})
-    assert "1.2 Robot_1 returns to the dock (after 1.1)" in tr.outline
+    assert "1.2. it returns to the dock" in tr.outline
     assert tr.formulas == {"t1": "F(t1_1 & F t1_2)", "t1_1": "F pet_r1", "t1_2": "F dock_r1"}
+    assert tr.log[0].stage == "decompose" and tr.log[0].target == "reader"
+
+
+def test_free_text_the_grammar_refuses_goes_through_the_splitter():
+    text = ("Robot_3 collects outdoor products, staying away from the pet section, and then "
+            "takes them to the packing area.")
+    tr = translate(text, world=WORLD, agents={"r3": "dock"})
     assert tr.log[0].stage == "decompose" and tr.log[0].target == "splitter"
+    assert "1.2 Robot_3 takes them to the packing area (after 1.1)" in tr.outline
 
 
 def test_llm_stages_need_an_llm():

@@ -73,6 +73,7 @@ class Part:
     carry: Target | None = None  # what a carrying verb takes along
     condition: bool = False      # "when Robot_1 arrives": a condition, not a task
     joiners: tuple[str, ...] = ()  # robots met: "Robot_1 meets Robot_3 at X"
+    has_subject: bool = False    # a clause of its own ("it must never ..."), not a participle
     text: str = ""               # the clause's words
     any_order: bool = False      # ", in either order" closes the sentence
 
@@ -149,8 +150,6 @@ class Composer:
                 part.avoid.append(self.negtarget(sub[0]))
             elif kind == "to_leg":
                 goals.append(self.goal(sub[0]))
-            elif kind == "there_leg":
-                goals.append(self.target(Tree("pronoun", leg.children)))
             elif kind == "via_leg":
                 tgt = self.target(sub[0])
                 if tgt.mode == "all" and len(tgt.places) > 1:
@@ -158,10 +157,11 @@ class Composer:
                                     "either of them? (say 'through X or Y', or 'through X and "
                                     "then Y')")
                 vias.append(tgt)
-            elif kind == "before_leg":
-                later.append(self.target(sub[0]))
-            elif kind == "after_leg":            # "go to X after Y": Y is visited first
-                vias.append(self.target(sub[0]))
+            elif kind in ("before_leg", "after_leg"):
+                if sub[0].data == "pronoun":     # "before it visits ...": a clause follows
+                    raise ReadError("'before it' / 'after it' start a clause, not a place")
+                # "go to X before Y": Y later; "go to X after Y": Y first
+                (later if kind == "before_leg" else vias).append(self.target(sub[0]))
             elif kind == "from_leg":
                 self.target(sub[0])          # where it starts: not a task
             else:
@@ -175,6 +175,9 @@ class Composer:
         if t.data == "go_enter":
             goals.append(self.goal(trees[0]))
             trees = trees[1:]
+        elif t.data == "go_there":               # "get there", "go there"
+            pron = next(c for c in t.children if isinstance(c, LarkToken) and c.type == "PRON")
+            goals.append(self.target(Tree("pronoun", [pron])))
         elif t.data == "go_enter_not":
             part.avoid.append(self.negtarget(trees[0]))
             trees = trees[1:]
@@ -199,12 +202,14 @@ class Composer:
             t = Tree("go_legs", [t])
             kind = t.data
         elif kind in _TARGETS:                   # "..., then Y"
+            if kind == "pronoun":
+                raise ReadError("'then it' starts a clause: 'it' is its subject, not a place")
             part.steps.append(Step(self.target(t)))
             return
         if kind == "go_object":                  # "picks up a lamp in the furniture section"
             t = Tree("go_legs", [c for c in t.children if not isinstance(c, LarkToken)])
             kind = t.data
-        if kind in ("go_legs", "go_enter", "go_pass", "go_enter_not"):
+        if kind in ("go_legs", "go_enter", "go_pass", "go_enter_not", "go_there"):
             goals, vias, later = self.go(t, part)
             part.via_only = bool(vias) and not goals and not later and not part.steps
             carry = getattr(part, "carry", None)
@@ -261,6 +266,7 @@ class Composer:
                 continue
             if c.data == "subject":
                 part.robots, part.any_robot = self.robots(c)
+                part.has_subject = True
             elif c.data == "together":
                 part.together = True
             elif c.data == "count":
@@ -331,6 +337,7 @@ class Composer:
                 continue
             if c.data.startswith("lead_"):
                 lead = (c.data, self.part(_trees(c)[0]))
+                lead[1].text = self.words(_trees(c)[0])
                 continue
             p = self.part(c)
             p.text = self.words(c)

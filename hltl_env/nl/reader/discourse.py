@@ -161,6 +161,9 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
             kind = "any_order_within"
         if kind is not None:
             frames.append(kind)
+            if kind == "groups" and re.search(r"\b(?:either|any) order\b|\bindependent",
+                                              sentence.lower()):
+                frames.append("any_order")   # "Two errands must be done, in either order."
             if kind in ("groups", "options"):
                 grouping = kind
                 n = re.search(_NUMBER, sentence.lower())
@@ -199,7 +202,7 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
             # a clause that only avoids belongs to the task clause it modifies ("goes to X
             # without passing through Y"); a sentence of such clauses constrains everything
             near = [q for _, q in parts[:i][::-1] if q.steps] + [q for _, q in parts[i:] if q.steps]
-            if near:
+            if near and not p.has_subject:
                 near[0].avoid += p.avoid
             else:
                 nevers += [atom_of(place, r) for a in p.avoid for place in a.places
@@ -217,6 +220,8 @@ def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
             blocks.append([])
         blocks[-1].append(("after" if after_previous else "before" if before_previous else "",
                            tasks))
+    if grouping == "groups" and len(blocks) == 1 and len(blocks[0]) == announced > 1:
+        blocks = [[sentence] for sentence in blocks[0]]   # "Each robot has its own errand. A. B."
     groups: list[Group] = []
     multi = grouping is not None and len(blocks) > 1
     for gi, block in enumerate(blocks, 1):
