@@ -26,6 +26,7 @@ A stage's bad answer goes back to that stage's LLM conversation with the error, 
 from __future__ import annotations
 
 import functools
+import re
 import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -43,10 +44,13 @@ from hltl_env.nl.grounding import (
     Lexicon,
     check_leaf_formula,
     ground_leaf,
+    leaf_agents,
     robots_named,
 )
-from hltl_env.nl.reader import ReadError, read_text
+from hltl_env.nl.reader import ReadError, Reading, read_text
 from hltl_env.nl.reader.discourse import read_discourse
+from hltl_env.nl.reader.formulas import reading_formula
+from hltl_env.nl.reader.read import read_parts
 from hltl_env.nl.reader.words import Vocabulary, names_robots
 from hltl_env.nl.references import resolve_place_references
 from hltl_env.nl.relation_model import ParentRelations, Relation, RelationError, check_relations
@@ -61,6 +65,7 @@ from hltl_env.nl.tree import (
     node_id,
     number_of,
     parse_outline,
+    task_refs,
 )
 from hltl_env.spec import load_spec, save_spec
 from hltl_env.spec.monitor import CompiledSpec
@@ -340,9 +345,39 @@ def ground(run: _Run, tree: TaskTree, leaves: Sequence[str], lex: Lexicon, use_l
     """Stage 4 for the leaves of one parent."""
     if not use_llm:
         return {n: run.once("grounding", f"Task_{n}",
-                            lambda n=n: ground_leaf(tree, n, lex, ledger)) for n in leaves}
+                            lambda n=n: _read_leaf(tree, n, lex, ledger)) for n in leaves}
     req = prompts.grounding_request(tree, leaves, lex)
     return run.ask(req, lambda a: _read_grounding(tree, leaves, lex, a), feedback)
+
+
+_WAITS = re.compile(r"\b(?:until|till|wait\w*|remain\w*|stay\w*|from)\b", re.IGNORECASE)
+
+
+def _read_leaf(tree: TaskTree, number: str, lex: Lexicon, ledger: Ledger | None
+               ) -> LeafGrounding:
+    """An outline leaf read by the grammar when it reads it whole, else by the lexical
+    matcher. Leaves whose meaning depends on a parenthesis (their own or an ancestor's: "Robot_1
+    will remain ... until Robot_3 arrives") or that say where a robot comes from stay with the
+    lexical matcher, which reads those idioms."""
+    task = tree[number]
+    own = task.condition if not task_refs(task.condition) else ""   # not about siblings
+    context = [task.instruction, task.condition, *(a.condition for a in tree.ancestors(number))]
+    if not lex.propositions and not own and not any(_WAITS.search(c) for c in context):
+        try:
+            robots = tuple(leaf_agents(tree, task, lex))
+            parts = read_parts(task.instruction, vocabulary(lex), robots[:1] or ("r1",),
+                               tuple(lex.agents), robots if len(robots) > 1 else ())
+            steps = [s for _, p in parts for s in p.steps]
+            avoid = tuple((place, p.robots) for _, p in parts for a in p.avoid
+                          for place in a.places)
+            if steps and all(link in ("first", "then") for link, _ in parts):
+                formula = str(reading_formula(Reading(tuple(steps), avoid), "{}_{}".format))
+                if ledger is not None:
+                    ledger.mark(number, task.instruction)
+                return LeafGrounding(number, formula, robots)
+        except (ReadError, GroundingError):
+            pass
+    return ground_leaf(tree, number, lex, ledger)
 
 
 def assemble(tree: TaskTree, relations: Mapping[str, ParentRelations],

@@ -105,3 +105,16 @@ def test_the_free_text_set_is_never_silently_wrong() -> None:
     assert len(results) >= 40
     assert not [r.case.name for r in results if r.written and not r.ok]
     assert sum(r.ok for r in results) >= 29
+
+
+def test_outline_leaves_the_grammar_reads_carry_in_order_and_gather_in_one_letter(world) -> None:
+    outline = ("1. Deliver the order\n"
+               "  1.1 Robot_1 takes the medicine to the packing zone\n"
+               "  1.2 Robot_2 goes to the packing zone (after 1.1)\n"
+               "  1.3 Robot_1, Robot_2 and Robot_3 gather at the packing zone (after 1.1 and "
+               "1.2)\n")
+    tr = translate(outline=outline, world=world,
+                   agents={"r1": "dock", "r2": "dock", "r3": "dock"})
+    same(tr.formulas, {"t1": "F(t1_1 & F(t1_2 & F t1_3))",
+                       "t1_1": "F(health_r1 & F packing_r1)", "t1_2": "F packing_r2",
+                       "t1_3": "F(packing_r1 & packing_r2 & packing_r3)"})
