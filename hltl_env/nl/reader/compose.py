@@ -278,10 +278,6 @@ class Composer:
 
     def _place(self, p: Part, how: str, order: list[Part], beside: list[Part]) -> None:
         """Put part ``p`` into the sentence's order, as connective ``how`` says."""
-        if p.robots:
-            self._robots = p.robots
-        else:
-            p.robots = self._robots
         if not order:
             order.append(p)
             return
@@ -395,44 +391,20 @@ class Composer:
             p.robots = tuple(dict.fromkeys((*p.robots, *p.joiners)))
 
     def sentence(self, t: Tree) -> Reading:
-        items = list(t.children[0].children if t.data == "start" else t.children)
+        """The clauses of :meth:`parts` merged into one reading for one robot's command."""
         order: list[Part] = []
         beside: list[Part] = []
-        pending = "seq"
-        lead: tuple[str, Part] | None = None
-        self._robots = self.default_robots
-        for c in items:
-            if isinstance(c, LarkToken):
-                continue
-            if c.data in ("seq", "rev", "par", "then"):
-                pending = c.data
-                continue
-            if c.data.startswith("lead_"):
-                lead = (c.data, self.part(_trees(c)[0]))
-                continue
-            p = self.part(c)
-            self._place(p, pending, order, beside)
-            pending = "seq"
-            if lead is not None:             # the subordinate clause that opened the sentence
-                kind, q = lead
-                lead = None
-                how = {"lead_after": "seq", "lead_par": "par", "lead_before": "rev"}[kind]
-                self._place(q, how, order, beside)
+        for link, p in self.parts(t):
+            self._place(p, "seq" if link in ("first", "opening") else link, order, beside)
         firsts = [p for p in order if p.first]
         order = firsts + [p for p in order if not p.first]
+        avoid = [(place, p.robots) for p in [*order, *beside] for a in p.avoid
+                 for place in a.places]
         steps: list[Step] = []
-        avoid: list[tuple[str, tuple[str, ...]]] = []
-        for p in [*order, *beside]:
-            for a in p.avoid:
-                avoid += [(place, p.robots) for place in a.places]
         for p in order:
-            part_steps = [replace(s, robots=p.robots, any_robot=p.any_robot,
-                                  together=p.together) for s in p.steps]
-            if p.count > 1:
-                if not part_steps:
-                    raise ReadError("a count ('twice') needs a place to visit")
-                part_steps[-1] = replace(part_steps[-1], repeat=p.count)
-            for s in part_steps:
+            if p.count > 1 and not p.steps:
+                raise ReadError("a count ('twice') needs a place to visit")
+            for s in p.steps:
                 if steps and steps[-1] == s and s.repeat == 1:
                     continue                 # "enter it", "go to X ... and stop in X"
                 steps.append(s)
