@@ -22,11 +22,15 @@ avoid until the last step is done, per robot, which :mod:`.formulas` turns into 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from lark import Token as LarkToken
 from lark import Tree
 
 from hltl_env.errors import TranslationError
+from hltl_env.nl.reader.words import Token
+
+Node = Tree[Any]  # a parse tree node of grammar.lark
 
 
 class ReadError(TranslationError):
@@ -85,14 +89,14 @@ class Reading:
     steps: tuple[Step, ...]
     avoid: tuple[tuple[str, tuple[str, ...]], ...] = ()   # (place, robots)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[object, ...]:
         return (self.steps, tuple(sorted(set(self.avoid))))
 
 
 class Composer:
     """Composes one parse tree; ``tokens`` map terminal positions back to the words."""
 
-    def __init__(self, tokens: list, robots: tuple[str, ...], team: tuple[str, ...] = (),
+    def __init__(self, tokens: list[Token], robots: tuple[str, ...], team: tuple[str, ...] = (),
                  text: str = ""):
         self.tokens = tokens
         self.text = text
@@ -104,16 +108,16 @@ class Composer:
         self.last_goal: tuple[str, ...] = ()
 
     # -- places ------------------------------------------------------------------------------
-    def target(self, t: Tree | LarkToken) -> Target:
+    def target(self, t: Node | LarkToken) -> Target:
         if isinstance(t, LarkToken):
             raise ReadError(f"expected a place at {t.value!r}")
         kind = t.data
         if kind == "place":
-            place = self.tokens[t.children[0].start_pos].value
+            place = self.tokens[_pos(t.children[0])].value
             self.last_place = (place,)
             return Target((place,))
         if kind == "pronoun":
-            tok = self.tokens[t.children[0].start_pos]
+            tok = self.tokens[_pos(t.children[0])]
             if not (self.last_goal or self.last_place):
                 raise ReadError(f"{tok.text!r} refers to no place named before it",
                                 (tok.start, tok.end))
@@ -130,16 +134,16 @@ class Composer:
             return Target(places, "all")
         raise ReadError(f"unexpected {kind}")
 
-    def goal(self, t: Tree) -> Target:
+    def goal(self, t: Node) -> Target:
         g = self.target(t)
         self.last_goal = g.places
         return g
 
-    def negtarget(self, t: Tree) -> Target:
+    def negtarget(self, t: Node) -> Target:
         return self.target(_trees(t)[-1])
 
     # -- clauses -----------------------------------------------------------------------------
-    def legs(self, t: Tree | None, part: Part, goals: list[Target], vias: list[Target],
+    def legs(self, t: Node | None, part: Part, goals: list[Target], vias: list[Target],
              later: list[Target]) -> None:
         if t is None:
             return
@@ -167,7 +171,7 @@ class Composer:
             else:
                 raise ReadError(f"unexpected {kind}")
 
-    def go(self, t: Tree, part: Part) -> tuple[list[Target], list[Target], list[Target]]:
+    def go(self, t: Node, part: Part) -> tuple[list[Target], list[Target], list[Target]]:
         goals: list[Target] = []
         vias: list[Target] = []
         later: list[Target] = []
@@ -187,7 +191,7 @@ class Composer:
                 raise ReadError("a carried thing ('it', 'them') is not a place to pass")
             verb = next((c for c in t.children if isinstance(c, LarkToken) and c.type == "PASS"),
                         None)
-            word = self.tokens[verb.start_pos].value if verb is not None else ""
+            word = self.tokens[_pos(verb)].value if verb is not None else ""
             if word in CARRY_VERBS:
                 part.carry = tgt
             vias.append(tgt)
@@ -196,7 +200,7 @@ class Composer:
             self.legs(c, part, goals, vias, later)
         return goals, vias, later
 
-    def body(self, t: Tree, part: Part) -> None:
+    def body(self, t: Node, part: Part) -> None:
         kind = t.data
         if kind == "legs":                       # "..., then to Y"
             t = Tree("go_legs", [t])
@@ -215,8 +219,8 @@ class Composer:
             carry = getattr(part, "carry", None)
             part.steps += [Step(x, carried=x is carry) for x in (*vias, *goals, *later)]
         elif kind in ("neg_go", "neg_legs"):
-            sub = _trees(t)[0]
-            goals, vias, later = self.go(sub if kind == "neg_go" else Tree("go_legs", [sub]),
+            inner = _trees(t)[0]
+            goals, vias, later = self.go(inner if kind == "neg_go" else Tree("go_legs", [inner]),
                                          part)
             if vias:
                 part.avoid += vias
@@ -226,14 +230,14 @@ class Composer:
         elif kind == "neg_place":
             part.avoid.append(self.target(_trees(t)[0]))
         elif kind == "avoid_place":
-            sub = _trees(t)
-            part.avoid.append(self.target(sub[0]))
-            goals: list[Target] = []
-            vias: list[Target] = []
-            later: list[Target] = []
-            if len(sub) > 1:
-                self.legs(sub[1], part, goals, vias, later)
-            part.steps += [Step(x) for x in (*vias, *goals, *later)]
+            kids = _trees(t)
+            part.avoid.append(self.target(kids[0]))
+            g: list[Target] = []
+            v: list[Target] = []
+            lt: list[Target] = []
+            if len(kids) > 1:
+                self.legs(kids[1], part, g, v, lt)
+            part.steps += [Step(x) for x in (*v, *g, *lt)]
         elif kind == "stop":
             sub = _trees(t)
             if sub:
@@ -257,7 +261,7 @@ class Composer:
         else:
             raise ReadError(f"unexpected {kind}")
 
-    def part(self, t: Tree) -> Part:
+    def part(self, t: Node) -> Part:
         part = Part()
         for c in t.children:
             if isinstance(c, LarkToken):
@@ -270,7 +274,7 @@ class Composer:
             elif c.data == "together":
                 part.together = True
             elif c.data == "count":
-                word = self.tokens[c.children[0].start_pos].value
+                word = self.tokens[_pos(c.children[0])].value
                 part.count = 3 if word in ("thrice", "three times", "3 times") else 2
             else:
                 self.body(c, part)
@@ -298,17 +302,17 @@ class Composer:
         else:
             beside.append(p)
 
-    def robots(self, t: Tree) -> tuple[tuple[str, ...], bool]:
+    def robots(self, t: Node) -> tuple[tuple[str, ...], bool]:
         """A subject's robots, and whether any one of them is enough ("either")."""
         toks = [x for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
-        names = tuple(dict.fromkeys(self.tokens[x.start_pos].value for x in toks
+        names = tuple(dict.fromkeys(self.tokens[_pos(x)].value for x in toks
                                     if x.type == "ROBOT"))
         kinds = {x.type for x in toks}
         either = bool(kinds & {"EITHER", "OR"})
         if names:
             return names, either
         if kinds & {"BOTH", "EITHER", "ANY"}:
-            one = any(x.type == "ANY" and self.tokens[x.start_pos].value in ONE_OF for x in toks)
+            one = any(x.type == "ANY" and self.tokens[_pos(x)].value in ONE_OF for x in toks)
             return self.team, either or one
         if "RPRON" in kinds and self.tokens[toks[0].start_pos].value in PLURAL:
             group = tuple(dict.fromkeys((*self.recent, *self._robots)))
@@ -316,7 +320,7 @@ class Composer:
         return self._robots, False               # "it", "he": the robot named last
 
     # -- the sentence ------------------------------------------------------------------------
-    def parts(self, t: Tree) -> list[tuple[str, Part]]:
+    def parts(self, t: Node) -> list[tuple[str, Part]]:
         """The clauses in the order written, each with the connective before it ("first" for
         the first; "lead" clauses come after the clause they open), robots resolved."""
         items = list(t.children[0].children if t.data == "start" else t.children)
@@ -373,7 +377,7 @@ class Composer:
                 p.steps[-1] = replace(p.steps[-1], repeat=p.count)
         return merged
 
-    def words(self, t: Tree) -> str:
+    def words(self, t: Node) -> str:
         idx = [x.start_pos for x in t.scan_values(lambda v: isinstance(v, LarkToken))]
         if not idx:
             return ""
@@ -390,7 +394,7 @@ class Composer:
         if p.joiners:
             p.robots = tuple(dict.fromkeys((*p.robots, *p.joiners)))
 
-    def sentence(self, t: Tree) -> Reading:
+    def sentence(self, t: Node) -> Reading:
         """The clauses of :meth:`parts` merged into one reading for one robot's command."""
         order: list[Part] = []
         beside: list[Part] = []
@@ -420,5 +424,11 @@ CARRY_VERBS = frozenset({"take", "takes", "taking", "took", "bring", "brings", "
                          "transport", "transports", "drop off", "drops off"})
 
 
-def _trees(t: Tree) -> list[Tree]:
+def _pos(x: object) -> int:
+    """The token index of a terminal (the lexer sets ``start_pos`` to it)."""
+    assert isinstance(x, LarkToken) and x.start_pos is not None
+    return x.start_pos
+
+
+def _trees(t: Node) -> list[Node]:
     return [c for c in t.children if isinstance(c, Tree)]

@@ -20,6 +20,7 @@ idioms of the spec are the outline reader's.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from hltl_env.nl.reader.compose import Part, ReadError, Reading, Target
@@ -98,7 +99,7 @@ def _in_execution_order(g: Group) -> Group:
     """Leaves renumbered in the order they are done (a stable topological order of the
     relations), as outlines number them: "B. Before that, A." makes A the first task."""
     index = {leaf.number: i for i, leaf in enumerate(g.leaves)}
-    preds = {n: set() for n in index}
+    preds: dict[str, set[str]] = {n: set() for n in index}
     for r in g.relations:
         for b in r.targets:
             preds[b].update(r.tasks)
@@ -139,7 +140,7 @@ def _frame(sentence: str) -> str | None:
 
 
 def read_discourse(text: str, vocab: Vocabulary, team: tuple[str, ...],
-                   atom_of=lambda p, r: f"{p}_{r}") -> Discourse:
+                   atom_of: Callable[[str, str], str] = "{}_{}".format) -> Discourse:
     """Read the text (see the module docstring); raises ``ReadError`` naming the sentence."""
     sentences = [s.strip() for s in SENTENCE_END.split(text) if s and s.strip(" .!?;\n")]
     if not sentences:

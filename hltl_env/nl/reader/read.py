@@ -20,7 +20,7 @@ from lark.exceptions import UnexpectedInput
 from lark.lexer import Lexer
 
 from hltl_env.logic import Formula, equivalent
-from hltl_env.nl.reader.compose import Composer, Part, ReadError, Reading
+from hltl_env.nl.reader.compose import Composer, Node, Part, ReadError, Reading, Step
 from hltl_env.nl.reader.formulas import reading_formula
 from hltl_env.nl.reader.words import Token, Vocabulary, tokenize
 
@@ -53,7 +53,7 @@ def _parser() -> Lark:
     return Lark(grammar, parser="earley", lexer=_Tokens, ambiguity="explicit")
 
 
-def _alternatives(t: Tree | LarkToken, budget: list[int]) -> Iterator[Tree | LarkToken]:
+def _alternatives(t: Node | LarkToken, budget: list[int]) -> Iterator[Node | LarkToken]:
     """The trees without ``_ambig`` nodes that ``t`` stands for (at most ``MAX_READINGS``)."""
     if isinstance(t, LarkToken):
         yield t
@@ -97,16 +97,16 @@ def classify(text: str, vocab: Vocabulary, objects: bool = False) -> list[Token]
 
 
 @functools.lru_cache(maxsize=8192)
-def _parses(kinds: tuple[str, ...]) -> tuple[Tree, ...] | UnexpectedInput:
+def _parses(kinds: tuple[str, ...]) -> tuple[Node, ...] | UnexpectedInput:
     """Every parse of a sequence of word classes. The parse depends on the classes only (the
     words are looked up by position when composing), so commands that differ only in their
     places share one Earley run: a corpus of 3,000 commands parses a few hundred sequences."""
     tokens = [LarkToken(k, k, start_pos=i) for i, k in enumerate(kinds)]
     try:
-        tree = _parser().parse(tokens)  # type: ignore[arg-type]
+        tree = _parser().parse(tokens)  # type: ignore[arg-type,unused-ignore]  # tokens, not text
     except UnexpectedInput as e:
         return e
-    return tuple(_alternatives(tree, [MAX_READINGS * 8]))
+    return tuple(a for a in _alternatives(tree, [MAX_READINGS * 8]) if isinstance(a, Tree))
 
 
 def read_sentence(text: str, vocab: Vocabulary, robots: tuple[str, ...] = ()) -> Reading:
@@ -117,7 +117,7 @@ def read_sentence(text: str, vocab: Vocabulary, robots: tuple[str, ...] = ()) ->
     parses = _parses(tuple(t.kind for t in tokens))
     if isinstance(parses, UnexpectedInput):
         raise _parse_error(text, tokens, parses)
-    readings: dict[tuple, Reading] = {}
+    readings: dict[tuple[object, ...], Reading] = {}
     errors: list[ReadError] = []
     for alt in parses:
         try:
@@ -144,7 +144,7 @@ def read_parts(text: str, vocab: Vocabulary, robots: tuple[str, ...],
         if unknown:
             classify(text, vocab)            # names the unknown words
         raise _parse_error(text, tokens, parses)
-    found: dict[tuple, list[tuple[str, Part]]] = {}
+    found: dict[tuple[object, ...], list[tuple[str, Part]]] = {}
     errors: list[ReadError] = []
     for alt in parses:
         try:
@@ -197,8 +197,8 @@ def read_text(text: str, vocab: Vocabulary, robots: tuple[str, ...] | None = Non
     sentences = [x.strip() for x in SENTENCE_END.split(text) if x and x.strip(" .!?;\n")]
     if not sentences:
         raise ReadError("nothing to translate: the instruction is empty")
-    steps: list = []
-    avoid: list = []
+    steps: list[Step] = []
+    avoid: list[tuple[str, tuple[str, ...]]] = []
     for sentence in sentences:
         r = read_sentence(sentence, vocab, team[:1])
         steps += [s for s in r.steps if not (steps and steps[-1] == s and s.repeat == 1)]
