@@ -50,13 +50,14 @@ from hltl_env.nl.grounding import (
 from hltl_env.nl.reader import ReadError, Reading, read_text
 from hltl_env.nl.reader.discourse import read_discourse
 from hltl_env.nl.reader.formulas import reading_formula
-from hltl_env.nl.reader.read import read_parts
+from hltl_env.nl.reader.read import SENTENCE_END, read_parts
 from hltl_env.nl.reader.words import Vocabulary, names_robots
 from hltl_env.nl.references import resolve_place_references
 from hltl_env.nl.relation_model import ParentRelations, Relation, RelationError, check_relations
 from hltl_env.nl.relations import compile_relations, describe, outline_relations, read_relations
 from hltl_env.nl.splitter import split_text
 from hltl_env.nl.tree import (
+    MAX_TASK_CHARS,
     TASK_LINE,
     OutlineError,
     Task,
@@ -161,6 +162,22 @@ def _discourse(text: str, lex: Lexicon) -> tuple[TaskTree, dict, dict] | None:
                           children=tuple(g.number for g in d.groups))
         relations["1"] = ParentRelations("1", rels, describe(rels))
     return TaskTree(tasks, "1"), relations, leaves
+
+
+MAX_SENTENCES = 200     # sentences of free text read offline (each becomes a task or more)
+
+
+def check_text_size(text: str) -> None:
+    """Refuse, before any reading, free text too long for the offline readers, whose work grows
+    faster than the text (the size limit of an input file does not bound it)."""
+    n = len(SENTENCE_END.findall(text)) + 1
+    if n > MAX_SENTENCES:
+        raise TranslationError(f"the text has about {n} sentences (at most {MAX_SENTENCES} "
+                               "offline); split it into several instructions")
+    longest = max((len(x) for x in SENTENCE_END.split(text) if x), default=0)
+    if longest > MAX_TASK_CHARS:
+        raise TranslationError(f"a sentence has {longest} characters (at most "
+                               f"{MAX_TASK_CHARS}); split it")
 
 
 def infer_agents(text: str, world: Any = None) -> dict[str, str | None]:
@@ -426,6 +443,8 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
                                "or give --model/--base-url, or --replay a cassette")
     lex = lexicon_for(world, agents, propositions)
 
+    if outline is None and llm is None:
+        check_text_size(instruction)
     single = outline is None and llm is None and is_single_robot_command(instruction)
     disc = None
     if single:

@@ -31,6 +31,10 @@ _NOTE_LINE = re.compile(r"^\s*(?:[-*+\u2022]\s*)?(?:\*\*)?(condition|constraint|
 _TASK_REF = re.compile(r"(?:task[ _]?)?(\d+(?:\.\d+)+|\b\d+\b)", re.IGNORECASE)
 
 
+MAX_TASKS = 500          # tasks in one outline
+MAX_TASK_CHARS = 2000    # characters of one task line: the readers' work grows faster than it
+
+
 class OutlineError(TranslationError):
     """An outline that does not describe one well-formed task tree (line numbers are 1-based)."""
 
@@ -197,6 +201,9 @@ def parse_outline(text: str) -> TaskTree:
     notes: list[str] = []
     for lineno, raw in enumerate(text.splitlines(), 1):
         line = raw.replace("\\_", "_").strip()
+        if len(line) > MAX_TASK_CHARS:
+            raise OutlineError(f"the line has {len(line)} characters (at most {MAX_TASK_CHARS}); "
+                               "split the task", line=lineno)
         if not line or line.startswith("```"):
             continue
         if m := _NOTE_LINE.match(line):
@@ -207,6 +214,8 @@ def parse_outline(text: str) -> TaskTree:
             continue                      # commentary around the outline ("This HTN provides ...")
         head, cond = _split_condition(m.group(2))
         rows.append((lineno, m.group(1), head, cond))
+    if len(rows) > MAX_TASKS:
+        raise OutlineError(f"{len(rows)} tasks (at most {MAX_TASKS}); split the instruction")
     if not rows:
         raise OutlineError("no numbered tasks found (expected lines like '1. Load dishwasher', "
                            "'1.1 Load the lower rack (after 1.2 is finished)')")

@@ -156,3 +156,18 @@ def test_the_pipeline_reads_a_one_robot_command_into_one_node() -> None:
     assert list(tr.formulas) == ["t1"]
     assert equivalent(tr.formulas["t1"], "!pet_r1 U (health_r1 & (!pet_r1 U packing_r1))")
     assert infer_agents("Robot_3 waits for Robot_1", world) == {"r1": "dock", "r3": "dock"}
+
+
+def test_inputs_too_long_for_the_offline_readers_are_refused_before_reading() -> None:
+    from hltl_env.nl.pipeline import translate
+    from hltl_env.nl.tree import OutlineError
+    from hltl_env.world import load_map
+
+    world = load_map("supermarket")
+    with pytest.raises(TranslationError, match=r"about 1001 sentences \(at most 200"):
+        translate("Robot_1 goes to the pharmacy. " * 1000, world=world, agents={"r1": "dock"})
+    with pytest.raises(TranslationError, match=r"a sentence has \d+ characters"):
+        translate("go to the pharmacy and then " * 200, world=world, agents={"r1": "dock"})
+    with pytest.raises(OutlineError, match=r"outline line 2: the line has \d+ characters"):
+        translate(outline="1. Do all\n  1.1 Robot_1 goes to the pharmacy " + "and then " * 500,
+                  world=world, agents={"r1": "dock"})
