@@ -53,7 +53,13 @@ from hltl_env.nl.reader.formulas import reading_formula
 from hltl_env.nl.reader.read import SENTENCE_END, read_parts
 from hltl_env.nl.reader.words import Vocabulary, names_robots
 from hltl_env.nl.references import resolve_place_references
-from hltl_env.nl.relation_model import ParentRelations, Relation, RelationError, check_relations
+from hltl_env.nl.relation_model import (
+    KINDS,
+    ParentRelations,
+    Relation,
+    RelationError,
+    check_relations,
+)
 from hltl_env.nl.relations import compile_relations, describe, outline_relations, read_relations
 from hltl_env.nl.splitter import split_text
 from hltl_env.nl.tree import (
@@ -287,7 +293,15 @@ def _read_relations(tree: TaskTree, parent: str, answer: str) -> ParentRelations
         rels.append(Relation(str(r["kind"]), tasks, targets, str(r.get("condition") or "")))
     if not rels and desc:
         # No structured list: read the one-sentence description with the rule-based reader.
-        rels = read_relations(desc, children, lift=lambda n: tree.lift(n, parent) or n)
+        read = Ledger()
+        rels = read_relations(desc, children, lift=lambda n: tree.lift(n, parent) or n,
+                              mark=lambda words: read.mark(parent, words))
+        unread = [w for _, w in read.unread(parent, desc)]
+        if not rels or unread:               # never guess from words nobody read
+            raise RelationError(
+                f"could not read {'the words ' + ', '.join(map(repr, unread)) + ' of ' if unread else ''}"
+                f"the description {desc!r}; give 'relations' as a list of {{kind, tasks, "
+                f"targets}} (kinds: {', '.join(KINDS)})", parent=parent)
     if not rels:
         rels = [Relation("any_order", tuple(children))]
     check_relations(parent, children, rels)

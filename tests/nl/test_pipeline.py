@@ -288,3 +288,19 @@ def test_llm_relations_may_carry_an_atomic_condition():
         {"kind": "never", "tasks": [], "targets": [], "condition": "pet_r1"}]})
     rel = _read_relations(tree, "1", answer).relations[0]
     assert (rel.kind, rel.condition) == ("never", "pet_r1")
+
+
+def test_a_relations_description_with_unread_words_goes_back_not_to_any_order():
+    from hltl_env.nl.client import ScriptedLLM
+
+    llm = ScriptedLLM({
+        ("decompose", "Task_1"): "1. Do all\n  - 1.1. Robot_1 goes to the pharmacy\n"
+                                 "  - 1.2. Robot_1 goes to the checkout\n",
+        ("relations", "Task_1"): json.dumps({"LTL_description": "Task_1.2 is forbidden until "
+                                             "Task_1.1 has been completed twice"}),
+        ("grounding", "Task_1"): json.dumps({"leaves": [
+            {"task_id": "Task_1.1", "formula": "F health_r1"},
+            {"task_id": "Task_1.2", "formula": "F packing_r1"}]})})
+    with pytest.raises(TranslationError, match="could not read the words 'twice'"):
+        translate("Robot_1 goes to the pharmacy twice before the checkout.", world=WORLD,
+                  agents={"r1": "dock"}, llm=llm)
