@@ -171,3 +171,15 @@ def test_inputs_too_long_for_the_offline_readers_are_refused_before_reading() ->
     with pytest.raises(OutlineError, match=r"outline line 2: the line has \d+ characters"):
         translate(outline="1. Do all\n  1.1 Robot_1 goes to the pharmacy " + "and then " * 500,
                   world=world, agents={"r1": "dock"})
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("fly to the second floor", "F floor_2_r1"),
+    ("fly over the lake to the tower", "F(lake_r1 & F tower_r1)"),
+    ("land at the tower after flying through floor 2", "F(floor_2_r1 & F tower_r1)"),
+    ("go up to the second floor while avoiding the lake", "!lake_r1 U floor_2_r1"),
+])
+def test_another_map_brings_its_own_words(text: str, expected: str) -> None:
+    aerial = Vocabulary({"floor_2": ("floor 2", "second floor"), "tower": ("tower",),
+                         "lake": ("lake",)}, ("r1",))
+    reads(text, expected, aerial)

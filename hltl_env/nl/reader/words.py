@@ -29,7 +29,10 @@ WORD_CLASSES: dict[str, tuple[str, ...]] = {
            "progress", "run", "runs", "come", "comes", "make your way",
            "make its way", "makes its way", "keep going", "keep moving", "return", "returns", "returning", "come back", "go back", "goes back",
            "head back", "move on", "carry on", "drive on", "exit", "exits", "exiting", "leave",
-           "leaves", "leaving", "go in", "come in", "get in"),
+           "leaves", "leaving", "go in", "come in", "get in", "fly", "flies", "flying", "flew",
+           "hover", "hovers", "hovering", "ride", "rides", "riding", "roll", "rolls", "climb",
+           "climbs", "descend", "descends", "ascend", "ascends", "go up", "go down",
+           "move up", "move down"),
     # motion whose object is the goal: "enter X", "reach X"
     "ENTER": ("enter", "enters", "entering", "reach", "reaches", "reaching", "visit", "visits",
               "visiting", "collect", "collects", "collecting", "pick up", "picks up",
@@ -42,7 +45,8 @@ WORD_CLASSES: dict[str, tuple[str, ...]] = {
               "end up in", "end in", "ends at", "ends in", "end", "ends up in", "ends up at",
               "ending up in", "ending up at", "end up inside", "arrive at", "arrive in",
               "arrives at", "arrives in", "arriving at", "get into", "stop at", "stop in",
-              "go into", "land in", "finish at", "finish in"),
+              "go into", "land in", "finish at", "finish in", "land at", "land on", "lands at",
+              "lands on", "lands in", "touch down at", "touch down in"),
     # motion whose object is a waypoint: "cross X", "take X to Y"
     "PASS": ("pass", "passes", "passing", "cross", "crosses", "crossing", "use", "uses",
              "using", "take", "takes", "taking", "took", "stepping on", "step on", "traverse",
