@@ -13,10 +13,11 @@ are planned. The fast planner makes first plans for the 4 best-estimated binding
 from __future__ import annotations
 
 import itertools
-import time
 from collections.abc import Callable
 
 from hltl_env.errors import PlanError
+from hltl_env.planning.effort import Effort
+from hltl_env.planning.model import Budget
 from hltl_env.spec import Spec
 
 MAX_FULL = 64
@@ -81,25 +82,30 @@ def solve_roles(spec: Spec, world, starts: dict[str, int], solver: Callable, *, 
         options = sorted(options, key=lambda b: _estimate(spec, world, starts, b))[:MAX_RANKED]
     best = None
     errors = []
+    effort = kw.pop("effort", None) or Effort(deadline)
     for n, b in enumerate(options):
         bound = spec.bind(b)
-        now = time.perf_counter()
-        # an anytime solver gives a first plan per binding; the improvement time then goes to
-        # the best binding. Others share the deadline.
-        share = now if two_phase else now + max(0.05, (deadline - now) / (len(options) - n))
+        # an anytime solver gives a first plan per binding; the improvement then goes to the
+        # best binding. Every search is bounded by work; the deadline is an outer stop only.
+        first = {**kw, "pilot": False} if two_phase else kw
+        if effort.over(f"after {n} of {len(options)} role allocations"):
+            break
         try:
-            paths = solver(bound, world, starts, deadline=share, **kw)
+            paths = solver(bound, world, starts, deadline=deadline, effort=effort, **first)
         except PlanError as e:
             errors.append(e)
             continue
         T = _cost(paths, kw.get("objective", "makespan"))
         if best is None or best[0] > T:
             best = (T, b, bound, paths)
+    if best is None and not errors:
+        raise Budget("no plan found within the budget (before a first role allocation was "
+                     "planned)", node=spec.root)
     if best is None:
         e = errors[0]
         raise PlanError(f"no allocation of robots to roles works: {e}", node=e.node)
-    if two_phase and time.perf_counter() < deadline:
-        paths = solver(best[2], world, starts, deadline=deadline, **kw)
+    if two_phase and kw.get("pilot", True) and not effort.over("before improving the best role allocation's plan"):
+        paths = solver(best[2], world, starts, deadline=deadline, effort=effort, **kw)
         if _cost(paths, kw.get("objective", "makespan")) <= best[0]:
             best = (best[0], best[1], best[2], paths)
     return best[1], best[2], best[3]

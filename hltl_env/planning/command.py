@@ -42,7 +42,9 @@ def add_plan_command(subparsers: argparse._SubParsersAction) -> argparse.Argumen
                         "what H-LTL v1 minimises); the other breaks ties")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the random start cells")
     p.add_argument("--budget", type=BUDGET, default=30.0,
-                   help="seconds the planning may take (default 30)")
+                   help="seconds the planning may take (default 30): an outer stop only, the "
+                        "searches are bounded by work, so the plan is the same on any machine "
+                        "unless the output says the budget stopped it")
     add_semantics(p, "to plan under (the plan is verified by a monitor with the same)")
     p.add_argument("--json", dest="json_out", default=None, metavar="OUT",
                    help="write the plan as JSON to OUT")
@@ -85,6 +87,9 @@ def print_plan(p: Plan, console: Console) -> None:
         row = [a] + ([roles.get(a, "-")] if p.binding else []) + [str(moves), line]
         t.add_row(*row)
     console.print(t)
+    if p.stopped:
+        console.print(f"[yellow]note:[/yellow] {p.stopped}; the plan may differ on a faster or "
+                      "less loaded machine (a larger --budget lets every search finish)")
     d = Table(title="node completion (step)")
     d.add_column("node")
     d.add_column("level", justify="right")

@@ -31,6 +31,7 @@ import numpy as np
 from hltl_env.errors import PlanError
 from hltl_env.planning.abstraction import AgentGraph, agent_graph
 from hltl_env.planning.decompose import agent_of_atom, join, split
+from hltl_env.planning.effort import Effort
 from hltl_env.planning.mapf import repair_with_waits
 from hltl_env.planning.model import DONE, FAILED, INF, Budget, Model, State
 from hltl_env.planning.polishing import polish
@@ -186,13 +187,18 @@ def _left_closed(table: list[list[int]], accepting: list[bool]) -> bool:
 
 def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
           max_expansions: int = 400_000, time_limit: float = 60.0,
-          upper_bound: int | None = None,
-          objective: str = "makespan") -> tuple[int, list[list[int]]]:
+          upper_bound: int | None = None, objective: str = "makespan",
+          effort: Effort | None = None) -> tuple[int, list[list[int]]]:
     """Joint paths optimal for ``objective`` on the abstraction (one list of nodes per agent,
     equal lengths): ``"makespan"`` (steps) or ``"travel"`` (every robot's moves; waiting is
-    free). ``upper_bound`` bounds that cost. The clock is read inside expansions too (a joint
-    move of many robots is a large product), so ``time_limit`` holds within a few percent."""
+    free). ``upper_bound`` bounds that cost. The search is bounded by ``max_expansions``
+    (work: the result does not depend on the machine); ``time_limit`` in seconds (or
+    ``effort``'s deadline, which records the cut) is an outer stop only. The clock is read
+    inside expansions too (a joint move of many robots is a large product), so it holds
+    within a few percent."""
     t0 = time.perf_counter()
+    if effort is not None:
+        time_limit = effort.deadline - t0
     travel = objective == "travel"
     A = len(model.agents)
     active = [i for i in range(A) if any(model.agent_bits[i])]
@@ -209,7 +215,12 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
     if model.failed(s0):
         raise PlanError(f"no plan: node {model.pending_path(s0)} fails at the start positions",
                         node=model.pending_path(s0))
-    h = _Relaxed(model, graphs, moves=travel, until=t0 + time_limit)
+    try:
+        h = _Relaxed(model, graphs, moves=travel, until=t0 + time_limit)
+    except Budget:
+        if effort is not None:
+            effort.stop("while building the exact search's heuristic")
+        raise
     rho0 = tuple((starts[i], 0) for i in active)
     idx = {i: n for n, i in enumerate(active)}
 
@@ -231,8 +242,15 @@ def solve(model: Model, starts: Sequence[int], *, restrict: bool | None = None,
                         "(a region it needs is unreachable)", node=node)
     def out_of_budget(expansions: int, s: State) -> Budget:
         node = model.pending_path(s)
-        return Budget(f"no plan found within the budget ({expansions - 1} expansions, "
-                      f"{time.perf_counter() - t0:.1f} s; node {node} was pending)", node=node)
+        if expansions > max_expansions:  # work: the same on every machine
+            return Budget(f"no plan found within the budget ({max_expansions} expansions; "
+                          f"node {node} was pending)", node=node)
+        where = f"in the exact search after {expansions - 1:,} of at most {max_expansions:,} " \
+                "expansions"
+        if effort is not None:
+            effort.stop(where)
+        return Budget(f"no plan found within the budget ({time_limit:.3g} s, {where}; node "
+                      f"{node} was pending)", node=node)
 
     best = {start: 0}
     came: dict = {start: None}
@@ -355,21 +373,23 @@ def _materialise(model: Model, graphs, active, starts, chain) -> tuple[int, list
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int,
                restrict: bool | None = None, upper_bound: int | None = None,
-               semantics: str = "activation",
-               objective: str = "makespan") -> dict[str, list[int]]:
+               semantics: str = "activation", objective: str = "makespan",
+               effort: Effort | None = None) -> dict[str, list[int]]:
     """Exact plan for a bound spec: independent root parts are solved separately, then joined;
     with capacities the joined paths are made collision-free keeping every robot's labels
     (``mapf.repair_with_waits``: the letters, with some repeated where everybody waits while
     one robot gets past another; without the waits the abstraction's optimum often has no
-    collision-free version), then the travel polish."""
+    collision-free version), then the travel polish. ``deadline`` (or ``effort``'s): an outer
+    stop only; the searches are bounded by ``max_expansions``."""
+    effort = effort or Effort(deadline)
+    deadline = effort.deadline
     parts = split(spec, world, agent_of_atom(spec))
     results = []
     for part in parts:
         model = Model(part, world, semantics)
         st = [starts[a] for a in part.agent_ids]
-        left = max(0.05, deadline - time.perf_counter())
         _, paths = solve(model, st, restrict=restrict, max_expansions=max_expansions,
-                         time_limit=left, upper_bound=upper_bound, objective=objective)
+                         effort=effort, upper_bound=upper_bound, objective=objective)
         results.append(dict(zip(part.agent_ids, paths, strict=True)))
     joined = join(results, spec.agent_ids, starts)
     if world.capacity.any():
@@ -379,7 +399,8 @@ def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expa
                                   world, deadline,
                                   lambda ps: plan_score(whole, ps, objective) is not None)
         if fixed is None:
+            effort.over("in the collision repair of the exact plan")
             raise Budget("the exact plan has collisions and no collision-free version with the "
                          "same labels (waits allowed) was found within the budget", node=spec.root)
         joined = dict(zip(agents, fixed, strict=True))
-    return polish(spec, world, joined, semantics, objective, deadline)
+    return polish(spec, world, joined, semantics, objective, deadline, effort=effort)

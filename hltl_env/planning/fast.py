@@ -19,10 +19,12 @@
    state first; robots whose move would make a node regress or fail hold still (they wait
    outside a region, or keep waiting inside it) -- this is how "r1 stays until r3 arrives" and
    "finish B only after A" come out.
-5. *Improve*: a pilot search re-runs the dispatch with one decision changed to another option
-   while the time budget lasts, keeping the shortest plan; a part that moves one robot only
-   is a small search problem, so the exact search, bounded by the dispatch makespan and the
-   budget, gets a try at it too (the dispatch plan stands if it runs out of time).
+5. *Improve*: a pilot search re-runs the dispatch with one decision changed to another option,
+   keeping the shortest plan, for at most ``MAX_ROLLOUTS`` rollouts; a part that moves one robot
+   only is a small search problem, so the exact search, bounded by the dispatch makespan and
+   ``POLISH_EXPANSIONS``, gets a try at it too (the dispatch plan stands if it finds nothing).
+   Both are bounded by work, not time, so plans do not depend on the machine's speed or load;
+   the budget is only an outer stop, and ``Effort`` records what it cut (``effort``).
 The result is replayed through the monitor by ``plan()`` like every plan.
 """
 
@@ -36,6 +38,7 @@ import numpy as np
 from hltl_env.errors import PlanError
 from hltl_env.planning import exact
 from hltl_env.planning.decompose import agent_of_atom, join, split
+from hltl_env.planning.effort import Effort
 from hltl_env.planning.mapf import pibt_step, repair, repair_with_waits
 from hltl_env.planning.model import DONE, FAILED, INACTIVE, INF, Budget, Model, State
 from hltl_env.planning.polishing import polish
@@ -43,13 +46,14 @@ from hltl_env.planning.scoring import cost, plan_score
 from hltl_env.world.occupancy import plan_conflicts
 
 _OFF = 1 << 20
-POLISH_EXPANSIONS = 25_000  # fixed, so plans do not depend on the machine's speed
+POLISH_EXPANSIONS = 25_000  # work bounds, not time: plans do not depend on the machine's speed
+MAX_ROLLOUTS = 40
 
 
 class _Dispatch:
-    def __init__(self, model: Model, starts: list[int], hard: float = float("inf")):
+    def __init__(self, model: Model, starts: list[int], effort: Effort | None = None):
         self.m = m = model
-        self.hard = hard  # the budget's end: checked every step of a rollout
+        self.effort = effort or Effort()  # the budget's end: checked every step of a rollout
         self.world = w = model.world
         self.starts = starts
         A = len(m.agents)
@@ -350,7 +354,7 @@ class _Dispatch:
         for t in range(1, horizon + 1):
             if s[m.root] == DONE:
                 return t - 1, paths
-            if time.perf_counter() > self.hard:
+            if time.perf_counter() > self.effort.deadline:  # the caller records the cut
                 raise Budget(f"no plan found within the budget (the dispatch was at step {t}, "
                              f"node {m.pending_path(s)} pending)", node=m.pending_path(s))
             changed = s != s_prev
@@ -408,10 +412,13 @@ class _Dispatch:
                         node=node)
 
 
-def solve_model(model: Model, starts: list[int], *, deadline: float, width: int = 8,
-                max_rollouts: int = 40, objective: str = "makespan",
-                hard: float = float("inf")) -> tuple[int, list[list[int]]]:
-    d = _Dispatch(model, starts, hard)
+def solve_model(model: Model, starts: list[int], *, effort: Effort | None = None,
+                width: int = 8, max_rollouts: int = MAX_ROLLOUTS,
+                objective: str = "makespan") -> tuple[int, list[list[int]]]:
+    """The dispatch plan of ``model``, improved by at most ``max_rollouts`` pilot rollouts
+    (0: the first plan); ``effort``: the budget (an outer stop) and the work count."""
+    effort = effort or Effort()
+    d = _Dispatch(model, starts, effort)
     w = model.world
     horizon = int(4 * (w.dist.max() + 1) * max(4, len(d.atom_nodes))) + 10
     record: list = []
@@ -419,18 +426,24 @@ def solve_model(model: Model, starts: list[int], *, deadline: float, width: int 
     best = cost(T, paths, objective)
     forced: dict[int, int] = {}
     # pilot: change one decision (to each of its other options), keep the first improvement,
-    # start over; stop when a full pass finds nothing, after ``max_rollouts`` rollouts (so the
-    # result does not depend on the machine's speed) or at the deadline (a safety cap)
+    # start over; stop when a full pass finds nothing or after ``max_rollouts`` rollouts (work,
+    # so that the result does not depend on the machine's speed); the budget is a safety cap
     improved = True
     rollouts = 0
-    while improved and time.perf_counter() < deadline and rollouts < max_rollouts:
+
+    def cut() -> str:
+        return f"in the pilot search after {rollouts} of at most {max_rollouts} rollouts"
+
+    while improved and rollouts < max_rollouts and effort.cut is None:
         improved = False
         for dec, n in record:
             for alt in range(min(n, width)):
-                if alt == forced.get(dec, 0) or time.perf_counter() >= deadline \
-                        or rollouts >= max_rollouts:
+                if alt == forced.get(dec, 0) or rollouts >= max_rollouts:
                     continue
+                if effort.over(cut):
+                    break
                 rollouts += 1
+                effort.count("rollouts")
                 trial = {k: v for k, v in forced.items() if k < dec}
                 trial[dec] = alt
                 rec2: list = []
@@ -438,6 +451,7 @@ def solve_model(model: Model, starts: list[int], *, deadline: float, width: int 
                     T2, p2 = d.rollout(trial, T - 1 if objective == "makespan" else horizon,
                                        rec2)
                 except Budget:
+                    effort.stop(cut)
                     break
                 except PlanError:
                     continue
@@ -446,65 +460,71 @@ def solve_model(model: Model, starts: list[int], *, deadline: float, width: int 
                     continue
                 T, paths, forced, record, improved, best = T2, p2, trial, rec2, True, c2
                 break
-            if improved:
+            if improved or effort.cut is not None:
                 break
     return T, paths
 
 
 def solve_spec(spec, world, starts: dict[str, int], *, deadline: float, max_expansions: int = 0,
                restrict: bool | None = None, pilot: bool = True, semantics: str = "activation",
-               objective: str = "makespan", hard: float | None = None) -> dict[str, list[int]]:
+               objective: str = "makespan", effort: Effort | None = None) -> dict[str, list[int]]:
     """Fast plan for a bound spec. Independent root parts are planned separately; with
     capacities their joined paths are made collision-free by ``mapf.repair`` (when that fails,
     the cheaper once polished of two: the joined paths with waits, ``mapf.repair_with_waits``,
-    and the spec planned whole). Then the travel polish (``polish``)."""
+    and the spec planned whole). Then the travel polish (``polish``). ``pilot``: False gives
+    the first plan only (no pilot search, exact search on one-robot parts or polish).
+    ``deadline``: the budget's end, an outer stop only (``effort`` records what it cut)."""
+    effort = effort or Effort(deadline)
+    deadline = effort.deadline
+
+    def polished(ps: dict[str, list[int]]) -> dict[str, list[int]]:
+        return polish(spec, world, ps, semantics, objective, deadline, effort=effort) \
+            if pilot else ps
+
     parts = split(spec, world, agent_of_atom(spec))
-    hard = deadline if hard is None else hard
-    paths = _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard)
+    paths = _solve_parts(parts, spec, world, starts, effort, pilot, semantics, objective)
     if len(parts) == 1 or not world.capacity.any():
-        return polish(spec, world, paths, semantics, objective, deadline)
+        return polished(paths)
     model = Model(spec, world, semantics)
     agents = spec.agent_ids
     bits = np.asarray(model.agent_bits)
     joined = [paths[a] for a in agents]
     fixed = repair(joined, bits, world, deadline + 0.5)
     if fixed is not None:
-        return polish(spec, world, dict(zip(agents, fixed, strict=True)), semantics, objective,
-                      deadline)
+        return polished(dict(zip(agents, fixed, strict=True)))
+    effort.over("in the collision repair of the parts' joined plan")
     # no repair with the same timing: the joined plan with waits, or the spec planned whole,
     # whichever is cheaper once polished
     tries = []
     waited = repair_with_waits(joined, bits, world, deadline + 0.5,
                                lambda ps: plan_score(model, ps, objective) is not None)
     if waited is not None:
-        tries.append(polish(spec, world, dict(zip(agents, waited, strict=True)), semantics,
-                            objective, deadline))
+        tries.append(polished(dict(zip(agents, waited, strict=True))))
+    else:
+        effort.over("in the collision repair (with waits) of the parts' joined plan")
     try:
-        whole = _solve_parts([spec], spec, world, starts, deadline, pilot, semantics,
-                             objective, hard)
+        whole = _solve_parts([spec], spec, world, starts, effort, pilot, semantics, objective)
     except PlanError:
         if not tries:
             raise
     else:
-        tries.append(polish(spec, world, whole, semantics, objective, deadline))
+        tries.append(polished(whole))
     big = (INF, INF)
     return min(tries, key=lambda ps: plan_score(model, [ps[a] for a in agents], objective)
                or big)
 
 
-def _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objective, hard):
+def _solve_parts(parts, spec, world, starts, effort: Effort, pilot, semantics, objective):
     results = []
-    for n, part in enumerate(parts):
+    for part in parts:
         model = Model(part, world, semantics)
         st = [starts[a] for a in part.agent_ids]
-        now = time.perf_counter()
-        share = now + (deadline - now) / (len(parts) - n) if pilot else now
         single = sum(1 for b in model.agent_bits if any(b)) == 1
         # one robot: its first plan, then the bounded exact search; several: pilot rounds
-        T, paths = solve_model(model, st, deadline=now if single else share,
-                               objective=objective, hard=max(hard, deadline))
+        T, paths = solve_model(model, st, effort=effort, objective=objective,
+                               max_rollouts=MAX_ROLLOUTS if pilot and not single else 0)
         if single and pilot:
-            paths = _polish_single(model, st, T, paths, share, objective, len(parts) > 1)
+            paths = _polish_single(model, st, T, paths, effort, objective, len(parts) > 1)
         # robots a part does not involve may have been pushed aside in it: their paths come
         # from their own part (``join``), and collisions between parts from ``mapf.repair``
         results.append({a: p for a, p, b in zip(part.agent_ids, paths, model.agent_bits,
@@ -512,18 +532,18 @@ def _solve_parts(parts, spec, world, starts, deadline, pilot, semantics, objecti
     return join(results, spec.agent_ids, starts)
 
 
-def _polish_single(model: Model, starts: list[int], T: int, paths, deadline: float,
+def _polish_single(model: Model, starts: list[int], T: int, paths, effort: Effort,
                    objective: str = "makespan", alone: bool = False):
     """A one-robot part is a small search problem: try to beat the dispatch plan exactly for
-    ``objective``, bounded by its cost and by the deadline (the dispatch plan stands if time
-    runs out). ``alone``: only the moving robot's path is kept (a part of a split spec; the
-    joined plan is repaired), so the robots standing still cannot be in its way."""
-    left = deadline - time.perf_counter()
-    if left <= 0.02:
+    ``objective``, bounded by its cost and by ``POLISH_EXPANSIONS`` (the dispatch plan stands
+    if the search finds nothing better; the budget is an outer stop). ``alone``: only the
+    moving robot's path is kept (a part of a split spec; the joined plan is repaired), so the
+    robots standing still cannot be in its way."""
+    if effort.over("before the exact search of a one-robot part"):
         return paths
     best = cost(T, paths, objective)
     try:
-        T2, p2 = exact.solve(model, starts, upper_bound=best[0] - 1, time_limit=left,
+        T2, p2 = exact.solve(model, starts, upper_bound=best[0] - 1, effort=effort,
                              max_expansions=POLISH_EXPANSIONS, objective=objective)
     except PlanError:
         return paths

@@ -42,6 +42,12 @@ class Plan:
     runtime_s: float = 0.0
     world: WorldMap | None = field(default=None, repr=False)
     semantics: str = "activation"
+    stopped: str | None = None
+    """None when every search ran to its work bound (the plan is the same on any machine);
+    else what the wall-clock budget cut, "stopped by the 30 s budget in the pilot search after
+    12 of at most 40 rollouts" (the plan may differ on a faster or less loaded machine)."""
+    work: dict[str, int] = field(default_factory=dict)
+    """The work the searches did (rollouts, polish rounds, ...): the same on every machine."""
 
     def positions(self, t: int) -> list[int]:
         """Node of every agent (``spec.agent_ids`` order) at step ``t`` (clamped to the end)."""
@@ -62,7 +68,8 @@ class Plan:
         return out
 
     def to_json(self) -> dict[str, Any]:
-        """Plain data (node names as well as indices) for ``--json``."""
+        """Plain data (node names as well as indices) for ``--json``: the same bytes on every
+        machine for the same inputs unless ``stopped`` (so no run time in it)."""
         names = self.world.node_names if self.world is not None else None
         return {
             "spec": self.spec.name,
@@ -71,7 +78,8 @@ class Plan:
             "semantics": self.semantics,
             "makespan": self.makespan,
             "total_travel": self.total_travel,
-            "runtime_s": round(self.runtime_s, 6),
+            "stopped": self.stopped,
+            "work": dict(sorted(self.work.items())),
             "binding": self.binding,
             "done_step": dict(sorted(self.done_step.items(), key=lambda kv: (kv[1], kv[0]))),
             "paths": {a: list(map(int, p)) for a, p in self.paths.items()},
@@ -144,7 +152,7 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
 
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
-         budget: float = 30.0, improve: float = 2.0, max_expansions: int = 400_000,
+         budget: float = 30.0, improve: bool = True, max_expansions: int = 400_000,
          restrict: bool | None = None, semantics: str = "activation",
          objective: str = "makespan") -> Plan:
     """Plan ``spec`` on ``world``; raise ``PlanError`` naming the node when there is no plan.
@@ -154,19 +162,23 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     regions map, starting from the fast plan as its incumbent). ``objective``: ``"makespan"``
     (steps until the root is done) or ``"travel"`` (every robot's moves, what H-LTL v1
     minimises); the other is the tie-break. ``starts``: agent -> node (index or name); the rest
-    start on seeded random distinct cells of their start region. ``budget``: wall-clock seconds
-    for the whole call, checked inside the searches (anytime: out of time, the exact planner
+    start on seeded random distinct cells of their start region. Every search is bounded by
+    work (rollouts, expansions, rounds; ``max_expansions`` for the exact search), so the same
+    inputs give the same plan on any machine at any load. ``budget``: wall-clock seconds for
+    the whole call, an outer stop only, checked inside the searches: when it cuts one,
+    ``Plan.stopped`` says which and how far it got (anytime: out of time, the exact planner
     returns the fast plan, ``Plan.planner`` says so; without any plan the error says "within
-    the budget", never that the spec is unsatisfiable); ``improve``: cap in seconds on the
-    fast planner's improvement rounds (otherwise bounded by counts, so plans do not depend on
-    machine speed). On maps with node capacities every plan is collision-free (docs/envs.md;
-    the replay also runs the env's move rule). Specs with ``roles`` are bound to
+    the budget", never that the spec is unsatisfiable). ``improve``: False gives the fast
+    planner's first plan (no pilot search, exact search on one-robot parts or travel polish).
+    On maps with node capacities every plan is collision-free (docs/envs.md; the replay also
+    runs the env's move rule). Specs with ``roles`` are bound to
     robots (``Plan.binding``, ``Plan.spec`` is the bound spec). ``semantics``:
     ``"activation"`` (default) or ``"event"``; both planners plan under it and the monitor
     replay checks it.
     """
     from hltl_env.planning import allocate, exact, fast
     from hltl_env.planning.diagnose import diagnose_static
+    from hltl_env.planning.effort import Effort
     from hltl_env.spec.monitor import check_semantics
 
     t0 = time.perf_counter()
@@ -195,11 +207,12 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     # the searches stop a little early: the final replay through the monitor and the move
     # rule (below) is part of the budget too
     hard = t0 + budget * (1 - VERIFY_SHARE)
+    effort = Effort(hard, budget)
     used = planner
 
     def run(solve, until: float, **extra):
         kw = dict(max_expansions=max_expansions, restrict=restrict, semantics=semantics,
-                  objective=objective, **extra)
+                  objective=objective, effort=effort, **extra)
         if spec.roles:
             return allocate.solve_roles(spec, world, start_nodes, solve, deadline=until, **kw)
         return None, spec, solve(spec, world, start_nodes, deadline=until, **kw)
@@ -212,7 +225,7 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
 
     # the fast plan first: the answer of "fast", the incumbent (and the anytime answer) of
     # "exact"
-    result = attempt(fast.solve_spec, min(t0 + improve, hard), hard=hard)
+    result = attempt(fast.solve_spec, hard, pilot=bool(improve))
     if planner == "exact":
         inc = result
         extra = {}
@@ -237,7 +250,7 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
         if isinstance(result, exact.Budget) or time.perf_counter() >= hard:
             raise PlanError(f"no plan found within the budget of {budget:g} s "
                             f"({_short(result)})", node=result.node) from None
-        raise _diagnose(spec, world, start_nodes, result, hard, semantics) from None
+        raise _diagnose(spec, world, start_nodes, result, effort, semantics) from None
     binding, bound, paths = result
     m = verify(bound, world, paths, semantics)
     if not m.success:
@@ -255,7 +268,8 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
                         node=bound.root)
     return Plan(paths=paths, makespan=T, total_travel=travel, done_step=dict(m.done_step),
                 binding=binding, spec=bound, planner=used,
-                runtime_s=time.perf_counter() - t0, world=world, semantics=semantics)
+                runtime_s=time.perf_counter() - t0, world=world, semantics=semantics,
+                stopped=effort.stopped, work=dict(effort.work))
 
 
 def _cost(paths: Mapping[str, list[int]], objective: str) -> tuple[int, int]:
@@ -267,12 +281,13 @@ def _short(e: PlanError) -> str:
 
 
 def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanError,
-              deadline: float, semantics: str = "activation") -> PlanError:
+              effort, semantics: str = "activation") -> PlanError:
     """Name the deepest node whose own subtree has no plan (the node that cannot be met).
 
     Each subtree, deepest first, is planned alone by the exact search within what is left of
-    the budget; the first one without a plan is the culprit. If every proper subtree has a plan
-    the root is named (its children cannot be combined as it asks).
+    the budget (each search bounded by expansions, the budget an outer stop); the first one
+    without a plan is the culprit. If every proper subtree has a plan the root is named (its
+    children cannot be combined as it asks).
     """
     from dataclasses import replace
 
@@ -284,7 +299,7 @@ def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanEr
     for n in spec.bottom_up:
         if n == spec.root:
             break
-        if time.perf_counter() > deadline:
+        if effort.over("in the diagnosis"):
             return error
         keep, todo = set(), [n]
         while todo:
@@ -295,7 +310,7 @@ def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanEr
                                                     if k in keep}, source=None, lines={}),
                        world)
         try:
-            exact.solve_spec(sub, world, starts, deadline=min(deadline, time.perf_counter() + 2),
+            exact.solve_spec(sub, world, starts, deadline=effort.deadline, effort=effort,
                              max_expansions=50_000, semantics=semantics)
         except exact.Budget:
             continue

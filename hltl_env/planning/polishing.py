@@ -3,10 +3,9 @@ a worse cost (``polish``)."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
+from hltl_env.planning.effort import Effort
 from hltl_env.planning.mapf import repair, reroute
 from hltl_env.planning.model import Model
 from hltl_env.planning.scoring import plan_score
@@ -14,7 +13,8 @@ from hltl_env.planning.shorten import shortest_same_labels, trim
 
 
 def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: str,
-           deadline: float, rounds: int = 3) -> dict[str, list[int]]:
+           deadline: float, rounds: int = 3, effort: Effort | None = None
+           ) -> dict[str, list[int]]:
     """Fewer moves, never a worse cost, in rounds until one finds nothing (at most
     ``rounds``): each robot takes the fewest-moves path with the same labels
     (``shorten.shortest_same_labels``; it may arrive earlier); each robot, around the others,
@@ -24,7 +24,8 @@ def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: 
     later, e.g. to the cell that leaves the other robot's way out free); then robots stop as
     early as the plan allows (``shorten.trim``). Every candidate is replayed through the model
     and checked for conflicts before it is kept; one that meets other robots is kept if
-    ``mapf.repair`` re-routes everybody around it with the same labels."""
+    ``mapf.repair`` re-routes everybody around it with the same labels. ``deadline`` (or
+    ``effort``'s) is an outer stop only; ``effort`` records a cut."""
     model = Model(spec, world, semantics)
     agents = list(spec.agent_ids)
     bits = np.asarray(model.agent_bits)
@@ -39,16 +40,25 @@ def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: 
         if not cap.any() or plan_score(model, ps, objective, False, memo) is None:
             return None  # only collisions are fixed here
         H = max(len(p) for p in ps)
-        return repair([list(p) + [p[-1]] * (H - len(p)) for p in ps], bits, world, deadline)
+        out = repair([list(p) + [p[-1]] * (H - len(p)) for p in ps], bits, world, deadline)
+        if out is None:
+            in_time()  # None: no repair, or the budget ran out
+        return out
+
+    effort = effort or Effort(deadline)
+    deadline = effort.deadline
+    done = 0  # rounds finished, for the budget's message
 
     def in_time() -> bool:
-        return time.perf_counter() < deadline
+        return not effort.over(lambda: f"in the travel polish after {done} of at most "
+                                       f"{rounds} rounds")
 
     ps = [list(paths[a]) for a in agents]
     best = score(ps)
     if best is None:
         return paths
     for _ in range(rounds):
+        effort.count("polish rounds")
         start = best
         H = max(len(p) for p in ps)
         ps = [list(p) + [p[-1]] * (H - len(p)) for p in ps]
@@ -75,6 +85,7 @@ def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: 
             for through in (True, False):
                 p = reroute(ps, i, bits, world, deadline, through)
                 if p is None:
+                    in_time()  # None: no such path, or the budget ran out
                     continue
                 if (sc := score(ps[:i] + [p] + ps[i + 1:])) is not None and sc < best:
                     ps[i], best = p, sc
@@ -94,12 +105,15 @@ def polish(spec, world, paths: dict[str, list[int]], semantics: str, objective: 
                     p = reroute(trial, k, bits, world, deadline, True)
                     if p is not None:
                         trial[k] = p
+                    else:
+                        in_time()
                 sc = score(trial)
                 if sc is not None and sc < best:
                     ps, best = trial, sc
         if len(agents) > 1:
             ps = trim(ps, bits, score, in_time, fix)
             best = score(ps)
+        done += 1
         if best >= start or not in_time():
             break
     H = max(len(p) for p in ps)

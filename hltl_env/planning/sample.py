@@ -405,7 +405,7 @@ class SpecSampler(SpecSource):
         if world is not self.world:
             spec = load_spec(spec.to_dict() | {"map": REGIONS_TWIN[self.map]}, world)
         try:
-            plan(spec, world, planner="fast", seed=0, budget=self.budget, improve=0.0,
+            plan(spec, world, planner="fast", seed=0, budget=self.budget, improve=False,
                  max_expansions=self.max_expansions)
         except PlanError:
             return False

@@ -203,7 +203,7 @@ def test_unreachable_region_is_named_as_unreachable():
 def test_out_of_budget_says_so_and_not_unsatisfiable(grid):
     d = generate(30, 90, seed=0)
     try:
-        plan(d, grid, "exact", seed=0, budget=0.5, improve=0.1)
+        plan(d, grid, "exact", seed=0, budget=0.5)
     except PlanError as e:
         assert "within the budget" in str(e)
         assert "cannot be satisfied" not in str(e)

@@ -101,7 +101,7 @@ def test_grid_samples_are_planned_on_the_grid(grid):
     for _ in range(8):
         spec = s.sample(rng)
         assert spec.map == "supermarket"
-        p = plan(spec, grid, planner="fast", seed=0, improve=0.0)
+        p = plan(spec, grid, planner="fast", seed=0, improve=False)
         assert p.done_step[spec.root] == p.makespan
 
 
@@ -311,7 +311,7 @@ def test_redraws_are_counted_and_infeasible_specs_never_returned(regions):
     assert s.redraw_reasons["planner"] >= 1
     assert s.redraws == sum(s.redraw_reasons.values()) == s.draws - len(got)
     for spec in got:  # what is returned does have a plan
-        p = plan(spec, regions, planner="fast", seed=0, improve=0.0)
+        p = plan(spec, regions, planner="fast", seed=0, improve=False)
         assert p.done_step[spec.root] == p.makespan
 
 
