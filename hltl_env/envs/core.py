@@ -42,6 +42,8 @@ from hltl_env.world.occupancy import resolve_moves
 
 ACTION_MODES = ("neighbor", "region", "option")
 DEFAULT_MAX_STEPS = 500
+COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south",
+           "south-east")  # by angle from +x, in eighths of a turn (+y is north)
 MAX_STEPS_LIMIT = 10**9  # max_steps above this is refused (the vector env counts in int64)
 RESET_OPTIONS = ("start",)  # the keys reset(options=...) reads (the vector env adds reset_mask)
 RESET_OPTIONS_SPEC = ("start", "spec")  # with a spec source: "spec" runs that spec next
@@ -330,6 +332,28 @@ class MarketCore:
                     f"agent {self.agent_ids[i]}: action {a} is not in Discrete({n}) "
                     f"({self.describe_actions()})")
         return out
+
+    def action_names(self, node: int) -> list[str]:
+        """The names of a robot's actions standing on ``node``: "stay", then, in neighbour mode,
+        the compass direction of each neighbour slot from the node coordinates (+y is north;
+        "-" for an empty slot; "east to n5" when two slots share a direction), in region and
+        option mode the region names."""
+        if self.action_mode != "neighbor":
+            return ["stay", *self.world.region_names]
+        w = self.world
+        x, y = w.positions[node]
+        names = []
+        for k in range(self.num_actions - 1):
+            v = int(w.neighbors[node, k]) if k < w.neighbors.shape[1] else -1
+            if v < 0:
+                names.append("-")
+                continue
+            vx, vy = w.positions[v]
+            names.append(COMPASS[round(math.atan2(vy - y, vx - x) / (math.pi / 4)) % 8])
+        for k, n in enumerate(names):
+            if n != "-" and names.count(n) > 1:
+                names[k] = f"{n} to {w.node_names[int(w.neighbors[node, k])]}"
+        return ["stay", *names]
 
     def describe_actions(self) -> str:
         if self.action_mode == "neighbor":

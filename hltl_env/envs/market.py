@@ -68,7 +68,7 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
         if not isinstance(core, MarketCore):
             raise HLTLError(f"core must be a MarketCore (or None), got {type(core).__name__}")
         given = {k: v for k, v, default in (
-            ("spec", spec, "opp_task1"), ("map", map, None), ("reward", reward, "progress"),
+            ("spec", spec, None), ("map", map, None), ("reward", reward, "progress"),
             ("gamma", gamma, 0.99), ("max_steps", max_steps, DEFAULT_MAX_STEPS),
             ("action_mode", action_mode, "neighbor"), ("start", start, None),
             ("semantics", semantics, "activation"),
@@ -81,10 +81,25 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
                             f"{shown} (build "
                             f"MarketCore(...) with them instead)")
         return core
+    if spec is None:
+        raise NoSpecError()
     return MarketCore(spec, map=map, reward=reward, gamma=gamma,
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
                       action_mode=action_mode, start=start, semantics=semantics,
                       observation_mode=observation_mode)
+
+
+class NoSpecError(HLTLError):
+    """An env made without ``spec=`` (and without ``core=``): the message lists the choices."""
+
+    def __init__(self) -> None:
+        from hltl_env import data
+        from hltl_env.envs import ENV_ID, ENV_IDS
+
+        super().__init__(
+            f"{ENV_ID} needs spec=: a shipped spec name ({', '.join(data.shipped('specs'))}), "
+            "a spec file path, a Spec, a dict, or a spec source (a SpecSampler); or make one "
+            f"of the ids that fix it: {', '.join(i for i in ENV_IDS if i != ENV_ID)}")
 
 
 def _differs(value: Any, default: Any) -> bool:
@@ -127,6 +142,17 @@ class EpisodeViews(RendererState):
     def state(self) -> np.ndarray:
         """The global state: the ``observation`` vector."""
         return self._running("state()").global_obs()
+
+    @property
+    def action_names(self) -> dict[str, list[str]]:
+        """Per robot, the name of each of its actions where it stands now (``MarketCore.
+        action_names``): "stay", "north", "east", ... in neighbour mode, "stay" and the region
+        names in region and option mode (those need no reset)."""
+        c = self.core
+        if c.action_mode != "neighbor" and not self._started:
+            return {a: c.action_names(0) for a in c.agent_ids}
+        pos = self._running("action_names").positions
+        return {a: c.action_names(int(v)) for a, v in zip(c.agent_ids, pos, strict=True)}
 
     @property
     def positions(self) -> list[int]:
@@ -304,7 +330,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     | kwarg         | default        | meaning                                                  |
     |---------------|----------------|----------------------------------------------------------|
-    | ``spec``      | ``"opp_task1"``| shipped spec name, path, dict or ``Spec`` (``self.hltl_spec``) |
+    | ``spec``      | required       | shipped spec name, path, dict, ``Spec`` or spec source (``self.hltl_spec``); the variant ids fix it |
     | ``map``       | the spec's     | shipped map name (``supermarket``, ``supermarket_regions``), path or ``WorldMap`` |
     | ``reward``    | ``"progress"`` | ``progress``, ``potential`` or ``sparse``                |
     | ``gamma``     | 0.99           | discount of the ``potential`` shaping and of options     |
@@ -334,6 +360,14 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     >>> env.action_space, env.unwrapped.core.semantics
     (MultiDiscrete([4 4 4]), 'activation')
 
+    Variants (``hltl_env.envs.ENV_IDS``): ``HLTLMarket-OPP1-v0`` .. ``-OPP3-`` (the paper's
+    tasks on the grid), ``HLTLMarket-Regions-OPP1-v0`` .. (on the region graph),
+    ``HLTLMarket-Sampled-L0-v0`` .. ``-L3-`` and ``HLTLMarket-Regions-Sampled-L0-v0`` .. (a new
+    sampled spec at every reset, curriculum level 0 to 3). Without ``spec=``,
+    ``HLTLMarket-v0`` raises ``HLTLError`` listing the shipped specs and these ids.
+    ``action_names`` names every robot's actions where it stands ("stay", "north", ...; the
+    region names in region and option mode).
+
     ## Vectorized environment
 
     ``gym.make_vec("HLTLMarket-v0", num_envs=N, vectorization_mode="vector_entry_point")`` gives
@@ -348,7 +382,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
 
-    def __init__(self, spec: Any = "opp_task1", map: Any = None, reward: str = "progress",
+    def __init__(self, spec: Any = None, map: Any = None, reward: str = "progress",
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
@@ -517,7 +551,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, spec: Any = "opp_task1", map: Any = None,
+    def __init__(self, num_envs: int = 1, spec: Any = None, map: Any = None,
                  reward: str = "progress", gamma: float = 0.99, max_steps: int | None = None,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,

@@ -102,7 +102,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     ## Arguments
 
-    ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
+    ``parallel_env(spec, map=None, reward="progress", gamma=0.99, max_steps=500,
     action_mode="neighbor", start=None, render_mode=None, renderer=None,
     semantics="activation", max_cycles=None, observation_mode="flat")``; see
     ``HLTLMarketEnv``. ``max_cycles`` is
@@ -127,7 +127,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     metadata = {"name": "hltl_market_v0", "render_modes": RENDER_MODES, "render_fps": 4,
                 "is_parallelizable": True}
 
-    def __init__(self, spec: Any = "opp_task1", map: Any = None, reward: str = "progress",
+    def __init__(self, spec: Any = None, map: Any = None, reward: str = "progress",
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,

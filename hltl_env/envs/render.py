@@ -28,12 +28,10 @@ from typing import Any, Protocol
 import numpy as np
 
 from hltl_env.errors import HLTLError
-from hltl_env.spec.monitor import STATUS_NAMES
 
 BUILT_IN_MODES = ("ansi", "human")
 RENDER_MODES: list[str] = list(BUILT_IN_MODES)
 _FACTORIES: dict[str, Callable[[Any], Any]] = {}
-STATUS = STATUS_NAMES  # by status code: pending, done, failed, inactive
 
 
 @dataclass(frozen=True)
@@ -179,6 +177,10 @@ def ansi(frame: Frame) -> str:
     lines.append("")
     width = max(len(n) + 2 * (frame.spec.level[n] - 1) for n in frame.node_ids)
     lines.append(f"  {'node':<{width}}  {'status':<8} {'state':>5} {'dist':>6} {'progress':>8}")
+    # start-up: ``import hltl_env`` registers renderers through this module, without the spec
+    # layer (numba, dd); a frame to draw means the spec layer is loaded already
+    from hltl_env.spec.monitor import STATUS_NAMES as STATUS
+
     fired = dict(frame.events)
     for k, n in enumerate(frame.node_ids):
         name = "  " * (frame.spec.level[n] - 1) + n

@@ -104,7 +104,7 @@ def test_semantics_reaches_the_monitor_of_every_env(semantics):
     envs = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", **kw)
     assert envs.unwrapped.monitor.semantics == semantics
     assert parallel_env(**kw).monitor.semantics == semantics
-    assert HLTLMarketEnv().core.semantics == "activation"  # the default
+    assert HLTLMarketEnv(spec="opp_task2").core.semantics == "activation"  # the default
 
 
 def test_unknown_semantics_is_a_clear_error_in_every_env():
