@@ -41,6 +41,23 @@ class SpecError(HLTLError):
         super().__init__(f"{prefix}: {message}" if prefix else message)
         self.file, self.node, self.line, self.column = file, node, line, column
         self.reason = message
+        self.errors: list[SpecError] = [self]
+
+    @classmethod
+    def combine(cls, errors: list[SpecError], total: int | None = None) -> SpecError:
+        """One error for all of ``errors``, one per line as a compiler lists them, then their
+        count (``total``: how many there were, when only the first ones were kept). Its fields
+        (``file``, ``node``, ``line``, ``column``, ``reason``) are the first one's."""
+        total = total or len(errors)
+        if len(errors) == 1 and total == 1:
+            return errors[0]
+        first = errors[0]
+        shown = "" if total == len(errors) else f", the first {len(errors)} shown"
+        out = cls(first.reason, file=first.file, node=first.node, line=first.line,
+                  column=first.column)
+        out.args = ("\n".join(str(e) for e in errors) + f"\n({total} errors{shown})",)
+        out.errors = list(errors)
+        return out
 
 
 class SpecWarning(UserWarning):

@@ -43,6 +43,7 @@ ID = re.compile(r"[a-z][a-z0-9_]*\Z")
 MAX_SPEC_NODES = 10_000
 MAX_SPEC_AGENTS = 1_000
 MAX_SPEC_PROPOSITIONS = 10_000
+MAX_ERRORS = 20  # a spec's errors reported by one load (the count says how many more)
 TOP_KEYS = ("name", "instruction", "description", "map", "agents", "roles", "propositions",
             "root", "nodes")
 
@@ -326,8 +327,7 @@ def _read_yaml(text: str, file: str) -> tuple[dict[str, Any], dict[str, int]]:
         raise SpecError("a spec file must be a YAML mapping with 'root' and 'nodes'", file=file)
     lines: dict[str, int] = {}
     for key, value in tree.value:
-        if key.value in ("nodes", "agents", "roles", "propositions", "root", "map"):
-            lines[f"@{key.value}"] = key.start_mark.line + 1
+        lines[f"@{key.value}"] = key.start_mark.line + 1
         if key.value == "nodes" and isinstance(value, yaml.MappingNode):
             for k, v in value.value:
                 lines[str(k.value)] = v.start_mark.line + 1
@@ -339,29 +339,32 @@ def _from_data(raw: dict[str, Any], source: str | None, lines: dict[str, int],
     def err(msg: str, key: str | None = None) -> SpecError:
         return SpecError(msg, file=source, line=lines.get(f"@{key}") if key else None)
 
-    unknown = [k for k in raw if k not in TOP_KEYS]
-    if unknown:
-        raise err(f"unknown key {unknown[0]!r} (allowed: {', '.join(TOP_KEYS)})")
+    found = _Found()
+    for k in raw:
+        if k not in TOP_KEYS:
+            found.add(err(f"unknown key {_short(k)} (allowed: {', '.join(TOP_KEYS)})", str(k)))
     for key in ("root", "nodes"):
         if key not in raw:
-            raise err(f"missing required key {key!r}")
+            found.add(err(f"missing required key {key!r}"))
     for key in ("name", "instruction", "description", "map", "root"):
         value = raw.get(key)
         if value is not None and not isinstance(value, str):
-            raise err(f"'{key}' must be a string, got {type(value).__name__} {_short(value)}",
-                      key)
-    nodes = raw["nodes"]
-    if not isinstance(nodes, dict) or not nodes:
-        raise err("'nodes' must map node ids to formulas", "nodes")
-    if len(nodes) > MAX_SPEC_NODES:
-        raise err(f"too many nodes: {len(nodes)} (at most {MAX_SPEC_NODES})", "nodes")
-    for n, text in nodes.items():
-        if not isinstance(n, str) or not ID.match(n):
-            raise SpecError(f"node id {_short(n)} must match [a-z][a-z0-9_]*", file=source,
-                            line=lines.get(str(n)))
-        if not isinstance(text, str | bool | int):
-            raise SpecError("a node's formula must be a string", file=source, node=n,
-                            line=lines.get(n))
+            found.add(err(f"'{key}' must be a string, got {type(value).__name__} "
+                          f"{_short(value)}", key))
+    nodes = raw.get("nodes")
+    if "nodes" in raw and (not isinstance(nodes, dict) or not nodes):
+        found.add(err("'nodes' must map node ids to formulas", "nodes"))
+    elif isinstance(nodes, dict) and len(nodes) > MAX_SPEC_NODES:
+        found.add(err(f"too many nodes: {len(nodes)} (at most {MAX_SPEC_NODES})", "nodes"))
+    elif isinstance(nodes, dict):
+        for n, text in nodes.items():
+            if not isinstance(n, str) or not ID.match(n):
+                found.add(SpecError(f"node id {_short(n)} must match [a-z][a-z0-9_]*",
+                                    file=source, line=lines.get(str(n))))
+            elif not isinstance(text, str | bool | int):
+                found.add(SpecError("a node's formula must be a string", file=source, node=n,
+                                    line=lines.get(n)))
+    found.check()
     spec = Spec(
         name=str(raw.get("name") or (Path(source).stem if source else "spec")),
         root=str(raw["root"]),
@@ -385,8 +388,14 @@ def _formula_text(t: Any) -> str:
 
 def _table(raw: dict, key: str, cls: type, fields: tuple[str, ...], err) -> dict:
     table = raw.get(key) or {}
+    if isinstance(table, list) and all(isinstance(x, str) for x in table):
+        if len(set(table)) < len(table):
+            dup = next(x for x in table if table.count(x) > 1)
+            raise err(f"'{key}' lists {dup!r} twice", key)
+        table = {x: {} for x in table}  # the list form: ids without fields
     if not isinstance(table, dict):
-        raise err(f"'{key}' must be a mapping of ids to {{{', '.join(fields)}}}", key)
+        raise err(f"'{key}' must be a mapping of ids to {{{', '.join(fields)}}} or a list of "
+                  "ids", key)
     if len(table) > MAX_SPEC_AGENTS:
         raise err(f"too many {key}: {len(table)} (at most {MAX_SPEC_AGENTS})", key)
     out = {}
@@ -450,6 +459,25 @@ def _propositions(raw: dict, err) -> dict[str, Proposition]:
 # validation
 
 
+class _Found:
+    """A spec's errors, collected so that one load reports them all (the first
+    ``MAX_ERRORS``, each with its file:line, and how many there were)."""
+
+    def __init__(self) -> None:
+        self.errors: list[SpecError] = []
+        self.total = 0
+
+    def add(self, e: SpecError) -> None:
+        self.total += 1
+        if len(self.errors) < MAX_ERRORS:
+            self.errors.append(e)
+
+    def check(self) -> None:
+        """Raise what was found so far (the checks after this one need it mended)."""
+        if self.total:
+            raise SpecError.combine(self.errors, self.total)
+
+
 def _natural(s: str) -> list:
     return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", s)]
 
@@ -466,16 +494,18 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         pos = atom_positions(spec.nodes[node]).get(name)
         return pos[0][1] if pos else None
 
+    found = _Found()
     formulas: dict[str, Formula] = {}
     for n, text in spec.nodes.items():
         try:
             formulas[n] = parse(text)
         except ParseError as e:
-            raise err(str(e.args[0]).split(": ", 1)[-1] if e.column else str(e), n,
-                      e.column or None) from None
+            found.add(err(str(e.args[0]).split(": ", 1)[-1] if e.column else str(e), n,
+                          e.column or None))
     if spec.root not in spec.nodes:
-        raise SpecError(f"root {spec.root!r} is not a node {did_you_mean(spec.root, spec.nodes)}",
-                        file=file, line=lines.get("@root"))
+        found.add(SpecError(f"root {spec.root!r} is not a node "
+                            f"{did_you_mean(spec.root, spec.nodes)}", file=file,
+                            line=lines.get("@root")))
 
     # the map, when the spec has one and the caller gave none
     if world is None and spec.map:
@@ -484,27 +514,29 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         try:
             world = load_map(spec.map)
         except HLTLError as e:
-            raise SpecError(f"map {spec.map!r}: {e}", file=file, line=lines.get("@map")) from None
+            found.add(SpecError(f"map {spec.map!r}: {e}", file=file, line=lines.get("@map")))
+            found.check()  # the propositions cannot be checked without it
     regions = set(world.region_names) if world is not None else set()
     who = set(spec.agents) | set(spec.roles)
 
     for a, agent in spec.agents.items():
         if agent.start is not None and world is not None and agent.start not in regions:
-            raise SpecError(f"agent {a} starts in unknown region {agent.start!r} "
-                            f"{did_you_mean(agent.start, regions)}", file=file,
-                            line=lines.get("@agents"))
+            found.add(SpecError(f"agent {a} starts in unknown region {agent.start!r} "
+                                f"{did_you_mean(agent.start, regions)}", file=file,
+                                line=lines.get("@agents")))
     for p, prop in spec.propositions.items():
         if prop.region is not None and world is not None and prop.region not in regions:
-            raise SpecError(f"proposition {p}: unknown region {prop.region!r} "
-                            f"{did_you_mean(prop.region, regions)}", file=file,
-                            line=lines.get("@propositions"))
+            found.add(SpecError(f"proposition {p}: unknown region {prop.region!r} "
+                                f"{did_you_mean(prop.region, regions)}", file=file,
+                                line=lines.get("@propositions")))
         for a in prop.agents or ():
             if a not in who:
-                raise SpecError(f"proposition {p}: unknown agent {a!r} {did_you_mean(a, who)}",
-                                file=file, line=lines.get("@propositions"))
+                found.add(SpecError(f"proposition {p}: unknown agent {a!r} "
+                                    f"{did_you_mean(a, who)}", file=file,
+                                    line=lines.get("@propositions")))
         if p in spec.nodes:
-            raise SpecError(f"proposition {p} has the name of a node", file=file,
-                            line=lines.get("@propositions"))
+            found.add(SpecError(f"proposition {p} has the name of a node", file=file,
+                                line=lines.get("@propositions")))
 
     # propositions: composite (node ids), declared, or <region>_<agent|role>
     known_atoms = set(spec.propositions)
@@ -525,22 +557,26 @@ def validate(spec: Spec, world: Any = None) -> Spec:
                 hint = f"no region {region!r} {did_you_mean(region, regions)}"
             else:
                 hint = did_you_mean(ap, set(spec.nodes) | known_atoms)
-            raise err(f"unknown proposition {ap!r}: {hint}", n, first_column(n, ap))
+            found.add(err(f"unknown proposition {ap!r}: {hint}", n, first_column(n, ap)))
         kids = [c for c in f.aps if c in spec.nodes]
         children[n] = tuple(sorted(kids, key=_natural))
+    if len(formulas) < len(spec.nodes) or spec.root not in spec.nodes:
+        found.check()  # the tree's shape needs every node's children and the root
 
     # tree shape: one parent each, no cycles, everything reachable from the root
     parent: dict[str, str | None] = {spec.root: None}
     for n in sorted(spec.nodes, key=_natural):
         for c in children[n]:
             if c == spec.root:
-                raise err(f"the root {c} cannot be a child (of {n})", n, first_column(n, c))
-            if c in parent and parent[c] is not None and parent[c] != n:
-                raise err(f"node {c} has two parents, {parent[c]} and {n} (each node has "
-                          f"exactly one parent)", n, first_column(n, c))
-            if c == n:
-                raise err(f"node {n} refers to itself", n, first_column(n, c))
-            parent[c] = n
+                found.add(err(f"the root {c} cannot be a child (of {n})", n,
+                              first_column(n, c)))
+            elif c == n:
+                found.add(err(f"node {n} refers to itself", n, first_column(n, c)))
+            elif c in parent and parent[c] is not None and parent[c] != n:
+                found.add(err(f"node {c} has two parents, {parent[c]} and {n} (each node has "
+                              f"exactly one parent)", n, first_column(n, c)))
+            else:
+                parent[c] = n
     level = {spec.root: 1}
     order: list[str] = []
     stack = [spec.root]
@@ -548,6 +584,8 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         n = stack.pop()
         order.append(n)
         for c in reversed(children[n]):
+            if c in level or parent.get(c) != n:
+                continue  # (reported above)
             level[c] = level[n] + 1
             stack.append(c)
     unreached = [n for n in spec.nodes if n not in level]
@@ -555,6 +593,7 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         # a cycle among unreached nodes, or nodes no one refers to. Each node's parent chain
         # is walked once overall (``done``), so long chains stay linear.
         done: set[str] = set()
+        cyclic: set[str] = set()
         for n in unreached:
             seen: dict[str, int] = {}
             m = n
@@ -564,22 +603,27 @@ def validate(spec: Spec, world: Any = None) -> Spec:
             if m in seen:
                 path = list(seen)
                 cyc = path[seen[m]:] + [m]
-                raise err(f"cycle: {' -> '.join(reversed(cyc))}", n)
+                found.add(err(f"cycle: {' -> '.join(reversed(cyc))}", n))
+                cyclic.update(cyc)
             done.update(seen)
-        raise err(f"node {unreached[0]} is not reachable from the root {spec.root}",
-                  unreached[0])
+        for n in unreached:
+            if n not in cyclic and parent.get(n) is None:
+                found.add(err(f"node {n} is not reachable from the root {spec.root}", n))
 
-    # co-safe nodes, and requirement 3 (warn)
-    for n in order:
-        f = formulas[n]
+    # co-safe nodes
+    for n, f in formulas.items():
         if not f.is_cosafe():
-            raise err(f"formula is not co-safe: {f} (H-LTL nodes are built from atoms, negated "
-                      "atoms, &, |, X, F, U and M after pushing negations in)", n)
-        if len(f.aps) > MAX_TABLE_APS:  # the monitor steps a node by one table lookup per letter
-            raise err(f"the formula has {len(f.aps)} propositions; a node may have at most "
-                      f"{MAX_TABLE_APS} (its automaton is tabulated over every letter): split it "
-                      "into child nodes", n)
-        same = _composites_at_same_instant(f.nnf(), set(children[n]))
+            found.add(err(f"formula is not co-safe: {f} (H-LTL nodes are built from atoms, "
+                          "negated atoms, &, |, X, F, U and M after pushing negations in)", n))
+        elif len(f.aps) > MAX_TABLE_APS:  # the monitor steps a node by one table lookup
+            found.add(err(f"the formula has {len(f.aps)} propositions; a node may have at most "
+                          f"{MAX_TABLE_APS} (its automaton is tabulated over every letter): "
+                          "split it into child nodes", n))
+    found.check()
+
+    # requirement 3 (warn)
+    for n in order:
+        same = _composites_at_same_instant(formulas[n].nnf(), set(children[n]))
         if same:
             warnings.warn(str(SpecError(
                 f"{same[0]} is conjoined with {same[1]} at the same instant; a child's event is "

@@ -190,3 +190,73 @@ def test_bind_replaces_roles_with_robots():
     assert bound.atomic_propositions == ("dock_r1", "furniture_r1")
     with pytest.raises(SpecError, match="bound to unknown agent 'r9'"):
         spec.bind({"picker": "r9"})
+
+
+# -- all errors at once ----------------------------------------------------------------------
+
+
+def test_every_error_of_a_spec_is_reported_at_once_with_its_line(tmp_path):
+    p = write(tmp_path, "name: many\nmap: supermarket\nagents: {r1: {start: dock}}\n"
+                        "colour: red\n"
+                        "root: t\nnodes:\n"
+                        "  t: \"F t1 & F t2 & F t3\"\n"
+                        "  t1: \"F furnture_r1\"\n"
+                        "  t2: \"F (grocery_r1 &\"\n"
+                        "  t3: \"G pet_r2\"\n")
+    with pytest.raises(SpecError) as e:
+        load_spec(p)
+    # the top-level key first: the file cannot be read further before it is mended
+    assert "unknown key 'colour'" in str(e.value) and f"{p}:4:" in str(e.value)
+    fixed = write(tmp_path, p.read_text().replace("colour: red\n", ""), "fixed.yaml")
+    with pytest.raises(SpecError) as e:
+        load_spec(fixed)
+    lines = str(e.value).splitlines()
+    assert lines[-1] == "(3 errors)"
+    assert lines[0].startswith(f"{fixed}:8: node t2, column ")  # the parse error
+    assert any(ln.startswith(f"{fixed}:7: node t1, column 3: unknown proposition "
+                             "'furnture_r1'") for ln in lines)
+    assert any(ln.startswith(f"{fixed}:9: node t3") and "pet_r2" in ln for ln in lines)
+    assert [x.node for x in e.value.errors] == ["t2", "t1", "t3"]
+    assert e.value.node == "t2" and e.value.line == 8  # the first one's fields
+
+
+def test_tree_errors_are_all_reported():
+    d = mapless({"t1": "F t2 & F a", "t2": "F b", "t3": "F c", "t4": "F t5", "t5": "F t4",
+                 "t6": "G a"})
+    with pytest.raises(SpecError) as e:
+        load_spec(d)
+    text = str(e.value)
+    assert "node t3 is not reachable from the root t1" in text
+    assert "cycle: t4 -> t5 -> t4" in text or "cycle: t5 -> t4 -> t5" in text
+    assert "not co-safe: G a" in text
+
+
+def test_at_most_twenty_errors_are_listed_with_the_count():
+    nodes = {"t1": "F t2 & F t3 & F t4"} | {
+        f"t{n}": " & ".join(f"F x{n}{k}" for k in range(10)) for n in (2, 3, 4)}
+    with pytest.raises(SpecError) as e:
+        load_spec({"name": "t", "map": "supermarket", "root": "t1", "nodes": nodes})
+    lines = str(e.value).splitlines()
+    assert len(lines) == 21 and lines[-1] == "(30 errors, the first 20 shown)"
+
+
+def test_one_error_reads_as_before():
+    with pytest.raises(SpecError) as e:
+        load_spec(mapless({"t1": "F zz"}))
+    assert "\n" not in str(e.value) and e.value.errors == [e.value]
+
+
+# -- the list form of agents -------------------------------------------------------------------
+
+
+def test_agents_may_be_a_list_of_ids(tmp_path):
+    p = write(tmp_path, "name: two\nmap: supermarket\nagents: [r1, r2]\nroot: t\nnodes:\n"
+                        "  t: \"F grocery_r1 & F pet_r2\"\n")
+    spec = load_spec(p)
+    assert spec.agent_ids == ("r1", "r2") and spec.agents["r1"].start is None
+
+
+def test_a_list_of_agents_with_a_repeat_is_refused():
+    with pytest.raises(SpecError, match="lists 'r1' twice"):
+        load_spec({"name": "t", "map": "supermarket", "agents": ["r1", "r1"], "root": "t",
+                   "nodes": {"t": "F grocery_r1"}})
