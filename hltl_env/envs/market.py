@@ -456,7 +456,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
     def render(self):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; e.g. "
-                            'gym.make("HLTLMarket-v0", render_mode="ansi")')
+                            'gym.make("HLTLMarket-OPP1-v0", render_mode="ansi")')
             return None
         return render_frame(self.frame(), self.render_mode, self._renderer)
 
@@ -542,7 +542,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
 
     >>> import gymnasium as gym
     >>> import hltl_env
-    >>> envs = gym.make_vec("HLTLMarket-v0", num_envs=8, vectorization_mode="vector_entry_point")
+    >>> envs = gym.make_vec("HLTLMarket-OPP1-v0", num_envs=8,
+    ...                     vectorization_mode="vector_entry_point")
     >>> obs, info = envs.reset(seed=0)
     >>> obs["observation"].shape == (8, envs.unwrapped.core.obs_size), info["node_active"].dtype
     (True, dtype('int8'))
