@@ -544,7 +544,7 @@ def validate(spec: Spec, world: Any = None) -> Spec:
         known_atoms |= {f"{r}_{a}" for r in regions for a in who}
     children: dict[str, tuple[str, ...]] = {}
     for n, f in formulas.items():
-        for ap in sorted(f.aps):
+        for ap in sorted(f.aps, key=lambda ap: (first_column(n, ap) or 0, ap)):
             if ap in spec.nodes or ap in known_atoms:
                 continue
             region, _, agent = ap.partition("_")
