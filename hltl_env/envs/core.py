@@ -134,6 +134,19 @@ def resolve_spec_and_world(spec: Any, map: Any = None) -> tuple[Spec, WorldMap]:
     return load_spec(spec, world), world
 
 
+class NoSpecError(HLTLError):
+    """An env made without ``spec=`` (and without ``core=``): the message lists the choices."""
+
+    def __init__(self) -> None:
+        from hltl_env import data
+        from hltl_env.envs import ENV_ID, ENV_IDS
+
+        super().__init__(
+            f"{ENV_ID} needs spec=: a shipped spec name ({', '.join(data.shipped('specs'))}), "
+            "a spec file path, a Spec, a dict, or a spec source (a SpecSampler); or make one "
+            f"of the ids that fix it: {', '.join(i for i in ENV_IDS if i != ENV_ID)}")
+
+
 class MarketCore:
     """The tables one market configuration needs; shared by the single, parallel and vector envs.
 
@@ -156,6 +169,8 @@ class MarketCore:
         self.semantics = check_choice("semantics", semantics, SEMANTICS)
         if start is not None and not isinstance(start, Mapping):
             raise HLTLError(_START_HINT.format(got=_name(start)))
+        if spec is None:
+            raise NoSpecError()
         self.reward, self.gamma = reward, gamma
         self.max_steps, self.action_mode = max_steps, action_mode
         self.options = action_mode == "option"

@@ -81,25 +81,10 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
                             f"{shown} (build "
                             f"MarketCore(...) with them instead)")
         return core
-    if spec is None:
-        raise NoSpecError()
     return MarketCore(spec, map=map, reward=reward, gamma=gamma,
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
                       action_mode=action_mode, start=start, semantics=semantics,
                       observation_mode=observation_mode)
-
-
-class NoSpecError(HLTLError):
-    """An env made without ``spec=`` (and without ``core=``): the message lists the choices."""
-
-    def __init__(self) -> None:
-        from hltl_env import data
-        from hltl_env.envs import ENV_ID, ENV_IDS
-
-        super().__init__(
-            f"{ENV_ID} needs spec=: a shipped spec name ({', '.join(data.shipped('specs'))}), "
-            "a spec file path, a Spec, a dict, or a spec source (a SpecSampler); or make one "
-            f"of the ids that fix it: {', '.join(i for i in ENV_IDS if i != ENV_ID)}")
 
 
 def _differs(value: Any, default: Any) -> bool:

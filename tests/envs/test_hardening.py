@@ -294,7 +294,7 @@ BAD_KWARGS = [
 @pytest.mark.parametrize("kwargs, message", BAD_KWARGS)
 def test_bad_constructor_arguments_are_clear_errors(cls, kwargs, message):
     with pytest.raises(HLTLError, match=message):
-        cls(**kwargs)
+        cls(**{"spec": "opp_task2", **kwargs})
 
 
 @pytest.mark.parametrize("cls", [HLTLMarketEnv, MarketParallelEnv, HLTLMarketVectorEnv])
@@ -314,7 +314,7 @@ def test_an_unknown_keyword_is_a_clear_error_with_a_suggestion(cls):
 ])
 def test_bad_vector_env_arguments_are_clear_errors(kwargs, message):
     with pytest.raises(HLTLError, match=message):
-        HLTLMarketVectorEnv(**kwargs)
+        HLTLMarketVectorEnv(**{"spec": "opp_task2", **kwargs})
 
 
 def test_gamma_one_is_allowed():
