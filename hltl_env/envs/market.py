@@ -73,7 +73,8 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
             ("action_mode", action_mode, "neighbor"), ("start", start, None),
             ("semantics", semantics, "activation"),
             ("observation_mode", observation_mode, "flat")) if _differs(v, default)
-            and not (k == "max_steps" and v is None)}
+            and not (k == "max_steps" and v is None)
+            and not (k == "spec" and isinstance(v, str) and v == _spec_name(core))}
         if given:
             shown = ", ".join(f"{k}={v!r:.40}" for k, v in given.items())
             raise HLTLError(f"core= already fixes spec, map, reward, gamma, max_steps, "
@@ -85,6 +86,11 @@ def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: floa
                       max_steps=DEFAULT_MAX_STEPS if max_steps is None else max_steps,
                       action_mode=action_mode, start=start, semantics=semantics,
                       observation_mode=observation_mode)
+
+
+def _spec_name(core: MarketCore) -> str | None:
+    """The name a spec= that repeats the core's own spec gives (not a conflict)."""
+    return core.spec.name if core.spec is not None else None
 
 
 def _differs(value: Any, default: Any) -> bool:

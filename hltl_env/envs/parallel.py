@@ -38,6 +38,10 @@ from hltl_env.envs.render import (
 )
 from hltl_env.errors import HLTLError
 
+# PettingZoo's test suites build ``parallel_env()`` with no arguments: its spec defaults to
+# opp_task1 (HLTLMarket-v0 has no default); ``spec=None`` is the error that lists the choices
+_DEFAULT_SPEC: Any = type("DefaultSpec", (), {"__repr__": lambda self: "'opp_task1'"})()
+
 
 class MarketParallelEnv(EpisodeViews, ParallelEnv):
     """
@@ -102,7 +106,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
 
     ## Arguments
 
-    ``parallel_env(spec, map=None, reward="progress", gamma=0.99, max_steps=500,
+    ``parallel_env(spec="opp_task1", map=None, reward="progress", gamma=0.99, max_steps=500,
     action_mode="neighbor", start=None, render_mode=None, renderer=None,
     semantics="activation", max_cycles=None, observation_mode="flat")``; see
     ``HLTLMarketEnv``. ``max_cycles`` is
@@ -127,7 +131,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     metadata = {"name": "hltl_market_v0", "render_modes": RENDER_MODES, "render_fps": 4,
                 "is_parallelizable": True}
 
-    def __init__(self, spec: Any = None, map: Any = None, reward: str = "progress",
+    def __init__(self, spec: Any = _DEFAULT_SPEC, map: Any = None, reward: str = "progress",
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
@@ -146,6 +150,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         self._renderer_given = renderer is not None
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
+        if spec is _DEFAULT_SPEC:  # opp_task1, unless a core fixes the spec
+            spec = None if core is not None else "opp_task1"
         self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
         if core is not None and max_cycles is not None and c.max_steps != max_cycles:

@@ -318,7 +318,7 @@ def test_bad_vector_env_arguments_are_clear_errors(kwargs, message):
 
 
 def test_gamma_one_is_allowed():
-    e = HLTLMarketEnv(reward="potential", gamma=1)
+    e = HLTLMarketEnv(spec="opp_task1", reward="potential", gamma=1)
     assert e.core.gamma == 1.0
     e.reset(seed=0)
     assert math.isfinite(e.step([1, 0, 0])[1])
@@ -353,7 +353,8 @@ def test_passes_pettingzoo_render_test_for_every_declared_mode(tmp_path, monkeyp
 
 
 def test_human_mode_prints_at_reset_and_step_and_render_returns_none(capsys):
-    for e in (HLTLMarketEnv(render_mode="human"), parallel_env(render_mode="human")):
+    for e in (HLTLMarketEnv(spec="opp_task1", render_mode="human"),
+              parallel_env(render_mode="human")):
         e.reset(seed=0)
         assert capsys.readouterr().out.count("step 0/500") == 1
         e.step([1, 0, 0] if isinstance(e, HLTLMarketEnv) else {"r1": 1})

@@ -62,7 +62,9 @@ def _max_nodes(level: int) -> int:
 
 
 def test_without_spec_the_error_lists_the_shipped_specs_and_the_ids():
-    for make in (lambda: gym.make(ENV_ID), lambda: parallel_env(),
+    """(PettingZoo's test suites build ``parallel_env()`` with no arguments, so the
+    PettingZoo env keeps ``opp_task1`` as its default; ``spec=None`` is the error there.)"""
+    for make in (lambda: gym.make(ENV_ID), lambda: parallel_env(spec=None),
                  lambda: gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")):
         with pytest.raises(HLTLError) as e:
             make()
