@@ -13,6 +13,7 @@ viz never imports ``planning`` or ``nl``: planner paths reach it as plain per-ag
 from __future__ import annotations
 
 import contextlib
+import weakref
 from typing import Any
 
 from hltl_env.viz.render import FrameRenderer, MapRenderer, RgbRenderer
@@ -44,7 +45,12 @@ def _rgb_factory(env: Any) -> RgbRenderer:
 def _rerun_factory(env: Any) -> Any:
     from hltl_env.viz.rerun import RerunRenderer
 
-    return RerunRenderer()
+    ref = weakref.ref(env)  # the env builds its renderer before its core: asked later
+
+    def option_mode() -> bool:  # then a frame is a decision: both timelines
+        return bool(getattr(getattr(ref(), "core", None), "options", False))
+
+    return RerunRenderer(decisions=option_mode)
 
 
 def register_render_modes() -> None:

@@ -9,6 +9,7 @@ import pytest
 import hltl_env.envs as envs
 import hltl_env.viz  # noqa: F401 -- registers the render modes
 from hltl_env.planning.plan import plan
+from hltl_env.spec import INACTIVE
 from hltl_env.viz.rerun import (
     EpisodeRecorder,
     ParallelRerunRecorder,
@@ -19,6 +20,7 @@ from hltl_env.viz.rerun import (
     view_xy,
 )
 from hltl_env.viz.rollout import replay
+from hltl_env.viz.style import node_colors
 from hltl_env.world import load_map
 
 envs.register_envs()
@@ -105,12 +107,14 @@ def test_reward_series_match_the_env(tmp_path, read_rrd):
     ret = rec.series("/reward/return", "Scalars:scalars")
     np.testing.assert_allclose([ret[t][0] for t in sorted(ret)], np.cumsum(rewards))
     prog = rec.series("/progress", "Scalars:scalars")
-    for t in (0, len(infos) - 1):
-        np.testing.assert_allclose(prog[t], infos[t]["node_progress"])
+    for t in (0, len(infos) - 1):  # a gap (NaN) while a node is inactive
+        want = np.where(np.array(infos[t]["node_status"]) == INACTIVE, np.nan,
+                        infos[t]["node_progress"])
+        np.testing.assert_allclose(prog[t], want)
     state = rec.series("/automaton/state", "Scalars:scalars")
     np.testing.assert_allclose(state[len(infos) - 1], infos[-1]["node_state"])
-    names = rec.static["/progress"]["SeriesLines:names"]
-    assert names == list(infos[0]["node_ids"])
+    names = rec.static["/progress"]["SeriesLines:names"]  # "<id>: <words>"
+    assert [n.split(": ")[0] for n in names] == list(infos[0]["node_ids"])
 
 
 def test_violation_and_invalid_moves_are_logged(tmp_path, read_rrd, grid, hand_specs):
@@ -364,35 +368,36 @@ def _packed(rgb) -> int:
 
 
 @pytest.mark.parametrize("semantics", ["activation", "event"])
-def test_inactive_nodes_are_grey_in_the_recording(tmp_path, read_rrd, regions, hand_specs,
-                                                  semantics):
+def test_inactive_nodes_are_grey_in_the_tree_and_a_gap_in_progress(tmp_path, read_rrd, regions,
+                                                                   hand_specs, semantics):
     from hltl_env.spec import STATUS_NAMES
-    from hltl_env.viz.style import STATUS_COLORS, node_color
+    from hltl_env.viz.style import STATUS_COLORS
     from tests.viz.hand import walk
 
     path = walk(regions, "dock", "outdoor", "furniture", "outdoor")
     ro = replay(hand_specs["seq"], regions, {"r1": path}, semantics=semantics)
     rec = read_rrd(record_rollout(ro, tmp_path / "seq.rrd"))
     status = rec.series("/automaton/status", "Scalars:scalars")
-    colors = rec.series("/progress", "SeriesLines:colors")
-    assert sorted(status) == sorted(colors) == list(range(ro.steps + 1))
+    progress = rec.series("/progress", "Scalars:scalars")
+    colors = rec.latest("/tree", "GraphNodes:colors")  # logged where statuses change
+    assert sorted(status) == sorted(progress) == list(range(ro.steps + 1))
     grey = _packed(STATUS_COLORS["inactive"])
     seen_inactive = 0
     for t in range(ro.steps + 1):
         assert status[t] == [STATUS_NAMES.index(s) for s in ro.status[t]]
         for k, s in enumerate(ro.status[t]):
-            want = grey if s == "inactive" else _packed(node_color(k))
-            assert colors[t][k] == want, (t, k, s)
+            assert colors(t)[k] == _packed(STATUS_COLORS[s]), (t, k, s)
+            assert np.isnan(progress[t][k]) == (s == "inactive")
             seen_inactive += s == "inactive"
     if semantics == "activation":  # "t1_1, then t1_2": t1_2 waits for t1_1
         k = ro.spec.node_ids.index("t1_2")
-        assert ro.status[0][k] == "inactive" and colors[0][k] == grey
+        assert ro.status[0][k] == "inactive" and colors(0)[k] == grey
         assert ro.success and seen_inactive > 0
     else:  # every node runs from letter 0: nothing grey, and the early outdoor visit fails t1
         assert seen_inactive == 0 and ro.violation
-    # colours change over time, so they are not also logged statically (static would win)
-    assert "SeriesLines:colors" not in rec.static["/progress"]
-    assert rec.static["/progress"]["SeriesLines:names"] == list(ro.spec.node_ids)
+    # the series colours are the nodes' own, static: one legend colour per node
+    assert rec.static["/progress"]["SeriesLines:colors"] == \
+        [_packed(c) for c in node_colors(len(ro.spec.node_ids))]
 
 
 def test_activity_changes_are_in_the_event_log(tmp_path, read_rrd, regions, hand_specs):
@@ -426,3 +431,225 @@ def test_env_recording_statuses_match_the_envs_info(tmp_path, read_rrd, grid, ha
     status = read_rrd(env.paths[0]).series("/automaton/status", "Scalars:scalars")
     assert [status[t] for t in sorted(status)] == [list(i["node_status"]) for i in infos]
     assert INACTIVE in infos[0]["node_status"]  # the default semantics is activation
+
+
+# -- the viewer: the spec tree, the layout, colours, timelines, interrupted episodes ----------
+
+def test_the_spec_tree_is_a_live_graph_of_labelled_nodes(tmp_path, read_rrd, grid):
+    from hltl_env.viz.labels import node_labels
+    from hltl_env.viz.style import STATUS_COLORS
+
+    p = plan("opp_task1", grid, seed=0, budget=5)
+    ro = replay(p.spec, grid, p.paths)
+    rec = read_rrd(record_rollout(ro, tmp_path / "t1.rrd"))
+    spec = ro.spec
+    nodes = rec.static["/tree"]
+    assert nodes["GraphNodes:node_ids"] == list(spec.node_ids)
+    labels = dict(zip(nodes["GraphNodes:node_ids"], nodes["GraphNodes:labels"], strict=True))
+    assert labels == node_labels(spec)
+    assert labels["t1_3_2"] == "t1_3_2: r1 to pet"  # words, not only the id
+    assert labels["t1_1_1"] == "t1_1_1: r1 waits at furniture for r3"
+    assert len(nodes["GraphNodes:positions"]) == len(spec.node_ids)
+    edges = {(e["first"], e["second"]) for e in nodes["GraphEdges:edges"]}
+    assert edges == {(n, c) for n in spec.node_ids for c in spec.children[n]}
+    assert nodes["GraphEdges:graph_type"] == [2]  # directed: parent -> child
+    # colours by status, logged at the steps statuses change; they follow the monitor
+    colors = rec.latest("/tree", "GraphNodes:colors")
+    changes = sorted(rec.series("/tree", "GraphNodes:colors"))
+    assert changes[0] == 0 and len(changes) > 3
+    for t in range(ro.steps + 1):
+        assert colors(t) == [_packed(STATUS_COLORS[s]) for s in ro.status[t]], t
+    root = spec.node_ids.index(spec.root)
+    assert colors(0)[root] == _packed(STATUS_COLORS["pending"])
+    assert colors(ro.steps)[root] == _packed(STATUS_COLORS["done"])
+    # and one lane per node in the status timeline: a state at every change
+    for k, n in enumerate(spec.node_ids):
+        lane = rec.series(f"/status/{n}", "StateChange:state")
+        want = {t: [ro.status[t][k]] for t in range(ro.steps + 1)
+                if t == 0 or ro.status[t][k] != ro.status[t - 1][k]}
+        assert lane == want, n
+
+
+def test_the_blueprint_lays_out_store_tree_progress_reward_events(tmp_path, read_rrd, grid):
+    from hltl_env.spec import STATUS_NAMES
+    from hltl_env.viz.rerun import STATUS_RGB
+
+    rec = read_rrd(_start(grid, tmp_path / "ep.rrd").close() or tmp_path / "ep.rrd")
+    views = {(cls, origin) for cls, origin, _ in rec.views}
+    assert views == {("2D", "world"), ("Graph", "tree"), ("TimeSeries", "progress"),
+                     ("StateTimeline", "status"), ("TimeSeries", "reward"),
+                     ("TextLog", "events")}
+    assert rec.blueprint["/time_panel"]["TimePanelBlueprint:timeline"] == ["step"]
+    defaults = [b for e, b in rec.blueprint.items() if e.endswith("/defaults")]
+    assert defaults == [{"StateConfiguration:values": list(STATUS_NAMES),
+                         "StateConfiguration:colors": [_packed(c) for c in STATUS_RGB]}]
+    # the tree keeps its layout: the graph view's forces are off
+    forces = [b for e, b in rec.blueprint.items() if "/Force" in e]
+    assert len(forces) == 5 and all(list(b.values()) == [[False]] for b in forces)
+
+
+def test_every_node_series_has_a_colour_of_its_own(tmp_path, read_rrd, regions):
+    """30 nodes (more than the colour table): every series is named and has its own colour."""
+    from tests.viz.hand import write_spec
+
+    names = regions.region_names
+    nodes = {"t1": " & ".join(f"F t1_{i}" for i in range(1, 5))}
+    for i in range(1, 5):  # 4 x 6 leaves
+        leaves = {f"t1_{i}_{j}": f"F {names[(i + j) % len(names)]}_r1" for j in range(1, 7)}
+        nodes[f"t1_{i}"] = " & ".join(f"F {n}" for n in leaves)
+        nodes.update(leaves)
+    spec = write_spec(tmp_path / "wide.yaml", "wide", nodes).as_posix()
+    ro = replay(spec, regions, {"r1": [int(regions.regions["dock"][0])] * 3})
+    rec = read_rrd(record_rollout(ro, tmp_path / "w.rrd"))
+    style = rec.static["/progress"]
+    K = len(ro.spec.node_ids)
+    assert K > 20 and len(style["SeriesLines:names"]) == K
+    assert len(set(style["SeriesLines:colors"])) == K
+    leaf = ro.spec.node_ids.index("t1_2_3")
+    assert style["SeriesLines:names"][leaf] == f"t1_2_3: r1 to {names[5 % len(names)]}"
+    assert all(len(v) == K for v in rec.series("/progress", "Scalars:scalars").values())
+
+
+def test_region_names_are_drawn_in_a_strong_shade(tmp_path, read_rrd, grid):
+    from hltl_env.viz.rerun import LABEL_RADIUS
+    from hltl_env.viz.style import LABEL_CHIPS, contrast, label_color, region_color
+
+    rec = read_rrd(_start(grid, tmp_path / "ep.rrd").close() or tmp_path / "ep.rrd")
+    for k, name in enumerate(grid.region_names):
+        label = rec.static[f"/world/regions/{name}/label"]
+        assert label["Points2D:labels"] == [name]
+        assert label["Points2D:colors"] == [_packed(label_color(region_color(k)))]
+        assert label["Points2D:radii"] == [pytest.approx(LABEL_RADIUS)]
+    # the tint itself is faint on the light chip; the label colour reads on both
+    tint = region_color(grid.region_names.index("packing"))
+    assert contrast(tint, LABEL_CHIPS[1]) < 2
+    assert min(contrast(label_color(tint), chip) for chip in LABEL_CHIPS) > 3
+
+
+def _option_run(env, rng, steps):
+    """Random valid option steps; the infos (reset's first)."""
+    obs, info = env.reset(seed=2)
+    infos = [info]
+    for _ in range(steps):
+        A = len(env.unwrapped.agent_ids)
+        mask = obs["action_mask"].reshape(A, -1)
+        obs, _, term, trunc, info = env.step(np.array(
+            [int(rng.choice(np.flatnonzero(m))) for m in mask]))
+        infos.append(info)
+        if term or trunc:
+            break
+    return infos
+
+
+def test_option_mode_records_primitive_steps_and_decisions(tmp_path, read_rrd, grid):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task1", action_mode="option",
+                                 max_steps=120), tmp_path / "opt.rrd")
+    infos = _option_run(env, np.random.default_rng(3), 60)
+    env.close()
+    steps = [int(i["step"]) for i in infos]
+    assert steps[-1] > len(steps)  # options last several primitive steps
+    by_step = read_rrd(env.paths[0])
+    by_decision = read_rrd(env.paths[0], timeline="decision")
+    assert {"step", "decision"} <= by_step.timelines
+    assert sorted(by_step.series("/world/robots", "Points2D:positions")) == steps
+    assert sorted(by_decision.series("/world/robots", "Points2D:positions")) == \
+        list(range(len(infos)))
+    assert sorted(by_step.series("/reward/step", "Scalars:scalars")) == steps[1:]
+    done = {n: int(i["step"]) for i in infos for n, k in i["events"] if k == "done"}
+    logged = {txt.split()[1]: s for s, txt in by_step.texts() if txt.endswith(" done")}
+    assert logged == done and done  # events at primitive steps, as `hltl run` counts
+    assert by_step.properties["episode"]["steps"] == [steps[-1]]
+    assert by_step.properties["episode"]["decisions"] == [len(infos) - 1]
+
+
+def test_primitive_mode_has_the_step_timeline_only(tmp_path, read_rrd):
+    env = RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2", max_steps=5),
+                        tmp_path / "p.rrd")
+    _run_gym(env, 5, np.random.default_rng(0))
+    env.close()
+    rec = read_rrd(env.paths[0])
+    assert rec.timelines == {"step"}
+    assert rec.properties["episode"]["outcome"] == ["truncated"]
+    assert not any(t.startswith("interrupted") for _, t in rec.texts())
+
+
+def test_render_mode_rerun_in_option_mode_has_both_timelines(tmp_path, read_rrd):
+    env = gym.make("HLTLMarket-v0", spec="opp_task2", action_mode="option", max_steps=60,
+                   render_mode="rerun")
+    renderer = env.unwrapped._renderer  # the built-in one, which asks the env for its mode
+    renderer.path = str(tmp_path / "r-{episode}.rrd")
+    obs, info = env.reset(seed=0)
+    env.render()
+    steps = [0]
+    for _ in range(4):
+        mask = obs["action_mask"].reshape(1, -1)
+        obs, _, term, trunc, info = env.step(np.array([int(np.flatnonzero(mask[0])[-1])]))
+        env.render()
+        steps.append(int(info["step"]))
+        if term or trunc:
+            break
+    env.close()
+    path = renderer.paths[0]
+    rec = read_rrd(path, timeline="decision")
+    assert sorted(rec.series("/world/robots", "Points2D:positions")) == list(range(len(steps)))
+    assert sorted(read_rrd(path).series("/world/robots", "Points2D:positions")) == steps
+
+
+def test_an_abandoned_episode_is_marked_interrupted(tmp_path, read_rrd):
+    import gc
+
+    def make(name):
+        return RerunRecorder(gym.make("HLTLMarket-v0", spec="opp_task2"), tmp_path / name)
+
+    env = make("gc.rrd")  # dropped mid-episode
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    del env
+    gc.collect()
+    env = make("closed.rrd")  # closed mid-episode
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    env.close()
+    env = make("reset.rrd")  # reset mid-episode: the first file is interrupted
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    env.reset(seed=1)
+    env.close()
+    for name, why in (("gc.rrd", "dropped without close()"), ("closed.rrd", "env was closed"),
+                      ("reset.rrd", "env was reset"), ("reset-ep1.rrd", "env was closed")):
+        rec = read_rrd(tmp_path / name)
+        step, text = rec.texts()[-1]
+        assert text.startswith("interrupted: ") and why in text, (name, text)
+        assert rec.properties["episode"]["outcome"] == ["interrupted"]
+
+
+def test_recording_paths_that_cannot_name_a_file_fail_at_once(tmp_path):
+    from hltl_env.files import OutputError
+    from hltl_env.viz.rerun import check_pattern
+
+    env = gym.make("HLTLMarket-v0", spec="opp_task2")
+    for bad, what in ((None, "give a file name"), ("", "give a file name"), (3, "give a file"),
+                      (str(tmp_path / "{x}.rrd"), "only {episode}"),
+                      (str(tmp_path / "{episode"), "not a usable")):
+        with pytest.raises(OutputError, match=what):
+            RerunRecorder(env, bad)
+        with pytest.raises(OutputError, match=what):
+            RerunRenderer(bad)
+    assert check_pattern(tmp_path / "ep-{episode:02d}.rrd").endswith("ep-{episode:02d}.rrd")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_only_rerun_recordings_pass_the_recording_check(tmp_path, grid):
+    from hltl_env.errors import HLTLError
+    from hltl_env.viz.rerun import check_recording
+
+    good = tmp_path / "ep.rrd"
+    _start(grid, good).close()
+    assert check_recording(good) == good
+    (tmp_path / "notes.rrd").write_text("# not a recording\n")
+    (tmp_path / "empty.rrd").write_bytes(b"")
+    for bad, what in (("notes.rrd", r"not a Rerun recording \(it starts with b'# no'"),
+                      ("empty.rrd", "not a Rerun recording"), ("missing.rrd", "no such"),
+                      (".", "a directory")):
+        with pytest.raises(HLTLError, match=what):
+            check_recording(tmp_path / bad)
