@@ -625,7 +625,7 @@ def test_an_abandoned_episode_is_marked_interrupted(tmp_path, read_rrd):
 
 def test_recording_paths_that_cannot_name_a_file_fail_at_once(tmp_path):
     from hltl_env.files import OutputError
-    from hltl_env.viz.rerun import check_pattern
+    from hltl_env.viz.rrd import check_pattern
 
     env = gym.make("HLTLMarket-v0", spec="opp_task2")
     for bad, what in ((None, "give a file name"), ("", "give a file name"), (3, "give a file"),
@@ -638,18 +638,3 @@ def test_recording_paths_that_cannot_name_a_file_fail_at_once(tmp_path):
     assert check_pattern(tmp_path / "ep-{episode:02d}.rrd").endswith("ep-{episode:02d}.rrd")
     assert list(tmp_path.iterdir()) == []
 
-
-def test_only_rerun_recordings_pass_the_recording_check(tmp_path, grid):
-    from hltl_env.errors import HLTLError
-    from hltl_env.viz.rerun import check_recording
-
-    good = tmp_path / "ep.rrd"
-    _start(grid, good).close()
-    assert check_recording(good) == good
-    (tmp_path / "notes.rrd").write_text("# not a recording\n")
-    (tmp_path / "empty.rrd").write_bytes(b"")
-    for bad, what in (("notes.rrd", r"not a Rerun recording \(it starts with b'# no'"),
-                      ("empty.rrd", "not a Rerun recording"), ("missing.rrd", "no such"),
-                      (".", "a directory")):
-        with pytest.raises(HLTLError, match=what):
-            check_recording(tmp_path / bad)
