@@ -12,6 +12,11 @@ from hltl_env.errors import HLTLError
 from hltl_env.files import OutputError
 
 
+class PatternError(OutputError, ValueError):
+    """A recording path that cannot name a file (``check_pattern``): an ``OutputError``, and a
+    ``ValueError`` for callers that check values."""
+
+
 def episode_path(path: str | Path, episode: int, spec: str = "") -> Path:
     """File of episode ``k``: ``{episode}`` (and ``{spec}``) in the name are formatted;
     otherwise episode 0 writes ``path`` itself and episode k >= 1 writes ``<stem>-ep<k><suffix>``
@@ -27,17 +32,17 @@ def episode_path(path: str | Path, episode: int, spec: str = "") -> Path:
 def check_pattern(path: Any) -> str:
     """``path`` as a string, if it is a file name or pattern ``episode_path`` can use: a
     ``str`` or ``os.PathLike``, not empty, with only ``{episode}`` (``{episode:03d}``) and
-    ``{spec}`` in braces. Anything else (``None``, ``'{x}.rrd'``, ``'{'``) is an
-    ``OutputError`` that says what is allowed."""
+    ``{spec}`` in braces. Anything else (``None``, ``'{x}.rrd'``, ``'{'``) is a
+    ``PatternError`` (an ``OutputError``) that says what is allowed."""
     if isinstance(path, os.PathLike):
         path = os.fspath(path)
     if not isinstance(path, str) or not path.strip():
-        raise OutputError(f"recording path {path!r}: give a file name such as 'out/run.rrd' "
+        raise PatternError(f"recording path {path!r}: give a file name such as 'out/run.rrd' "
                           "(a str or a path; '{episode}' and '{spec}' may be in it)")
     try:
         path.format(episode=0, spec="spec")
     except (KeyError, IndexError, ValueError, AttributeError) as e:
-        raise OutputError(f"recording path {path!r}: not a usable file name pattern ({e!r}); "
+        raise PatternError(f"recording path {path!r}: not a usable file name pattern ({e!r}); "
                           "only {episode} (e.g. {episode:03d}) and {spec} may be in braces") \
             from None
     return path
