@@ -246,7 +246,7 @@ def test_view_missing_file_is_an_error(tmp_path, capsys):
 
 def test_view_without_display_says_how(tmp_path, capsys, monkeypatch):
     f = tmp_path / "x.rrd"
-    f.write_bytes(b"")
+    f.write_bytes(b"RRF2" + bytes(12))  # a Rerun header: what view checks
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setattr("sys.platform", "linux")
@@ -257,7 +257,7 @@ def test_view_without_display_says_how(tmp_path, capsys, monkeypatch):
 
 def test_view_starts_the_rerun_binary(tmp_path, capsys, monkeypatch):
     f = tmp_path / "x.rrd"
-    f.write_bytes(b"")
+    f.write_bytes(b"RRF2" + bytes(12))  # a Rerun header: what view checks
     monkeypatch.setenv("DISPLAY", ":0")
     assert main(["view", str(f), "--print-command"]) == 0
     out = capsys.readouterr().out
@@ -575,6 +575,38 @@ def test_translate_input_limits(tmp_path, capsys):
 def test_view_a_directory_is_an_error(tmp_path, capsys):
     assert main(["view", str(tmp_path)]) == 1
     assert "a directory" in _one_error_line(capsys.readouterr().err)
+
+
+def test_view_refuses_a_file_that_is_not_a_recording(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("DISPLAY", ":0")
+    notes = tmp_path / "README.md"
+    notes.write_text("# hltl_env\n")
+    good = tmp_path / "x.rrd"
+    good.write_bytes(b"RRF2" + bytes(12))
+    assert main(["view", str(good), str(notes), "--print-command"]) == 1
+    err = _one_error_line(capsys.readouterr().err)
+    assert "README.md: not a Rerun recording" in err and "x.rrd" not in err
+
+
+def test_demo_records_a_spec_given_by_path_under_out(tmp_path, capsys):
+    import shutil
+
+    from hltl_env.cli.demo import recording_names
+    from hltl_env.data import data_dir
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    shutil.copy(data_dir("specs") / "opp_task2.yaml", mine / "opp_task2.yaml")
+    out = tmp_path / "out"
+    assert main(["demo", "--out", str(out), "--tasks", str(mine / "opp_task2.yaml"),
+                 "--budget", "2"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["opp_task2.rrd", "progress.png",
+                                                      "store.png"]
+    assert sorted(p.name for p in mine.iterdir()) == ["opp_task2.yaml"]  # nothing beside it
+    assert recording_names(["opp_task1", "a/b.yml", "c/d"]) == \
+        {"opp_task1": "opp_task1.rrd", "a/b.yml": "b.rrd", "c/d": "d.rrd"}
+    assert main(["demo", "--out", str(out), "--tasks", "a/x.yaml", "b/x.yaml"]) == 1
+    assert "would both be recorded as x.rrd" in _one_error_line(capsys.readouterr().err)
 
 
 # -- fuzz: generated command lines -----------------------------------------------------------

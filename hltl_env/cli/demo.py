@@ -12,6 +12,7 @@ from hltl_env import planning
 from hltl_env.argtypes import BUDGET, SEED, add_semantics
 from hltl_env.cli import output
 from hltl_env.cli.output import HelpFormatter
+from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable, ensure_dir
 from hltl_env.viz.plot import plot_progress, snapshot
 from hltl_env.viz.rollout import replay
@@ -49,13 +50,32 @@ def add_command(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
+def recording_names(tasks: list[str]) -> dict[str, str]:
+    """Per task its recording's file name in OUT: ``<name>.rrd``, the name of a spec file
+    without its directory and ``.yaml`` (a spec given by path is recorded under OUT too,
+    not beside the spec); two tasks that would share a name are an error."""
+    names: dict[str, str] = {}
+    for task in tasks:
+        p = Path(task)
+        stem = p.stem if p.suffix.lower() in (".yaml", ".yml") else p.name
+        names[task] = f"{stem or 'spec'}.rrd"
+    seen: dict[str, str] = {}
+    for task, name in names.items():
+        if name in seen and seen[name] != task:
+            raise HLTLError(f"--tasks {seen[name]} and {task} would both be recorded as "
+                            f"{name}; run them in two demos with different --out")
+        seen[name] = task
+    return names
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan the OPP tasks offline, replay them through the monitor, record and plot."""
     from hltl_env.viz.rerun import record_rollout  # loads rerun-sdk: only commands that record
 
     out = ensure_dir(args.out)
-    for f in [*(f"{t}.rrd" for t in args.tasks), "progress.png", "store.png"]:
-        check_writable(out / Path(f).name)  # before planning, not after
+    names = recording_names(args.tasks)
+    for f in [*names.values(), "progress.png", "store.png"]:
+        check_writable(out / f)  # before planning, not after
     world = load_map(args.map)
     rows, rollouts = [], []
     with output.console.status("planning") as status:
@@ -64,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
             p = planning.plan(task, world, planner=args.planner, seed=args.seed,
                               budget=args.budget, semantics=args.semantics)
             ro = replay(p.spec, world, p.paths, name=task, semantics=args.semantics)
-            rrd = record_rollout(ro, out / f"{task}.rrd")
+            rrd = record_rollout(ro, out / names[task])
             rollouts.append(ro)
             rows.append((task, len(p.spec.agent_ids), ro, p, rrd))
     png = plot_progress(rollouts, out / "progress.png",

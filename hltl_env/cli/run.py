@@ -18,6 +18,7 @@ from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable
 from hltl_env.rl.policies import make_policy, run_env_kwargs
 from hltl_env.spec import DONE
+from hltl_env.viz.rrd import PatternError, episode_path
 
 MAX_EPISODES = 100_000
 MAX_STEPS = 1_000_000
@@ -140,8 +141,6 @@ def _rrd_pattern(rrd: str, episodes: int) -> str:
     """The ``--rrd`` name as a pattern for ``episode_path``: ``{episode}`` added before the
     suffix when several episodes would otherwise share one file; checked now, so a bad name
     or directory fails before the run."""
-    from hltl_env.viz.rerun import episode_path  # loads rerun-sdk: only when recording
-
     try:
         first = episode_path(rrd, 0, "spec")
         if episodes > 1 and "{episode" not in rrd:
@@ -150,9 +149,10 @@ def _rrd_pattern(rrd: str, episodes: int) -> str:
             first = episode_path(rrd, 0, "spec")
         if episodes > 1 and episode_path(rrd, 1, "spec") == first:
             raise ValueError("every episode would write the same file")
-    except (KeyError, ValueError, IndexError, AttributeError) as e:
-        raise HLTLError(f"--rrd {rrd!r}: not a usable file name pattern ({e}); only "
-                        "{episode} (e.g. {episode:03d}) and {spec} may be in braces") from None
+    except PatternError as e:
+        raise HLTLError(f"--rrd: {e}") from None
+    except ValueError as e:
+        raise HLTLError(f"--rrd {rrd!r}: not a usable file name pattern ({e})") from None
     check_writable(first)
     return rrd
 

@@ -14,6 +14,7 @@ from typing import Any
 from hltl_env.cli import output
 from hltl_env.cli.output import HelpFormatter
 from hltl_env.errors import HLTLError
+from hltl_env.viz.rrd import check_recording
 
 
 def add_command(sub: Any) -> None:
@@ -65,6 +66,14 @@ def run(args: argparse.Namespace) -> int:
     if dirs:
         raise HLTLError(f"{', '.join(dirs)}: a directory, not a recording (give the .rrd "
                         "files, e.g. out/*.rrd)")
+    bad = []
+    for f in files:  # by content: a file without Rerun's header is not opened
+        try:
+            check_recording(f)
+        except HLTLError as e:
+            bad.append(str(e))
+    if bad:
+        raise HLTLError("; ".join(bad))
     binary = rerun_binary()
     names = " ".join(str(f) for f in files)
     if binary is None:
