@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "$(TORCH)"
 	$(PY) -m pip install -q -e ".[dev,rl]"
+	$(VENV)/bin/hltl warmup  # compile the numba kernels into the cache: the first plan is quick
 	touch $(STAMP)
 
 $(RLLIB_STAMP): pyproject.toml

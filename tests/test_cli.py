@@ -173,8 +173,10 @@ def test_demo_writes_recordings_plot_and_table(tmp_path, capsys, wide):
     k = len(load_spec("opp_task2").node_ids)
     row = next(line for line in text.splitlines() if line.startswith("│ opp_task2"))
     cells = [c.strip() for c in row.split("│")[1:-1]]
-    task, robots, makespan, travel, done, success, _secs = cells
+    task, robots, makespan, travel, done, success = cells  # no seconds: the same everywhere
     assert robots == "1" and success == "yes" and re.fullmatch(rf"\d+/{k}", done)
+    assert makespan == "112" and travel == "112"  # the README's table, on any machine
+    assert "planning took" in text
     rec = Recording(out / "opp_task2.rrd")  # the recording holds the plan the table reports
     assert max(rec.series("/world/robots", "Points2D:positions")) == int(makespan)
     assert [t for _, t in rec.texts() if t.startswith("success")] == \

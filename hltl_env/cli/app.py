@@ -11,13 +11,13 @@ from collections.abc import Sequence
 from typing import Any
 
 from hltl_env import __version__, data, planning
-from hltl_env.cli import check_spec, demo, output, run, show_spec, view
+from hltl_env.cli import check_spec, demo, listing, output, run, show_spec, view, warmup
 from hltl_env.cli.output import HelpFormatter
 from hltl_env.errors import HLTLError
 from hltl_env.nl.command import add_translate_command
 from hltl_env.planning.command import add_plan_command
 
-COMMANDS = (check_spec, show_spec, demo, run, view)  # each: add_command(sub), run(args)
+COMMANDS = (check_spec, show_spec, demo, run, view, listing, warmup)  # add_command(sub), run(args)
 
 
 def _add_layer_commands(sub: Any) -> None:

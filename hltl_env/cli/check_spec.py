@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
                 if not spec.roles:  # what only the compiled spec checks (activation: rule 4)
                     CompiledSpec(spec, None, args.semantics)
             except HLTLError as e:
-                output.err_console.print(f"[red]error[/] {e}")
+                output.error_line(str(e))  # whole lines, also on a pipe
                 failures += 1
                 continue
         where = spec.source or name

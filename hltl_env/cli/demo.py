@@ -90,19 +90,23 @@ def run(args: argparse.Namespace) -> int:
     png = plot_progress(rollouts, out / "progress.png",
                         title=f"per-node progress of the planned tasks ({world.name} map)")
     frame = snapshot(rollouts[0], out / "store.png")
-    t = Table(title=f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}, "
-                    f"{args.semantics} semantics", title_justify="left")
+    output.console.print(f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}, "
+                         f"{args.semantics} semantics", soft_wrap=True)
+    t = Table()
     for col, just in (("task", "left"), ("robots", "right"), ("makespan", "right"),
-                      ("travel", "right"), ("nodes done", "right"), ("success", "center"),
-                      ("plan s", "right")):
+                      ("travel", "right"), ("nodes done", "right"), ("success", "center")):
         t.add_column(col, justify=just)
     ok = True
     for task, n_agents, ro, p, _rrd in rows:
         ok &= ro.success
         t.add_row(task, str(n_agents), str(ro.makespan if ro.makespan is not None else "-"),
                   str(p.total_travel), f"{ro.nodes_done}/{len(ro.spec.node_ids)}",
-                  "[green]yes[/]" if ro.success else "[red]no[/]", f"{p.runtime_s:.2f}")
-    output.console.print(t)
+                  "[green]yes[/]" if ro.success else "[red]no[/]")
+    output.console.print(t)  # the same on every machine: the plans are (unless stopped)
+    for task, _, _, p, _ in rows:
+        if p.stopped:
+            output.console.print(f"[yellow]note:[/yellow] {task}: {p.stopped}")
+    output.console.print(f"planning took {sum(r[3].runtime_s for r in rows):.2f} s on this machine")
     output.console.print("recordings: " + ", ".join(str(r[4]) for r in rows))
     output.console.print(f"progress plot: {png}; a frame of {rows[0][0]} half-way: {frame}")
     output.console.print(f"open the recordings: [bold]hltl view {rows[0][4]}[/]  (or: rerun "

@@ -57,6 +57,9 @@ def add_command(sub: Any) -> None:
                    help=f"step limit per episode, 1 to {MAX_STEPS} (default: the env's)")
     p.add_argument("--reward", default="progress", choices=("progress", "potential", "sparse"),
                    help="reward mode (default: progress)")
+    p.add_argument("--action-mode", choices=("neighbor", "region", "option"), default=None,
+                   help="the env's action mode (default: the model's, else neighbor); a plain "
+                        "SB3 model trained in option mode needs --action-mode option")
     p.add_argument("--planner", default="fast", choices=("fast", "exact"),
                    help="planner for --policy planner (default: fast)")
     p.add_argument("--budget", type=BUDGET, default=10.0, metavar="SECONDS",
@@ -77,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
         kwargs["map"] = args.map
     if args.max_steps is not None:
         kwargs["max_steps"] = args.max_steps
+    if args.action_mode is not None:
+        kwargs["action_mode"] = args.action_mode
     if args.policy not in ("planner", "random") and Path(args.policy).is_file():
         kwargs = run_env_kwargs(args.policy, kwargs)  # e.g. an option-mode model's action mode
     env = gym.make(envs.ENV_ID, **kwargs)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from hltl_env.argtypes import BUDGET, SEED, add_semantics
@@ -60,7 +61,7 @@ def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
         result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget,
                       semantics=args.semantics, objective=args.objective)
     except HLTLError as e:
-        console.print(f"[red]no plan:[/red] {e}")
+        console.print(f"[red]no plan:[/red] {escape(str(e))}", soft_wrap=True)  # not wrapped
         return 1
     print_plan(result, console)
     if args.json_out:
