@@ -457,6 +457,50 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
             self._renderer = None
 
 
+def _space_bytes(space: spaces.Space) -> int:
+    """Bytes of one sample of ``space`` (Dict/Tuple of arrays)."""
+    if isinstance(space, spaces.Dict):
+        return sum(_space_bytes(s) for s in space.spaces.values())
+    if isinstance(space, spaces.Tuple):
+        return sum(_space_bytes(s) for s in space.spaces)
+    dtype = np.dtype(space.dtype) if space.dtype is not None else np.dtype(np.int64)
+    return int(np.prod(space.shape or (), dtype=np.int64)) * dtype.itemsize
+
+
+def _memory_available() -> int | None:
+    """Bytes this process may still allocate: the smaller of the system's available memory
+    and its address-space limit (``RLIMIT_AS``) left; None where neither can be read."""
+    import resource
+
+    avail = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    avail.append(int(line.split()[1]) * 1024)
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm", encoding="ascii") as fh:
+                used = int(fh.read().split()[0]) * resource.getpagesize()
+            avail.append(max(soft - used, 0))
+    except (OSError, ValueError, IndexError):
+        pass
+    return min(avail) if avail else None
+
+
+def check_batch_memory(num_envs: int, space: spaces.Space, what: str) -> None:
+    """Refuse a vector env whose observation batch cannot fit in memory, before allocating it:
+    the error gives the estimate (four batches: the batched space's low and high bounds, the
+    observations kept and the ones returned)."""
+    need = 4 * num_envs * _space_bytes(space)
+    avail = _memory_available()
+    if avail is not None and need > avail:
+        raise HLTLError(f"num_envs={num_envs} with {what} needs about {need / 2**30:.2f} GiB "
+                        f"for its observation arrays ({_space_bytes(space)} bytes per "
+                        f"sub-env), more than the {avail / 2**30:.2f} GiB this process can "
+                        "allocate: use fewer sub-envs (or a smaller observation)")
+
+
 @functools.cache
 def _keep_freed_memory() -> None:
     """Ask glibc to keep freed memory in the heap (Linux; once per process).
@@ -499,7 +543,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     the same actions, including across resets. Auto-reset is ``NextStep`` (Gymnasium's default):
     the step after a sub-env terminated or truncated resets it, ignores its action and returns
     its reset observation with reward 0 and ``info`` of the reset. ``reset(options=
-    {"reset_mask": mask})`` resets only the masked sub-envs.
+    {"reset_mask": mask})`` resets only the masked sub-envs (the first reset resets them all).
 
     ``info`` holds ``(num_envs, ...)`` arrays of the single env's keys (``node_ids`` is the
     attribute ``self.node_ids``), each with its ``_key`` mask as Gymnasium's vector infos have;
@@ -573,6 +617,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self.num_envs = N
         self.copy = bool(copy)
         self.single_observation_space, self.single_action_space = _spaces(c)
+        check_batch_memory(N, self.single_observation_space,
+                           f"observation_mode={c.observation_mode!r}")
         self.observation_space = batch_space(self.single_observation_space, N)
         self.action_space = batch_space(self.single_action_space, N)
         # a spec source or the graph observation: the pool's passes (``envs.pool``)
@@ -772,6 +818,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
                 raise HLTLError(f"reset_mask must be a bool array of shape ({N},), got "
                                 f"{type(options['reset_mask']).__name__} of {rows.dtype} "
                                 f"{rows.shape}")
+            if self._keys is None:  # the first reset: no sub-env has a state to keep yet
+                rows = np.ones(N, dtype=bool)
         start = self.core.start_option(options)
         super().reset(seed=seeds[0] if isinstance(seed, int | np.integer) else None)
         # the start stream of each reset row: reseeded (as the single env), or its next episode

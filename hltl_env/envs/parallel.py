@@ -17,6 +17,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
+from hltl_env import argtypes
 from hltl_env.envs.core import (
     DEFAULT_MAX_STEPS,
     RESET_OPTIONS_SPEC,
@@ -187,10 +188,16 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         return out
 
     def observation_space(self, agent: str) -> spaces.Dict:
-        return self.observation_spaces[agent]
+        space = self.observation_spaces.get(agent) if isinstance(agent, str) else None
+        if space is None:
+            argtypes.one_of(agent, "observation_space()", self.possible_agents, "agent")
+        return space
 
     def action_space(self, agent: str) -> spaces.Discrete:
-        return self.action_spaces[agent]
+        space = self.action_spaces.get(agent) if isinstance(agent, str) else None
+        if space is None:
+            argtypes.one_of(agent, "action_space()", self.possible_agents, "agent")
+        return space
 
     @property
     def max_cycles(self) -> int:
@@ -360,6 +367,7 @@ class MarketAECEnv(OrderEnforcingWrapper):
 
     def observe(self, agent: str) -> Any:
         self._require_reset("observe()")
+        argtypes.one_of(agent, "observe()", self.possible_agents, "agent")
         return super().observe(agent)
 
     def state(self) -> np.ndarray:

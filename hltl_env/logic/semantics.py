@@ -7,9 +7,11 @@ next position must exist), ``WX`` weak; ``G``, ``R``, ``W`` only look up to the 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from collections.abc import Set as AbstractSet
+from typing import Any
 
+from hltl_env.argtypes import ArgumentError
 from hltl_env.logic.formula import Formula
 
 
@@ -19,6 +21,10 @@ def evaluate(f: Formula | str, trace: Sequence[AbstractSet[str]]) -> bool:
         from hltl_env.logic.parser import parse
 
         f = parse(f)
+    if not isinstance(f, Formula):
+        raise ArgumentError(f"evaluate() needs a Formula or a formula string, got "
+                            f"{type(f).__name__}")
+    trace = _letters(trace)
     n = len(trace)
     if n == 0:
         return False
@@ -26,6 +32,22 @@ def evaluate(f: Formula | str, trace: Sequence[AbstractSet[str]]) -> bool:
     for g in f.subformulas():
         vals[g] = _eval_node(g, trace, n, vals)
     return vals[f][0]
+
+
+def _letters(trace: Any) -> list[AbstractSet[str]]:
+    """The trace as a list of sets of proposition names (a string is not a letter: ``"a" in
+    "ab"`` would test a substring)."""
+    if isinstance(trace, str | bytes | Mapping) or not isinstance(trace, Iterable):
+        raise ArgumentError(f"evaluate() trace must be a sequence of letters (sets of "
+                            f"proposition names), got {type(trace).__name__}")
+    out = []
+    for i, letter in enumerate(trace):
+        if isinstance(letter, str | bytes | Mapping) or not isinstance(letter, Iterable) or \
+                not all(isinstance(a, str) for a in letter):
+            raise ArgumentError(f"evaluate() trace[{i}] must be a set of proposition names "
+                                f"(strings), got {type(letter).__name__} {letter!r:.40}")
+        out.append(letter if isinstance(letter, AbstractSet) else frozenset(letter))
+    return out
 
 
 def _eval_node(g: Formula, trace: Sequence[AbstractSet[str]], n: int,

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env import argtypes
 from hltl_env.errors import HLTLError, PlanError
 from hltl_env.files import write_text_atomic
 from hltl_env.planning.scoring import cost
@@ -182,6 +183,12 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     from hltl_env.spec.monitor import check_semantics
 
     t0 = time.perf_counter()
+    budget = argtypes.seconds(budget, "plan() budget")
+    improve = argtypes.seconds(improve, "plan() improve")
+    max_expansions = argtypes.integer(max_expansions, "plan() max_expansions", 1)
+    seed = argtypes.seed(seed, "plan() seed")
+    if starts is not None:
+        argtypes.mapping(starts, "plan() starts (agent -> node)")
     check_semantics(semantics)
     if planner not in PLANNERS:
         raise HLTLError(f"unknown planner {planner!r} (allowed: {', '.join(PLANNERS)})")

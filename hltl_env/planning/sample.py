@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env import argtypes
 from hltl_env.errors import HLTLError, PlanError, SpecError
 from hltl_env.spec.model import Agent, Spec, load_spec
 from hltl_env.spec.source import SpecSource
@@ -280,15 +281,25 @@ class SpecSampler(SpecSource):
             raise HLTLError(f"unknown split {split!r} (allowed: {', '.join(SPLITS)})")
         if check_map not in ("own", "regions"):
             raise HLTLError(f"unknown check_map {check_map!r} (allowed: own, regions)")
-        if int(test_mod) < 2:
-            raise HLTLError(f"test_mod must be >= 2, got {test_mod!r}")
+        test_mod = argtypes.integer(test_mod, "SpecSampler test_mod", 2)
+        budget = argtypes.seconds(budget, "SpecSampler budget")
+        max_expansions = argtypes.integer(max_expansions, "SpecSampler max_expansions", 1)
+        max_tries = argtypes.integer(max_tries, "SpecSampler max_tries", 1)
         self.knobs = knobs if knobs is not None else Knobs()
         if not isinstance(self.knobs, Knobs):
             raise HLTLError(f"knobs must be a Knobs, got {type(knobs).__name__}")
         self.map = str(map)
         self.world = load_map(self.map)
-        team = DEFAULT_TEAM if agents is None else agents
-        self.agents = {a: g if isinstance(g, Agent) else Agent(**dict(g)) for a, g in team.items()}
+        team = DEFAULT_TEAM if agents is None else argtypes.mapping(
+            agents, "SpecSampler agents (robot id -> Agent or {start, type})")
+        self.agents = {}
+        for a, g in team.items():
+            what = f"SpecSampler agents[{a!r}]"
+            argtypes.text(a, "SpecSampler agents: a robot id")
+            if not isinstance(g, Agent):
+                g = Agent(**argtypes.mapping(g, f"{what} (an Agent or {{start, type}})",
+                                             ("start", "type"), "field"))
+            self.agents[a] = g
         if not self.agents:
             raise HLTLError("SpecSampler needs at least one robot in agents")
         regions = tuple(self.world.region_names)
@@ -321,6 +332,7 @@ class SpecSampler(SpecSource):
 
     def sample(self, rng: np.random.Generator) -> Spec:
         """The next spec of this split, validated and planner-checked."""
+        argtypes.generator(rng, "SpecSampler.sample() rng")
         for _ in range(self.max_tries):
             seed = int(rng.integers(2 ** 62))
             spec = self._attempt(seed)
@@ -331,7 +343,8 @@ class SpecSampler(SpecSource):
 
     def draw(self, seed: int) -> Spec | None:
         """The spec of one seed (its name says the seed), or None if it would be re-drawn."""
-        return self._attempt(int(seed))
+        return self._attempt(argtypes.integer(seed, "SpecSampler.draw() seed", 0,
+                                              argtypes.MAX_SEED))
 
     def pool(self, n: int, seed: int = 0, progress: bool | None = None) -> list[Spec]:
         """``n`` distinct checked specs of this split from ``seed`` (a progress bar for n > 50)."""

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.argtypes import ArgumentError
 from hltl_env.errors import HLTLError, SpecError
 from hltl_env.logic import translate
 from hltl_env.logic.relevance import relevant_events
@@ -550,6 +551,7 @@ class Monitor:
         self._start(self.compiled.atoms_mask(true_atoms), None)
 
     def step_label(self, true_atoms: Iterable[str]) -> float:
+        """Like ``step``, from the set of true atomic propositions."""
         return self._advance(self.compiled.atoms_mask(true_atoms), None)
 
     def _mask_of_positions(self, positions: Sequence[int]) -> int:
@@ -560,6 +562,8 @@ class Monitor:
         g = i = 0
         try:
             for p in positions:  # a counter beats zip and enumerate here (zip(strict=) is slowest)
+                if p < 0:  # a negative index would wrap around to another node
+                    raise IndexError
                 g |= bits[i][p]
                 i += 1  # noqa: SIM113
         except (IndexError, TypeError):
@@ -570,7 +574,7 @@ class Monitor:
 
     def _positions_error(self, positions: Any) -> HLTLError:
         agents, n = self.spec.agent_ids, len(self._agent_bits[0])
-        return HLTLError(f"positions must be one map node index in 0..{n - 1} per agent "
+        return ArgumentError(f"positions must be one map node index in 0..{n - 1} per agent "
                          f"({', '.join(agents)}), got {positions!r}")
 
     def _start(self, atoms_mask: int, positions: Sequence[int] | None) -> None:
@@ -587,6 +591,9 @@ class Monitor:
 
     def _advance(self, atoms_mask: int, positions: Sequence[int] | None) -> float:
         hs = self.hstate
+        if hs is None:
+            raise HLTLError("the monitor has not been started: call reset(positions) or "
+                            "reset_label(atoms) before step / step_label")
         if hs.terminated:
             self.event_tuple = ()
             return 0.0

@@ -522,3 +522,24 @@ def test_arguments_a_given_core_already_fixes_are_refused_not_ignored(cls):
     with pytest.raises(HLTLError, match="also got reward='sparse'"):
         cls(core=core("opp_task1"), reward="sparse", render_mode="ansi")
     cls(core=core("opp_task1"), spec="opp_task1", max_steps=500, render_mode="ansi")
+
+
+def test_the_first_reset_resets_every_sub_env_whatever_the_mask():
+    import gymnasium as gym
+
+    masked = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    full = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    o1, _ = masked.reset(seed=4, options={"reset_mask": np.array([True, False])})
+    o2, _ = full.reset(seed=4)
+    assert masked.unwrapped.positions.tolist() == full.unwrapped.positions.tolist()
+    np.testing.assert_array_equal(o1["observation"], o2["observation"])
+
+
+def test_a_vector_env_too_big_for_memory_is_refused_with_the_estimate(monkeypatch):
+    from hltl_env.envs import market
+
+    monkeypatch.setattr(market, "_memory_available", lambda: 100 << 20)
+    with pytest.raises(HLTLError, match=r"num_envs=100000 with observation_mode='flat' needs "
+                                        r"about \d+\.\d+ GiB .* more than the 0\.10 GiB"):
+        market.HLTLMarketVectorEnv(num_envs=100_000)
+    market.HLTLMarketVectorEnv(num_envs=8)
