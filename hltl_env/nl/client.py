@@ -5,10 +5,15 @@ llama.cpp server); the key comes from ``OPENAI_API_KEY`` (local servers accept a
 for JSON-schema structured output (``response_format={"type": "json_schema", ...}``) and, when a
 server rejects that, falls back to plain text and parses the JSON out of the answer. ``timeout`` is
 one deadline for the whole call, retries included: the SDK's own retries are off, and this client
-retries 429, 5xx and dropped connections itself (honouring ``Retry-After``, backing off
-exponentially) only while the deadline allows. Every failure -- timeout, refused connection, an
-HTTP error, a body that is not a chat completion -- is one :class:`LLMError` line that names the
-stage and the time really spent.
+retries 429, 5xx and dropped connections itself (honouring a sane ``Retry-After``, backing off
+exponentially) only while the deadline allows. The deadline holds on the wire too: every connect,
+read and write of the HTTP connection waits at most until it (``_DeadlineBackend``), so a server
+that drips its headers or body a byte at a time is cut at the deadline, not at the SDK's
+per-read timeout. Every failure -- timeout, refused connection, an HTTP error, a body that is not
+a chat completion (no ``choices`` list, content that is not text) -- is one :class:`LLMError`
+line that names the stage and the time really spent. ``message.content`` given as a list of
+content parts (``[{"type": "text", "text": ...}]``, as some servers send) is read as the join of
+its text parts.
 
 A :class:`Cassette` stores exchanges keyed by a hash of the request (model + messages + schema).
 ``CassetteLLM(cassette, "replay")`` answers from it and fails loudly on a miss, naming the stage and
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
 import threading
@@ -29,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from hltl_env import schema
 from hltl_env.errors import TranslationError
 from hltl_env.files import write_text_atomic
 
@@ -39,6 +46,10 @@ class LLMError(TranslationError):
 
 class CassetteMiss(TranslationError):
     """A replayed request that the cassette does not hold."""
+
+
+class CassetteError(TranslationError):
+    """A cassette file that cannot be read or does not follow the cassette format."""
 
 
 @dataclass(frozen=True)
@@ -131,10 +142,11 @@ class OpenAIChat:
         self.temperature = temperature
         self.structured = structured
         self._openai = openai
+        self._backend = _DeadlineBackend()
         # max_retries=0: the SDK would otherwise retry on its own, past our deadline.
         self._client = openai.OpenAI(
             base_url=base_url, api_key=api_key or os.environ.get("OPENAI_API_KEY") or "not-needed",
-            timeout=timeout, max_retries=0)
+            timeout=timeout, max_retries=0, http_client=_http_client(self._backend, timeout))
 
     def _call(self, request: ChatRequest, schema: bool, seconds: float) -> str:
         kwargs: dict[str, Any] = {"model": self.model, "messages": list(request.messages)}
@@ -144,11 +156,17 @@ class OpenAIChat:
             kwargs["response_format"] = {"type": "json_schema", "json_schema": {
                 "name": request.schema_name, "schema": request.schema, "strict": True}}
         client = self._client.with_options(timeout=max(seconds, 0.001), max_retries=0)
-        resp = client.chat.completions.create(**kwargs)
-        choices = getattr(resp, "choices", None)
-        if not choices or choices[0].message.content is None:
-            raise LLMError(f"{self._where(request)}: the server returned no message content")
-        return choices[0].message.content
+        self._backend.deadline.at = time.monotonic() + max(seconds, 0.0)
+        try:
+            resp = client.chat.completions.create(**kwargs)
+        finally:
+            self._backend.deadline.at = None
+        choices = _field(resp, "choices")
+        if not isinstance(choices, list) or not choices:
+            raise LLMError(f"{self._where(request)}: the server's reply is not a chat "
+                           f"completion (no 'choices' list; got {_kind(choices)})")
+        return message_text(_field(_field(choices[0], "message"), "content"),
+                            self._where(request))
 
     def _where(self, request: ChatRequest) -> str:
         return f"{request.stage} {request.target} ({self.model} at {self.base_url or 'api.openai.com'})"
@@ -205,14 +223,147 @@ class OpenAIChat:
 
 
 def _retry_after(error: Any, attempt: int) -> float:
-    """Seconds to wait before trying again: the server's Retry-After, else 0.5 s doubling."""
+    """Seconds to wait before trying again: the server's Retry-After (seconds, at most 60), else
+    0.5 s doubling. A negative, non-finite or unreadable value (an HTTP date, garbage) is
+    ignored: it cannot make the client sleep a negative time or forever."""
     headers = getattr(getattr(error, "response", None), "headers", None) or {}
     for key, scale in (("retry-after-ms", 0.001), ("retry-after", 1.0)):
         try:
-            return min(float(headers[key]) * scale, 60.0)
-        except (KeyError, TypeError, ValueError):
+            wait = float(headers[key]) * scale
+        except (KeyError, TypeError, ValueError, AttributeError):
             continue
+        if math.isfinite(wait) and wait >= 0:
+            return min(wait, 60.0)
     return min(0.5 * 2 ** (attempt - 1), 8.0)
+
+
+def _field(obj: Any, name: str) -> Any:
+    """``obj.name`` or ``obj[name]``: the SDK builds its reply objects without validating them,
+    so a malformed body leaves plain dicts (or anything else) where objects were expected."""
+    if isinstance(obj, dict):
+        return obj.get(name)
+    return getattr(obj, name, None)
+
+
+def _kind(value: Any) -> str:
+    return {dict: "an object", list: "a list", str: "a string", type(None): "nothing"}.get(
+        type(value), f"{type(value).__name__} {_short(repr(value), 40)}")
+
+
+def message_text(content: Any, where: str) -> str:
+    """A chat message's content as text: a string, or a list of content parts whose ``text``
+    parts are joined (image or refusal parts are skipped); anything else is an ``LLMError``."""
+    if isinstance(content, str):
+        return content
+    if isinstance(content, list):
+        texts = [_field(part, "text") for part in content
+                 if _field(part, "type") in ("text", "output_text", None)]
+        texts = [t for t in texts if isinstance(t, str)]
+        if texts:
+            return "".join(texts)
+        raise LLMError(f"{where}: the server's message has {len(content)} content part(s) but "
+                       "no text part")
+    if content is None:
+        raise LLMError(f"{where}: the server returned no message content")
+    raise LLMError(f"{where}: the server's message content is {_kind(content)}, not text")
+
+
+class _Deadline(threading.local):
+    """The deadline of the call running in this thread (``time.monotonic()``), or None."""
+
+    at: float | None = None
+
+
+class _DeadlineStream:
+    """A connection whose every read and write waits at most until the call's deadline."""
+
+    def __init__(self, inner: Any, backend: _DeadlineBackend):
+        self._inner, self._backend = inner, backend
+
+    def read(self, max_bytes: int, timeout: float | None = None) -> bytes:
+        import httpcore2
+
+        return self._inner.read(max_bytes, self._backend.left(timeout, httpcore2.ReadTimeout))
+
+    def write(self, buffer: bytes, timeout: float | None = None) -> None:
+        import httpcore2
+
+        return self._inner.write(buffer, self._backend.left(timeout, httpcore2.WriteTimeout))
+
+    def close(self) -> None:
+        self._inner.close()
+
+    def start_tls(self, ssl_context: Any, server_hostname: str | None = None,
+                  timeout: float | None = None) -> _DeadlineStream:
+        import httpcore2
+
+        return _DeadlineStream(self._inner.start_tls(
+            ssl_context, server_hostname, self._backend.left(timeout, httpcore2.ConnectTimeout)),
+            self._backend)
+
+    def get_extra_info(self, info: str) -> Any:
+        return self._inner.get_extra_info(info)
+
+
+class _DeadlineBackend:
+    """httpcore's network backend with the call's deadline applied to connect, read and write
+    (the SDK's ``timeout`` is per operation: a byte a second never trips it)."""
+
+    def __init__(self) -> None:
+        import httpcore2
+
+        self._inner = httpcore2.SyncBackend()
+        self.deadline = _Deadline()
+
+    def left(self, timeout: float | None, error: type[Exception]) -> float | None:
+        at = self.deadline.at
+        if at is None:
+            return timeout
+        rest = at - time.monotonic()
+        if rest <= 0:
+            raise error("the call's deadline has passed")
+        return rest if timeout is None else min(timeout, rest)
+
+    def connect_tcp(self, host: str, port: int, timeout: float | None = None,
+                    local_address: str | None = None, socket_options: Any = None) -> Any:
+        import httpcore2
+
+        return _DeadlineStream(self._inner.connect_tcp(
+            host, port, self.left(timeout, httpcore2.ConnectTimeout), local_address,
+            socket_options), self)
+
+    def connect_unix_socket(self, path: str, timeout: float | None = None,
+                            socket_options: Any = None) -> Any:
+        import httpcore2
+
+        return _DeadlineStream(self._inner.connect_unix_socket(
+            path, self.left(timeout, httpcore2.ConnectTimeout), socket_options), self)
+
+    def sleep(self, seconds: float) -> None:
+        time.sleep(seconds)
+
+
+def _http_client(backend: _DeadlineBackend, timeout: float) -> Any:
+    """The SDK's HTTP client on a connection pool that uses ``backend``; ``None`` (the SDK's own
+    client, per-operation timeouts only) when the environment names a proxy, which needs the
+    SDK's proxy transports."""
+    import urllib.request
+
+    import httpcore2
+    import httpx2
+
+    if any(k in ("http", "https", "all") for k in urllib.request.getproxies()):
+        return None
+
+    class DeadlineTransport(httpx2.HTTPTransport):
+        def __init__(self) -> None:
+            super().__init__()
+            # HTTPTransport has no network_backend argument; its pool is the one to replace.
+            self._pool = httpcore2.ConnectionPool(ssl_context=httpx2.create_ssl_context(),
+                                                  network_backend=backend)
+
+    return httpx2.Client(transport=DeadlineTransport(), timeout=timeout,
+                         follow_redirects=True)
 
 
 def _short(text: str, n: int = 300) -> str:
@@ -232,15 +383,29 @@ class Cassette:
 
     @classmethod
     def load(cls, path: str | Path) -> Cassette:
+        """Read and validate a cassette file (``hltl_env/schemas/cassette.schema.json``): any
+        mistake is one ``CassetteError`` naming the file, the exchange and the key."""
         p = Path(path)
         try:
-            data = json.loads(p.read_text())
+            with p.open("rb") as fh:
+                raw = fh.read(schema.MAX_JSON_BYTES + 1)
         except FileNotFoundError:
-            raise TranslationError(f"{p}: no such cassette") from None
-        except json.JSONDecodeError as e:
-            raise TranslationError(f"{p}: line {e.lineno}, column {e.colno}: cassette is not "
-                                   f"valid JSON: {e.msg}") from None
-        entries = {e["key"]: e for e in data.get("exchanges", [])}
+            raise CassetteError(f"{p}: no such cassette") from None
+        except OSError as e:
+            raise CassetteError(f"{p}: cannot read the cassette: {e.strerror or e}") from None
+        data = schema.load_json(raw, p, CassetteError)
+        exchanges = data.get("exchanges") if isinstance(data, dict) else None
+
+        def where(key_path: tuple) -> str:
+            if key_path[:1] == ("exchanges",) and len(key_path) > 1 and isinstance(
+                    exchanges, list) and isinstance(exchanges[key_path[1]], dict):
+                key = exchanges[key_path[1]].get("key")
+                return f" (exchange {key_path[1]}, key {key})" if isinstance(key, str) else \
+                    f" (exchange {key_path[1]})"
+            return ""
+
+        schema.check(data, "cassette", p, error=CassetteError, where=where)
+        entries = {e["key"]: e for e in data["exchanges"]}
         meta = {k: v for k, v in data.items() if k not in ("exchanges", "model")}
         return cls(p, data.get("model"), entries, meta)
 
@@ -248,8 +413,8 @@ class Cassette:
         rank = {"decompose": 0, "relations": 1, "grounding": 2}
 
         def order(e: dict) -> tuple:
-            num = [int(x) for x in re.findall(r"\d+", e["target"])]
-            return rank.get(e["stage"], 9), num, len(e["messages"])
+            num = [int(x) for x in re.findall(r"\d{1,18}", str(e.get("target", "")))]
+            return rank.get(e.get("stage"), 9), num, len(e.get("messages") or ())
 
         return {**self.meta, "model": self.model,
                 "exchanges": sorted(self.entries.values(), key=order)}

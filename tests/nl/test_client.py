@@ -149,3 +149,91 @@ def test_cassette_key_depends_on_model_messages_and_schema():
     assert k != REQ.key("n")
     assert k != ChatRequest(REQ.stage, REQ.target, REQ.messages, None).key("m")
     assert k == ChatRequest("other", "labels", REQ.messages, REQ.schema).key("m")
+
+
+# ---- wire-level deadline, odd headers and bodies (fuzz round 2) ---------------------------------
+
+@pytest.mark.parametrize("value", ["-1", "nan", "inf", "-inf", "abc", "", "1e400",
+                                   "Wed, 21 Oct 2015 07:28:00 GMT"])
+def test_a_bad_retry_after_falls_back_to_the_backoff(fake_server, value):
+    def respond(body):
+        if len(srv.requests) == 1:
+            return Reply(status=429, headers={"retry-after": value}, error="slow down")
+        return Reply('{"ok": 3}')
+
+    srv = fake_server(respond)
+    llm = OpenAIChat("m", srv.url, api_key="dummy", max_retries=1, timeout=10)
+    assert llm.complete(REQ) == '{"ok": 3}'
+    assert len(srv.requests) == 2
+
+
+def _completion(content) -> bytes:
+    return json.dumps({"id": "x", "object": "chat.completion", "created": 0, "model": "m",
+                       "choices": [{"index": 0, "finish_reason": "stop",
+                                    "message": {"role": "assistant", "content": content}}]}
+                      ).encode()
+
+
+def test_content_parts_are_joined(fake_server):
+    parts = [{"type": "text", "text": '{"ok": '}, {"type": "image_url", "image_url": {}},
+             {"type": "text", "text": "4}"}]
+    srv = fake_server(lambda body: Reply(raw=_completion(parts)))
+    assert OpenAIChat("m", srv.url, api_key="d", max_retries=0).complete(REQ) == '{"ok": 4}'
+
+
+@pytest.mark.parametrize("raw, message", [
+    (_completion(5), "content is an integer|content is int"),
+    (_completion([{"type": "image_url"}]), "no text part"),
+    (_completion(None), "no message content"),
+    (json.dumps({"choices": {"0": {"message": {"content": "x"}}}}).encode(), "no 'choices' list"),
+    (json.dumps({"choices": []}).encode(), "no 'choices' list"),
+    (json.dumps({"choices": [5]}).encode(), "no message content"),
+])
+def test_a_reply_without_text_is_one_llm_error(fake_server, raw, message):
+    srv = fake_server(lambda body: Reply(raw=raw))
+    with pytest.raises(LLMError, match=message) as e:
+        OpenAIChat("m", srv.url, api_key="d", max_retries=0).complete(REQ)
+    assert "\n" not in str(e.value)
+
+
+class _Drip:
+    """A server that sends its reply one byte at a time, headers or body (counts the bytes)."""
+
+    def __init__(self, headers: bool):
+        import socket
+        import threading
+
+        self.sent = 0
+        self.sock = socket.create_server(("127.0.0.1", 0))
+        body = _completion('{"ok": 5}')
+        head = (f"HTTP/1.1 200 OK\r\ncontent-type: application/json\r\n"
+                f"content-length: {len(body)}\r\n\r\n").encode()
+        self.total = len(head) + len(body)
+
+        def serve():
+            conn, _ = self.sock.accept()
+            conn.recv(65536)
+            if not headers:
+                conn.sendall(head)
+                self.sent += len(head)
+            try:
+                for b in (head if headers else b"") + body:
+                    conn.sendall(bytes([b]))
+                    self.sent += 1
+                    time.sleep(0.05)
+            except OSError:
+                pass
+            conn.close()
+
+        threading.Thread(target=serve, daemon=True).start()
+        self.url = f"http://127.0.0.1:{self.sock.getsockname()[1]}/v1"
+
+
+@pytest.mark.parametrize("headers", [True, False], ids=["headers", "body"])
+def test_a_dripping_server_is_cut_at_the_deadline(headers):
+    srv = _Drip(headers)
+    llm = OpenAIChat("m", srv.url, api_key="d", timeout=0.5, max_retries=0)
+    with pytest.raises(LLMError, match=r"no answer within the 0.5 s deadline"):
+        llm.complete(REQ)
+    # the per-read timeout alone would wait for all of it (each byte comes within 0.05 s)
+    assert srv.sent < srv.total / 2
