@@ -6,8 +6,9 @@ layer may use it. ``write_bytes_atomic(path, data)`` / ``write_text_atomic(path,
 - the parent directories are created;
 - the data goes to a temporary file in the same directory (``.<name>.<random>.tmp``), which is
   flushed, ``fsync``-ed and renamed over ``path`` (``os.replace``): a reader sees the old file
-  or the whole new one, never a half-written one, and a full disk or Ctrl-C leaves no partial
-  file behind (the temporary file is removed);
+  or the whole new one, never a half-written one, and a full disk, Ctrl-C or a SIGTERM /
+  SIGHUP (``timeout``, ``kill``, a closed terminal) leaves no partial file behind: the
+  temporary file is removed, then the signal has its usual effect (see ``_signals_remove``);
 - a new file gets the mode ``0o666`` minus the user's umask (``0644`` under umask ``022``), as
   ``open()`` would give it; an existing file keeps its mode; a symlink keeps pointing where it
   did (its target is replaced);
@@ -23,8 +24,10 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import stat
 import tempfile
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
@@ -106,6 +109,48 @@ def check_writable(path: str | Path) -> Path:
     return Path(path)
 
 
+#: Signals that end a process by default and that a user sends to stop a write.
+_STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGINT", "SIGHUP")
+                      if hasattr(signal, n))
+
+
+@contextlib.contextmanager
+def _signals_remove(tmp: str) -> Iterator[None]:
+    """While the block writes ``tmp``: a stop signal removes it first. A signal whose handler
+    is the default (SIGTERM, SIGHUP) is then delivered again with that default, so the process
+    still ends as it would have (exit status -15 for SIGTERM); a Python handler (SIGINT's
+    ``KeyboardInterrupt``) is called, and an exception it raises unwinds through
+    ``open_atomic``, which removes the file. Ignored signals stay ignored. Only the main thread
+    can set handlers; elsewhere the block runs unguarded."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old: dict[int, object] = {}
+
+    def handler(signum: int, frame: object) -> None:
+        prev = old[signum]
+        if callable(prev):
+            prev(signum, frame)
+            return
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        signal.signal(signum, prev)  # the default: the process ends now
+        signal.raise_signal(signum)
+
+    for sig in _STOP_SIGNALS:
+        prev = signal.getsignal(sig)
+        if prev is None or prev == signal.SIG_IGN:  # set outside Python, or ignored: leave it
+            continue
+        old[sig] = prev
+        signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, prev in old.items():
+            if signal.getsignal(sig) is handler:
+                signal.signal(sig, prev)
+
+
 @contextlib.contextmanager
 def open_atomic(path: str | Path, mode: str = "wb", encoding: str | None = None
                 ) -> Iterator[IO]:
@@ -129,12 +174,12 @@ def open_atomic(path: str | Path, mode: str = "wb", encoding: str | None = None
     except OSError as e:
         raise _error(path, e) from None
     try:
-        with os.fdopen(fd, mode, encoding=encoding) as fh:
+        with _signals_remove(tmp), os.fdopen(fd, mode, encoding=encoding) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~umask())
-        os.replace(tmp, p)
+            os.chmod(tmp, stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~umask())
+            os.replace(tmp, p)
     except BaseException as e:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

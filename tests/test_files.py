@@ -121,3 +121,47 @@ def test_files_is_a_bottom_layer_module():
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     assert {m for m in mods if m and m.startswith("hltl_env")} == {"hltl_env.errors"}
+
+
+@pytest.mark.parametrize("sig, code", [("SIGTERM", -15), ("SIGINT", 130), ("SIGHUP", -1)])
+def test_a_stop_signal_during_a_write_leaves_no_temporary_file(tmp_path, sig, code):
+    """SIGTERM (timeout, kill) and SIGHUP end the process as before (killed by the signal) and
+    SIGINT raises KeyboardInterrupt, but none leaves the half-written ``.x.*.tmp`` behind."""
+    import signal
+    import subprocess
+    import sys
+
+    target = tmp_path / "out" / "plan.json"
+    child = (
+        "import sys, time\n"
+        "from hltl_env.files import open_atomic\n"
+        "try:\n"
+        f"    with open_atomic({str(target)!r}) as fh:\n"
+        "        fh.write(b'x' * 100000)\n"
+        "        print('writing', flush=True)\n"
+        "        time.sleep(60)\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(130)\n")
+    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline() == "writing\n"
+    assert [f.name.endswith(".tmp") for f in target.parent.iterdir()] == [True]
+    p.send_signal(getattr(signal, sig))
+    rc = p.wait(timeout=60)
+    assert rc == (code if code != -1 else -signal.SIGHUP)
+    assert list(target.parent.iterdir()) == []
+
+
+def test_an_ignored_signal_stays_ignored_and_the_handlers_are_restored(tmp_path):
+    import signal
+
+    old = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        before = {s: signal.getsignal(s) for s in files._STOP_SIGNALS}
+        with files.open_atomic(tmp_path / "a.txt", "w") as fh:
+            assert signal.getsignal(signal.SIGHUP) == signal.SIG_IGN
+            assert signal.getsignal(signal.SIGTERM) not in (signal.SIG_DFL, before[signal.SIGTERM])
+            fh.write("a")
+        assert {s: signal.getsignal(s) for s in files._STOP_SIGNALS} == before
+        assert (tmp_path / "a.txt").read_text() == "a"
+    finally:
+        signal.signal(signal.SIGHUP, old)
