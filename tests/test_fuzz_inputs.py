@@ -480,3 +480,59 @@ def test_fuzz_names_and_paths(name, kind):
 def test_yaml_helpers_keep_plain_files_working():
     node, data = yamlsafe.load("a: &x 1\nb: [1, 2]\n")  # an anchor alone is fine
     assert data == {"a": 1, "b": [1, 2]} and isinstance(node, yaml.MappingNode)
+
+
+# ---- round 2: big integers, coordinates, capacities, name clashes, BDD size ----------------------
+
+@pytest.mark.parametrize("text", ["map: supermarket\nagents: {r1: {}}\nroot: t1\nnodes: {t1: "
+                                  + "9" * 5000 + "}\n",
+                                  "root: t1\nnodes: {t1: F a}\npropositions: {a: {region: "
+                                  + "1" * 40 + "}}\n"])
+def test_huge_integers_in_a_spec_are_refused_at_parse(tmp_path, text):
+    with pytest.raises(SpecError, match=r"line \d+, column \d+\): an integer of \d+ digits"):
+        load_spec(write(tmp_path, text))
+
+
+@pytest.mark.parametrize("body, message", [
+    ("nodes: {a: [" + "9" * 5000 + ", 0], b: [1, 0]}", "an integer of 5000 digits"),
+    ("nodes: {a: [1.0e+39, 0], b: [0, 0]}", "at most 1e\\+09 in size"),
+    ("nodes: {a: [0, 0], b: [1, 0]}\ncapacity: 1180591620717411303424", "capacity must be <="),
+    ("nodes: {a: [0, 0], b: [1, 0]}\ncapacity: {a: 99999999999}", "capacity must be <="),
+])
+def test_map_numbers_out_of_range_are_map_errors(tmp_path, body, message):
+    text = body + "\nedges: [[a, b]]\nregions: {dock: {nodes: [a]}}\n"
+    with pytest.raises(MapError, match=message):
+        load_map(write(tmp_path, text))
+
+
+@given(st.integers(min_value=-(10**60), max_value=10**60))
+@FUZZ
+def test_any_integer_in_yaml_loads_or_is_refused_by_its_digits(tmp_path_factory, n):
+    try:
+        _, data = yamlsafe.load(f"a: {n}\n")
+    except yaml.YAMLError as e:
+        assert len(str(abs(n))) > yamlsafe.MAX_INT_DIGITS and "digits" in yamlsafe.problem(e)[0]
+    else:
+        assert data == {"a": n}
+
+
+def test_names_of_map_atoms_cannot_be_nodes_or_declared_propositions():
+    base = {"map": "supermarket", "agents": {"r1": {"start": "dock"}}, "root": "t1"}
+    with pytest.raises(SpecError, match="node id dock_r1 is the name of a map proposition"):
+        load_spec({**base, "nodes": {"t1": "F dock_r1", "dock_r1": "F pet_r1"}})
+    with pytest.raises(SpecError, match="proposition dock_r1 has the name of a map proposition"):
+        load_spec({**base, "nodes": {"t1": "F dock_r1"},
+                   "propositions": {"dock_r1": {"region": "pet", "agents": "r1"}}})
+    load_spec({**base, "nodes": {"t1": "F dock_r2"}} | {"agents": {"r2": {"start": "dock"}}})
+
+
+def test_a_conjunction_of_many_independent_eventualities_stops_at_the_bdd_limit(monkeypatch):
+    from hltl_env.logic.families import and_f
+
+    calls = []
+    real = tr._Builder.bounded
+    monkeypatch.setattr(tr._Builder, "bounded", lambda self, u: calls.append(1) or real(self, u))
+    with pytest.raises(FormulaError, match=f"more than {tr.MAX_BDD_NODES} BDD nodes"):
+        translate(parse(and_f(24)))
+    assert len(calls) < 30  # stopped inside the expansion of the conjunction, not after it
+    assert translate(parse(and_f(6))).num_states == 64

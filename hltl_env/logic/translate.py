@@ -68,6 +68,11 @@ def _expansion_children(g: Formula) -> tuple[Formula, ...]:
 MAX_OBLIGATIONS = 500
 MAX_DFA_STATES = 5000
 MAX_EDGE_CUBES = 100_000  # disjoint cubes (edge guard terms) out of one state
+#: Largest BDD of one expansion or successor (nodes). Propositions sit above the obligations in
+#: the variable order, so a conjunction of n independent ``F p_i`` needs 2**n nodes: the size is
+#: checked after every operation, which stops such a formula in well under a second instead of
+#: minutes (checking costs at most the operation that built the BDD).
+MAX_BDD_NODES = 200_000
 # Use the explicit table for minimisation when it has at most this many entries.
 _TABLE_MOORE_LIMIT = 1 << 24
 
@@ -132,11 +137,11 @@ class _Builder:
         elif op == "&":
             r = b.true
             for a in g.args:
-                r = r & e[a]
+                r = self.bounded(r & e[a])
         elif op == "|":
             r = b.false
             for a in g.args:
-                r = r | e[a]
+                r = self.bounded(r | e[a])
         elif op == "->":
             r = ~e[g.args[0]] | e[g.args[1]]
         elif op == "<->":
@@ -163,6 +168,16 @@ class _Builder:
             raise AssertionError(op)
         return r
 
+    def bounded(self, u: Any) -> Any:
+        """``u``, unless it has more than ``MAX_BDD_NODES`` nodes (then a ``FormulaError``)."""
+        if u.dag_size > MAX_BDD_NODES:
+            raise FormulaError(
+                f"formula {_short(self.f)} is too large to translate: its automaton's "
+                f"transition function needs more than {MAX_BDD_NODES} BDD nodes (the limit; "
+                f"{self.k} propositions, {len(self.obl)} temporal subformulas); split it into "
+                "smaller nodes")
+        return u
+
     # -- states ----------------------------------------------------------------------------------
     def unfold(self, s: Any) -> Any:
         """The state's obligations expanded at the next letter: a BDD over props + obligations."""
@@ -170,7 +185,7 @@ class _Builder:
         if s == b.true or s == b.false:
             return s
         sub = {v: self.B(self.obl_def[v][1]) for v in b.support(s)}
-        return b.let(sub, s)
+        return self.bounded(b.let(sub, s))
 
     def accepting(self, s: Any) -> bool:
         b = self.bdd

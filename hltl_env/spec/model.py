@@ -164,7 +164,7 @@ class Spec:
 
     def atoms(self, node: str) -> set[str]:
         """The atomic (non-composite) propositions of ``node``."""
-        return set(self.formulas[node].aps) - set(self.nodes)
+        return {a for a in self.formulas[node].aps if a not in self.nodes}
 
     @property
     def atomic_propositions(self) -> tuple[str, ...]:
@@ -538,10 +538,22 @@ def validate(spec: Spec, world: Any = None) -> Spec:
             found.add(SpecError(f"proposition {p} has the name of a node", file=file,
                                 line=lines.get("@propositions")))
 
-    # propositions: composite (node ids), declared, or <region>_<agent|role>
+    # propositions: composite (node ids), declared, or <region>_<agent|role>; one name means
+    # one thing (a node or a declared proposition named like a map atom would shadow it)
     known_atoms = set(spec.propositions)
     if world is not None:
-        known_atoms |= {f"{r}_{a}" for r in regions for a in who}
+        map_atoms = {f"{r}_{a}" for r in regions for a in who}
+        for p in spec.propositions:
+            if p in map_atoms:
+                raise SpecError(f"proposition {p} has the name of a map proposition (robot "
+                                f"{p.partition('_')[2]} in region {p.partition('_')[0]}): "
+                                "rename it", file=file, line=lines.get("@propositions"))
+        for n in spec.nodes:
+            if n in map_atoms:
+                raise err(f"node id {n} is the name of a map proposition (robot "
+                          f"{n.partition('_')[2]} in region {n.partition('_')[0]}), which it "
+                          "would shadow: rename the node", n)
+        known_atoms |= map_atoms
     children: dict[str, tuple[str, ...]] = {}
     for n, f in formulas.items():
         for ap in sorted(f.aps, key=lambda ap: (first_column(n, ap) or 0, ap)):

@@ -50,8 +50,8 @@ Both forms:
 - ``capacity`` (optional, top level) bounds how many robots stand on a node at once: an integer
   >= 1 for every node, or a mapping ``{node name: k}`` (graph form: declared nodes; the others,
   corridor nodes included, stay unlimited). Absent means unlimited (``WorldMap.capacity`` holds
-  0 for unlimited). The envs resolve moves against it and the planners plan around it
-  (docs/envs.md).
+  0 for unlimited; at most ``MAX_CAPACITY``). The envs resolve moves against it and the
+  planners plan around it (docs/envs.md).
 - A disconnected graph is allowed (``WorldMap.connected`` is then ``False`` and ``dist`` holds
   ``-1`` between components).
 
@@ -89,6 +89,9 @@ MAX_MAP_NODES = 2500
 MAX_REGIONS = 256
 MAX_GRID_CELLS = 250_000
 MAX_RECT_AREA = 4_000_000
+#: Largest node coordinate (drawing positions; the renderer maps them to pixels) and capacity.
+MAX_COORD = 1e9
+MAX_CAPACITY = 1_000_000
 
 
 @dataclass
@@ -203,11 +206,14 @@ class _Checker:
             raise self.fail(path, f"expected a list of {what}, got {_kind(value)}")
         return value
 
-    def integer(self, value: Any, path: Path_, what: str, minimum: int | None = None) -> int:
+    def integer(self, value: Any, path: Path_, what: str, minimum: int | None = None,
+                maximum: int | None = None) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
-            raise self.fail(path, f"{what} must be an integer, got {value!r}")
+            raise self.fail(path, f"{what} must be an integer, got {_short(value)}")
         if minimum is not None and value < minimum:
             raise self.fail(path, f"{what} must be >= {minimum}, got {value}")
+        if maximum is not None and value > maximum:
+            raise self.fail(path, f"{what} must be <= {maximum}, got {_short(value)}")
         return value
 
     def text(self, value: Any, path: Path_, what: str) -> str:
@@ -276,7 +282,7 @@ def _parse_capacity(c: _Checker, cap: Any, md: MapData) -> list[int]:
     if cap is None:
         return [0] * n
     if not isinstance(cap, dict):
-        return [c.integer(cap, ("capacity",), "capacity", 1)] * n
+        return [c.integer(cap, ("capacity",), "capacity", 1, MAX_CAPACITY)] * n
     out = [0] * n
     index = {name: i for i, name in enumerate(md.node_names) if not md.corridor[i]}
     for name, k in cap.items():
@@ -284,7 +290,7 @@ def _parse_capacity(c: _Checker, cap: Any, md: MapData) -> list[int]:
             what = "not a free cell" if md.grid else "unknown node"
             raise c.fail(("capacity", name), f"{what} {_short(name)} "
                                              f"{did_you_mean(str(name), index)}")
-        out[index[name]] = c.integer(k, ("capacity", name), "capacity", 1)
+        out[index[name]] = c.integer(k, ("capacity", name), "capacity", 1, MAX_CAPACITY)
     return out
 
 
@@ -334,9 +340,9 @@ def _parse_graph(c: _Checker, nodes: Any, edges: Any) -> MapData:
         if not ok:
             raise c.fail(("nodes", name), f"a node's position is [x, y] (numbers), got "
                                           f"{_short(p)}")
-        if not all(math.isfinite(v) for v in p):
-            raise c.fail(("nodes", name), f"a node's position must be finite numbers, got "
-                                          f"{_short(p)}")
+        if not all(math.isfinite(v) and abs(v) <= MAX_COORD for v in p):
+            raise c.fail(("nodes", name), f"a node's position must be finite numbers of at "
+                                          f"most {MAX_COORD:g} in size, got {_short(p)}")
         names.append(name)
         pos.append((float(p[0]), float(p[1])))
     index = {n: i for i, n in enumerate(names)}

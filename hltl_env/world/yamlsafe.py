@@ -2,9 +2,10 @@
 
 PyYAML's ``safe_load`` is safe against code execution but not against the rest of bad input: a
 1000-deep document overflows the composer's recursion, an alias bomb ("billion laughs") is a
-small file that expands exponentially once walked, and a repeated key silently replaces the
-first. :class:`StrictLoader` refuses all three with a ``yaml.MarkedYAMLError`` that carries the
-line and column, which the map and spec loaders turn into their own errors.
+small file that expands exponentially once walked, a repeated key silently replaces the
+first, and an integer of 5000 digits meets Python's int-conversion limit as a bare
+``ValueError``. :class:`StrictLoader` refuses all four with a ``yaml.MarkedYAMLError`` that
+carries the line and column, which the map and spec loaders turn into their own errors.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from typing import Any
 import yaml
 from yaml.composer import ComposerError
 from yaml.constructor import ConstructorError
+
+from hltl_env.argtypes import MAX_INT_DIGITS
 
 #: Deepest nesting of mappings and lists in a map or spec file (real files use fewer than 6).
 MAX_YAML_DEPTH = 64
@@ -43,6 +46,13 @@ class StrictLoader(yaml.SafeLoader):
         finally:
             self._depth -= 1
 
+    def construct_yaml_int(self, node: Any) -> Any:
+        digits = sum(ch.isdigit() for ch in str(node.value))
+        if digits > MAX_INT_DIGITS:
+            raise ConstructorError(None, None, f"an integer of {digits} digits (at most "
+                                   f"{MAX_INT_DIGITS})", node.start_mark)
+        return super().construct_yaml_int(node)
+
     def construct_mapping(self, node: Any, deep: bool = False) -> Any:
         if isinstance(node, yaml.MappingNode):
             self.flatten_mapping(node)
@@ -60,6 +70,9 @@ class StrictLoader(yaml.SafeLoader):
                                            f"line {first[key]})", key_node.start_mark)
                 first[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep)
+
+
+StrictLoader.add_constructor("tag:yaml.org,2002:int", StrictLoader.construct_yaml_int)
 
 
 def load(text: str) -> tuple[yaml.Node | None, Any]:
