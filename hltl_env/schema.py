@@ -98,9 +98,9 @@ def _got(value: Any) -> str:
 
 
 class _Fail(Exception):
-    def __init__(self, path: tuple, problem: str, allowed: str):
-        super().__init__(problem)
-        self.path, self.problem, self.allowed = path, problem, allowed
+    def __init__(self, path: tuple, message: str):
+        super().__init__(message)
+        self.path, self.message = path, message
 
 
 def _walk(value: Any, s: dict, path: tuple) -> None:
@@ -119,77 +119,87 @@ def _walk(value: Any, s: dict, path: tuple) -> None:
             deepest = max(fails, key=lambda f: len(f.path))
             if len(deepest.path) > len(path):  # it matched one alternative's type: say why
                 raise deepest
-            raise _Fail(path, _got(value), _allowed(s))
+            raise _Fail(path, f"must be {_allowed(s)}, {_got(value)}")
     types = s.get("type")
     if types is not None:
         kinds = types if isinstance(types, list) else [types]
         if not any(_is(value, k) for k in kinds):
-            raise _Fail(path, _got(value), _allowed(s))
+            raise _Fail(path, f"must be {_allowed(s)}, {_got(value)}")
     if "enum" in s and value not in s["enum"]:
-        raise _Fail(path, f"got {_short(value)}", _allowed(s))
+        raise _Fail(path, f"must be {_allowed(s)}, got {_short(value)}")
     if isinstance(value, str):
         if "pattern" in s and not re.fullmatch(s["pattern"], value):
-            raise _Fail(path, f"got {_short(value)}", f"{_allowed(s)} (pattern {s['pattern']})")
+            raise _Fail(path, f"must be {_allowed(s)} (matching {s['pattern']}), got "
+                              f"{_short(value)}")
         if len(value) < s.get("minLength", 0):
-            raise _Fail(path, "got an empty string" if not value else f"got {_short(value)}",
-                        _allowed(s))
+            raise _Fail(path, f"must be {_allowed(s)}, got {_short(value)}")
         if "maxLength" in s and len(value) > s["maxLength"]:
-            raise _Fail(path, f"a string of {len(value)} characters",
-                        f"at most {s['maxLength']} characters")
+            raise _Fail(path, f"is a string of {len(value)} characters (at most "
+                              f"{s['maxLength']})")
     if _is(value, "number"):
         if "minimum" in s and value < s["minimum"]:
-            raise _Fail(path, f"got {value}", f"{_allowed(s)}, at least {s['minimum']}")
+            raise _Fail(path, f"must be {_allowed(s)}, at least {s['minimum']}; got {value}")
         if "maximum" in s and value > s["maximum"]:
-            raise _Fail(path, f"got {value}", f"{_allowed(s)}, at most {s['maximum']}")
+            raise _Fail(path, f"must be {_allowed(s)}, at most {s['maximum']}; got "
+                              f"{_short(value)}")
     if isinstance(value, list):
         if len(value) < s.get("minItems", 0):
-            raise _Fail(path, f"a list of {len(value)} items",
-                        f"{_allowed(s)}, at least {s['minItems']} items")
+            raise _Fail(path, f"has {len(value)} items (at least {s['minItems']}: "
+                              f"{_allowed(s)})")
         if "maxItems" in s and len(value) > s["maxItems"]:
-            raise _Fail(path, f"a list of {len(value)} items",
-                        f"{_allowed(s)}, at most {s['maxItems']} items")
+            raise _Fail(path, f"has {len(value)} items (at most {s['maxItems']})")
         if "items" in s:
             for i, v in enumerate(value):
                 _walk(v, s["items"], (*path, i))
     if isinstance(value, dict):
         if "maxProperties" in s and len(value) > s["maxProperties"]:
-            raise _Fail(path, f"{len(value)} entries", f"at most {s['maxProperties']}")
+            raise _Fail(path, f"has {len(value)} entries (at most {s['maxProperties']})")
         props = s.get("properties", {})
         for k in s.get("required", ()):
             if k not in value:
-                raise _Fail((*path, k), "missing", props.get(k, {}).get(
-                    "description", "required"))
+                what = props.get(k, {}).get("description")
+                raise _Fail(path, f"missing required key {k!r}" + (f" ({what})" if what else ""))
         extra = s.get("additionalProperties", True)
         names = s.get("propertyNames")
         for k, v in value.items():
             if not isinstance(k, str):
-                raise _Fail(path, f"key {_short(k)} is not a string", "string keys")
+                raise _Fail(path, f"key {_short(k)} is not a string (keys are names)")
             if names is not None:
                 try:
                     _walk(k, names, (*path, k))
-                except _Fail as f:
-                    raise _Fail(f.path, f"the name {k!r} is not allowed", f.allowed) from None
+                except _Fail:
+                    raise _Fail((*path, k), f"the name {k!r} is not allowed (must be "
+                                            f"{_allowed(names)})") from None
             if k in props:
                 _walk(v, props[k], (*path, k))
             elif extra is False:
-                raise _Fail((*path, k), "unknown key",
-                            "keys " + ", ".join(props) if props else "no keys")
+                raise _Fail(path, f"unknown key {k!r} (allowed: {', '.join(props) or 'none'})")
             elif isinstance(extra, dict):
                 _walk(v, extra, (*path, k))
+
+
+def problem(data: Any, name: str) -> tuple[tuple[str | int, ...], str] | None:
+    """The first place where ``data`` breaks schema ``name``: ``(key path, message)`` with the
+    message ``"<key path>: <what is wrong and what is allowed>"``; None if it follows it.
+    For loaders that add their own detail (a line number) to the error."""
+    try:
+        _walk(data, schema(name), ())
+    except _Fail as f:
+        return f.path, f"{key_path(f.path)}: {f.message}"
+    return None
 
 
 def check(data: Any, name: str, file: str | Path | None = None, *,
           error: type[HLTLError] = SchemaError, where: Any = None) -> Any:
     """``data`` if it follows schema ``name``; else ``error`` naming ``file``, the key path and
     what is allowed. ``where(path) -> str`` may add detail to the place (a line, an id)."""
-    try:
-        _walk(data, schema(name), ())
-    except _Fail as f:
-        place = key_path(f.path)
-        if where is not None:
-            place += where(f.path) or ""
+    bad = problem(data, name)
+    if bad is not None:
+        path, message = bad
+        place = key_path(path)
+        extra = (where(path) or "") if where is not None else ""
         prefix = f"{file}: " if file else ""
-        raise error(f"{prefix}{place}: {f.problem} (allowed: {f.allowed})") from None
+        raise error(f"{prefix}{place}{extra}{message[len(place):]}")
     return data
 
 

@@ -39,17 +39,17 @@ def drop(key):
 
 
 @pytest.mark.parametrize("obj, where", [
-    ([1, 2, 3], "the top level: got a list"),
-    ({**GOOD, "exchanges": {"a": 1}}, "exchanges: got an object"),
-    (drop("key"), r"exchanges\[0\]\.key \(exchange 0\): missing"),
-    (drop("response"), r"exchanges\[0\]\.response \(exchange 0, key [0-9a-f]+\): missing"),
+    ([1, 2, 3], "the top level: must be an object with 'exchanges'.*, got a list"),
+    ({**GOOD, "exchanges": {"a": 1}}, "exchanges: must be a list of recorded exchanges.*got an object"),
+    (drop("key"), r"exchanges\[0\] \(exchange 0\): missing required key 'key'"),
+    (drop("response"), r"exchanges\[0\] \(exchange 0, key [0-9a-f]+\): missing required key 'response'"),
     ({**GOOD, "exchanges": [{**e, "response": None} for e in GOOD["exchanges"]]},
-     r"exchanges\[0\]\.response .*got null \(allowed: the model's answer text"),
-    ({**GOOD, "args": "abc"}, "args: got a string"),
-    ({**GOOD, "args": {**GOOD["args"], "instruction": 5}}, "args.instruction: got an integer"),
-    ({**GOOD, "args": {**GOOD["args"], "propositions": [1]}}, "args.propositions: got a list"),
-    ({**GOOD, "args": {**GOOD["args"], "agents": {"r1": 3}}}, r"args.agents.r1: got an integer"),
-    ({**GOOD, "args": {**GOOD["args"], "colour": 1}}, "args.colour: unknown key"),
+     r"exchanges\[0\]\.response .*must be the model's answer text \(a string\), got null"),
+    ({**GOOD, "args": "abc"}, "args: must be the translate arguments.*got a string"),
+    ({**GOOD, "args": {**GOOD["args"], "instruction": 5}}, "args.instruction: must be the instruction text \\(a string\\), got an integer"),
+    ({**GOOD, "args": {**GOOD["args"], "propositions": [1]}}, "args.propositions: must be an object.*got a list"),
+    ({**GOOD, "args": {**GOOD["args"], "agents": {"r1": 3}}}, r"args.agents.r1: must be a start region name \(a string\) or null, got an integer"),
+    ({**GOOD, "args": {**GOOD["args"], "colour": 1}}, "args: unknown key 'colour' \\(allowed: name, instruction"),
     ({**GOOD, "exchanges": [{**GOOD["exchanges"][0], "key": "XYZ"}]}, r"exchanges\[0\]\.key"),
     ({**GOOD, "exchanges": [{**GOOD["exchanges"][0], "messages": "hi"}]},
      r"exchanges\[0\]\.messages"),
@@ -116,21 +116,63 @@ def test_any_json_is_a_cassette_or_a_cassette_error(tmp_path_factory, data):
 
 
 def test_schema_checker_reports_the_path_and_the_allowed_value():
-    with pytest.raises(HLTLError, match=r"f.json: exchanges\[1\]: got an integer 7 \(allowed: "
-                                        "an exchange"):
+    with pytest.raises(HLTLError, match=r"f.json: exchanges\[1\]: must be an exchange: an "
+                                        "object .*, got an integer 7"):
         schema.check({"exchanges": [GOOD["exchanges"][0], 7]}, "cassette", "f.json")
 
 
 def test_every_schema_uses_only_supported_keywords():
     def walk(s):
-        if isinstance(s, dict):
-            if "type" in s or "properties" in s or "anyOf" in s:
-                assert set(s) <= schema.KEYWORDS, set(s) - schema.KEYWORDS
-            for v in s.values():
-                walk(v)
-        elif isinstance(s, list):
-            for v in s:
-                walk(v)
+        assert set(s) <= schema.KEYWORDS, set(s) - schema.KEYWORDS
+        for sub in s.get("properties", {}).values():
+            walk(sub)
+        for key in ("items", "additionalProperties", "propertyNames"):
+            if isinstance(s.get(key), dict):
+                walk(s[key])
+        for sub in s.get("anyOf", ()):
+            walk(sub)
 
-    for p in schema.SCHEMA_DIR.glob("*.schema.json"):
-        walk(schema.schema(p.name.removesuffix(".schema.json")))
+    names = [p.name.removesuffix(".schema.json") for p in schema.SCHEMA_DIR.glob("*.json")]
+    assert {"spec", "cassette"} <= set(names)
+    for name in names:
+        walk(schema.schema(name))
+
+
+def test_the_spec_schema_agrees_with_the_loader():
+    """Every shipped spec follows it, its limits are the loader's, and whatever the loader
+    accepts follows it."""
+    from hltl_env import data
+    from hltl_env.spec import load_spec
+    from hltl_env.spec import model as sm
+    from hltl_env.world import yamlsafe
+
+    s = schema.schema("spec")
+    assert set(s["properties"]) == set(sm.TOP_KEYS)
+    assert s["properties"]["nodes"]["maxProperties"] == sm.MAX_SPEC_NODES
+    assert s["properties"]["agents"]["maxProperties"] == sm.MAX_SPEC_AGENTS
+    assert s["properties"]["propositions"]["maxProperties"] == sm.MAX_SPEC_PROPOSITIONS
+    for name in data.shipped("specs"):
+        path = data.resolve("specs", name)
+        schema.check(yamlsafe.load(yamlsafe.read_text(path))[1], "spec", path)
+        assert load_spec(name).node_ids
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.dictionaries(st.sampled_from(["name", "map", "agents", "roles", "propositions",
+                                        "root", "nodes", "instruction", "colour"]), JSON,
+                       max_size=5))
+def test_random_spec_edits_are_a_spec_or_a_spec_error(change):
+    import warnings
+
+    from hltl_env.errors import SpecError
+    from hltl_env.spec import load_spec
+
+    raw = {"root": "t1", "nodes": {"t1": "F a"}, "propositions": {"a": {}}, **change}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            load_spec(raw)
+        except SpecError as e:
+            assert "\n" not in str(e)
+        else:
+            assert schema.problem(raw, "spec") is None

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env import budget
 from hltl_env.errors import FormulaError
 from hltl_env.logic import formula as fm
 from hltl_env.logic.dfa import DFA, Cube, cube_letters
@@ -239,6 +240,7 @@ class _Builder:
         succ: list[list[tuple[int, list[Cube]]]] = []
         i = 0
         while i < len(states):
+            budget.check(f"translating {_short(self.f)}")
             row = []
             for s, cubes in self.split(self.unfold(states[i])).items():
                 j = index.get(s)
@@ -416,7 +418,7 @@ def _build(f: Formula, minimize: bool) -> DFA:
     return _quotient(f, bld.aps, acc, succ, block, tab)
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=16384)  # more than a spec's nodes: a big spec translates once
 def _translate_cached(f: Formula, minimize: bool) -> DFA:
     return _build(f, minimize)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hltl_env import budget as work_budget
 from hltl_env.errors import PlanError
 from hltl_env.logic import Formula
 
@@ -22,6 +23,7 @@ def diagnose_static(spec, world, starts: dict[str, int], semantics: str = "activ
                     ) -> PlanError | None:
     """The first provable reason there is no plan, as a ``PlanError`` naming the node, or None."""
     for n in spec.node_ids:
+        work_budget.check("looking for ordering cycles")
         cycle = ordering_cycle(spec.formulas[n], set(spec.children[n]))
         if cycle:
             order = " before ".join(cycle + [cycle[0]])

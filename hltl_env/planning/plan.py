@@ -7,6 +7,8 @@ and accepted; a plan the monitor rejects is never returned.
 
 from __future__ import annotations
 
+import functools
+import inspect
 import json
 import time
 from collections.abc import Mapping
@@ -17,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from hltl_env import argtypes
+from hltl_env import budget as work_budget
 from hltl_env.errors import HLTLError, PlanError
 from hltl_env.files import write_text_atomic
 from hltl_env.planning.scoring import cost
@@ -151,6 +154,25 @@ def resolve_starts(spec: Spec, world: WorldMap, starts: Mapping[str, Any] | None
     return out
 
 
+def _within_budget(fn):
+    """Run ``plan`` inside its budget (``hltl_env.budget``): the layers below it (spec
+    validation, DFA translation, the monitor's compilation) check it in their loops, so a big
+    spec ends at the budget too, as a ``PlanError`` that says what was being done."""
+    default = inspect.signature(fn).parameters["budget"].default
+
+    @functools.wraps(fn)
+    def run(*args: Any, **kwargs: Any) -> Plan:
+        seconds = argtypes.seconds(kwargs.get("budget", default), "plan() budget")
+        try:
+            with work_budget.until(time.perf_counter() + seconds, f"budget of {seconds:g} s"):
+                return fn(*args, **kwargs)
+        except work_budget.OutOfTime as e:
+            raise PlanError(f"no plan found within the budget of {seconds:g} s ({e})") from None
+
+    return run
+
+
+@_within_budget
 def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: str = "fast", *,
          starts: Mapping[str, Any] | None = None, seed: int | None = None,
          budget: float = 30.0, improve: bool = True, max_expansions: int = 400_000,

@@ -32,7 +32,7 @@ from typing import Any
 
 import yaml
 
-from hltl_env import data
+from hltl_env import budget, data
 from hltl_env.errors import HLTLError, ParseError, SpecError, SpecWarning, did_you_mean
 from hltl_env.logic import Formula, atom_positions, parse
 from hltl_env.logic.dfa import MAX_TABLE_APS
@@ -497,6 +497,7 @@ def validate(spec: Spec, world: Any = None) -> Spec:
     found = _Found()
     formulas: dict[str, Formula] = {}
     for n, text in spec.nodes.items():
+        budget.check(f"parsing the {len(spec.nodes)} nodes of the spec")
         try:
             formulas[n] = parse(text)
         except ParseError as e:
@@ -624,6 +625,7 @@ def validate(spec: Spec, world: Any = None) -> Spec:
 
     # co-safe nodes
     for n, f in formulas.items():
+        budget.check(f"checking the {len(formulas)} nodes of the spec")
         if not f.is_cosafe():
             found.add(err(f"formula is not co-safe: {f} (H-LTL nodes are built from atoms, "
                           "negated atoms, &, |, X, F, U and M after pushing negations in)", n))

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env import budget
 from hltl_env.argtypes import ArgumentError
 from hltl_env.errors import HLTLError, SpecError
 from hltl_env.logic import translate
@@ -120,7 +121,10 @@ class CompiledSpec:
         self.atoms = spec.atomic_propositions
         atom_index = {a: i for i, a in enumerate(self.atoms)}
 
-        self.dfas = [translate(spec.formulas[n]) for n in self.node_ids]
+        self.dfas = []
+        for n in self.node_ids:  # the expensive part of a big spec: within the open budget
+            budget.check(f"translating the {K} nodes of the spec to automata")
+            self.dfas.append(translate(spec.formulas[n]))
         self.tables = [d.table for d in self.dfas]
         self.accepting = [d.accepting for d in self.dfas]
         self.num_states = [d.num_states for d in self.dfas]
@@ -151,8 +155,11 @@ class CompiledSpec:
         self.activation = semantics == "activation"
         if self.activation:
             self._check_one_event_per_letter()
-        self.relevant = [node_relevance(d, sum(b for b, _ in self.child_bits[k]), semantics)
-                         for k, d in enumerate(self.dfas)]
+        self.relevant = []
+        for k, d in enumerate(self.dfas):
+            budget.check(f"compiling the {K} nodes of the spec")
+            self.relevant.append(node_relevance(d, sum(b for b, _ in self.child_bits[k]),
+                                                semantics))
         self._ground(world)
         self._travel: list[np.ndarray | None] | None = None
         self._travel_lists: list[list | None] | None = None
