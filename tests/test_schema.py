@@ -176,3 +176,27 @@ def test_random_spec_edits_are_a_spec_or_a_spec_error(change):
             assert "\n" not in str(e)
         else:
             assert schema.problem(raw, "spec") is None
+
+
+def test_shipped_maps_and_accepted_maps_follow_the_map_schema():
+    from hltl_env import data
+    from hltl_env.world import mapfile, yamlsafe
+
+    s = schema.schema("map")
+    assert set(s["properties"]) == set(mapfile.TOP_KEYS)
+    assert s["properties"]["regions"]["maxProperties"] == mapfile.MAX_REGIONS
+    for name in data.shipped("maps"):
+        path = data.resolve("maps", name)
+        schema.check(yamlsafe.load(yamlsafe.read_text(path))[1], "map", path)
+    for bad in ({"nodes": {"a": [1e39, 0]}}, {"nodes": {"a": [0, 0]}, "capacity": 2**70},
+                {"grid": {"width": 3}}, {"nodes": {}, "regions": {"a_b": {}}}):
+        assert schema.problem(bad, "map") is not None
+
+
+def test_a_saved_plan_follows_the_plan_schema(tmp_path):
+    from hltl_env.planning import plan
+
+    p = plan("opp_task2", "supermarket_regions", budget=20)
+    data = json.loads(p.save(tmp_path / "p.json").read_text())
+    schema.check(data, "plan", "p.json")
+    schema.check(data["bound_spec"], "spec", "p.json: bound_spec")
