@@ -237,3 +237,35 @@ def test_a_dripping_server_is_cut_at_the_deadline(headers):
         llm.complete(REQ)
     # the per-read timeout alone would wait for all of it (each byte comes within 0.05 s)
     assert srv.sent < srv.total / 2
+
+
+def test_any_reply_body_is_text_or_one_llm_error(fake_server):
+    """Random JSON (and random bytes) as the server's reply body: complete() returns a string
+    or raises LLMError, never AttributeError / KeyError / TypeError from the SDK's objects."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    leaf = st.none() | st.booleans() | st.integers() | st.text(max_size=5)
+    value = st.recursive(leaf, lambda k: st.lists(k, max_size=3)
+                         | st.dictionaries(st.sampled_from(["choices", "message", "content",
+                                                            "text", "type", "0", "x"]), k,
+                                           max_size=3), max_leaves=12)
+    body = st.one_of(
+        value.map(lambda v: json.dumps(v).encode()),
+        st.binary(max_size=40),
+        st.builds(lambda c: _completion(c), value),
+        st.builds(lambda ch: json.dumps({"choices": ch}).encode(), value))
+    box: dict[str, bytes] = {}
+    srv = fake_server(lambda req: Reply(raw=box["raw"]))
+    llm = OpenAIChat("m", srv.url, api_key="d", max_retries=0, timeout=5)
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(body)
+    def check(raw):
+        box["raw"] = raw
+        try:
+            assert isinstance(llm.complete(REQ), str)
+        except LLMError as e:
+            assert "\n" not in str(e)
+
+    check()
