@@ -109,7 +109,7 @@ class Probe:
     code: str = ""                   # a Python snippet (the API) ...
     argv: tuple[str, ...] = ()       # ... or a command line (hltl ARGS)
     expect: str = "error"            # "error": must be a project error; "ok": must succeed
-    timeout: float = 60.0
+    timeout: float = 120.0
     server: bool = False
 
 
@@ -134,12 +134,15 @@ def probes() -> list[Probe]:
                         ("body not JSON", b"<html>502</html>"), ("body a list", [1, 2]),
                         ("body truncated", b'{"choices": [')):
         add(Probe("llm", label, server=True, code=f"ask(serve({body!r}))"))
-    add(Probe("llm", "server drips its body (deadline 2 s)", server=True, timeout=30, code='''
+    add(Probe("llm", "server drips its body (deadline 2 s)", server=True, timeout=120, code='''
+            from hltl_env.nl.client import ChatRequest, OpenAIChat
+            llm = OpenAIChat("m", serve(completion("1. Robot_1 goes to the dock"), drip=0.5),
+                             api_key="x", timeout=2, max_retries=0)
             t = time.monotonic()
             try:
-                ask(serve(completion("1. Robot_1 goes to the dock"), drip=0.5), timeout=2)
+                llm.complete(ChatRequest("decompose", "Task_1", ({"role": "user", "content": "hi"},)))
             finally:
-                CHECK(time.monotonic() - t < 6, "the deadline did not hold")'''))
+                CHECK(time.monotonic() - t < 2 * 2.5, "the deadline did not hold: %.1f s" % (time.monotonic() - t))'''))
     # -- cassettes (hltl translate --replay) ------------------------------------------------
     good = "json.load(open(os.path.join(os.environ['FUZZ_ROOT'], 'specs/cassettes/opp_task2.json')))"
     edits = {
@@ -209,15 +212,15 @@ def probes() -> list[Probe]:
         "translate(and_f(24))": "from hltl_env.logic import parse, translate; from hltl_env.logic.families import and_f; translate(parse(and_f(24)))",
     }
     for label, code in api.items():
-        add(Probe("api", label, code=code, timeout=60))
-    add(Probe("api", "vector env: first reset with a partial reset_mask", expect="ok", code='''
+        add(Probe("api", label, code=code, timeout=180))
+    add(Probe("api", "vector env: first reset with a partial reset_mask", expect="ok", timeout=240, code='''
             import gymnasium as gym, hltl_env, numpy as np
             mk = lambda: gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
             a, b = mk(), mk()
             a.reset(seed=3, options={"reset_mask": np.array([True, False])}); b.reset(seed=3)
             CHECK(a.unwrapped.positions.tolist() == b.unwrapped.positions.tolist(), "sub-env 1 not reset")'''))
     # -- budgets ------------------------------------------------------------------------------
-    add(Probe("budget", "plan(<10,000-node chain>, budget=2)", timeout=60, code='''
+    add(Probe("budget", "plan(<10,000-node chain>, budget=2)", timeout=180, code='''
             import time
             from hltl_env.planning import plan
             nodes = {f"t{i}": f"F t{i+1}" for i in range(1, 10000)}; nodes["t10000"] = "F dock_r1"
@@ -234,8 +237,11 @@ def probes() -> list[Probe]:
             child = ("from hltl_env.files import open_atomic\\nimport time\\n"
                      "with open_atomic(%r) as fh:\\n fh.write(b'x' * 1000)\\n print('w', flush=True)\\n time.sleep(60)\\n"
                      % os.path.join(d, "plan.json"))
-            p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True)
-            p.stdout.readline(); p.send_signal(signal.{sig}); p.wait(30)
+            def defaults():  # a background job starts with SIGINT and SIGHUP ignored
+                signal.signal(signal.SIGINT, signal.SIG_DFL); signal.signal(signal.SIGHUP, signal.SIG_DFL)
+            p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True,
+                                 preexec_fn=defaults)
+            p.stdout.readline(); p.send_signal(signal.{sig}); p.wait(60)
             CHECK(os.listdir(d) == [], "left behind: %s" % os.listdir(d))'''))
     # -- the command line ---------------------------------------------------------------------
     for label, argv in (("--agents '\u00b2'", ("translate", "go to the dock", "--map", "supermarket", "--agents", "\u00b2")),

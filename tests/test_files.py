@@ -142,7 +142,12 @@ def test_a_stop_signal_during_a_write_leaves_no_temporary_file(tmp_path, sig, co
         "        time.sleep(60)\n"
         "except KeyboardInterrupt:\n"
         "    sys.exit(130)\n")
-    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True)
+    def defaults() -> None:  # a background job (nohup, `&`) starts with SIGINT/SIGHUP ignored
+        for s in (signal.SIGINT, signal.SIGHUP):
+            signal.signal(s, signal.SIG_DFL)
+
+    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True,
+                         preexec_fn=defaults)
     assert p.stdout.readline() == "writing\n"
     assert [f.name.endswith(".tmp") for f in target.parent.iterdir()] == [True]
     p.send_signal(getattr(signal, sig))
