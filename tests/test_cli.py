@@ -297,7 +297,8 @@ def test_plan_plans_and_verifies_under_the_semantics_given(tmp_path, capsys):
     assert json.loads(out.read_text())["semantics"] == "activation"
     assert main(["plan", str(spec), "--map", "supermarket_regions", "--semantics",
                  "event"]) == 1
-    assert "no plan" in capsys.readouterr().out
+    out = capsys.readouterr()
+    assert "error no plan" in out.err and "no plan" not in out.out
 
 
 def test_plan_of_a_hand_spec_under_activation(tmp_path, capsys):
@@ -679,9 +680,8 @@ def test_fuzz_command_lines_end_in_an_exit_code_without_traceback_or_partial_fil
             event(f"{argv[0]} exit {code}")
             assert code in (0, 1, 2), (argv, code, text)
             assert "Traceback" not in text, (argv, text)
-            if code == 1:  # one message ("no plan: ..." is planning's, on stdout)
-                said = [x for x in (text + out.getvalue()).splitlines()
-                        if "error" in x.lower() or x.startswith("no plan:")]
+            if code == 1:  # one error line, on stderr
+                said = [x for x in text.splitlines() if "error" in x.lower()]
                 assert len(said) == 1, (argv, text)
             for p in Path(d).rglob("*"):
                 assert not p.name.endswith(".tmp"), (argv, p)
@@ -705,3 +705,9 @@ def test_a_thousand_levels_deep_spec_is_checked_and_drawn_to_a_depth(tmp_path, c
     assert main(["check-spec", str(spec)]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "1000 levels" in out and f"t1_{MAX_TREE_LEVELS} and" in out
+
+
+def test_plan_of_a_directory_is_one_error_line_on_stderr(tmp_path, capsys):
+    assert main(["plan", str(tmp_path)]) == 1
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.startswith("error no plan: no spec file")

@@ -60,8 +60,10 @@ def run_plan(args: argparse.Namespace, console: Console | None = None) -> int:
     try:
         result = plan(args.spec, args.map, args.planner, seed=args.seed, budget=args.budget,
                       semantics=args.semantics, objective=args.objective)
-    except HLTLError as e:
-        console.print(f"[red]no plan:[/red] {escape(str(e))}", soft_wrap=True)  # not wrapped
+    except HLTLError as e:  # one error line on stderr, as every other command's
+        message = str(e) if str(e).startswith("no plan") else f"no plan: {e}"
+        err = console if console.stderr or console.record else Console(stderr=True)
+        err.print(f"[red]error[/] {escape(message)}", soft_wrap=True, highlight=False)
         return 1
     print_plan(result, console)
     if args.json_out:
