@@ -206,7 +206,7 @@ class OpenAIChat:
                     time.sleep(wait)
                     continue
                 if status is None:
-                    raise LLMError(f"{self._where(request)}: cannot connect: {_short(e)} "
+                    raise LLMError(f"{self._where(request)}: {_connection_failure(e)} "
                                    f"(after {spent()})") from None
                 body = e.body.get("message") if isinstance(e.body, dict) else None
                 again = f" after {spent()}" if retryable and attempt > 1 else ""
@@ -235,6 +235,22 @@ def _retry_after(error: Any, attempt: int) -> float:
         if math.isfinite(wait) and wait >= 0:
             return min(wait, 60.0)
     return min(0.5 * 2 ** (attempt - 1), 8.0)
+
+
+def _connection_failure(error: BaseException) -> str:
+    """What went wrong with the connection, from the transport error under the SDK's: a refused
+    or unreachable server ("cannot connect"), or a connection that broke while the reply was
+    read (a server that closed it mid-body)."""
+    cause: BaseException | None = error
+    seen = 0
+    while cause is not None and seen < 10:
+        name = type(cause).__name__
+        if name in ("ConnectError", "ConnectTimeout"):
+            return f"cannot connect: {_short(cause)}"
+        if name in ("RemoteProtocolError", "ReadError", "WriteError"):
+            return f"the connection broke during the exchange: {_short(cause)}"
+        cause, seen = cause.__cause__ or cause.__context__, seen + 1
+    return f"cannot connect: {_short(error)}"
 
 
 def _field(obj: Any, name: str) -> Any:

@@ -269,3 +269,26 @@ def test_any_reply_body_is_text_or_one_llm_error(fake_server):
             assert "\n" not in str(e)
 
     check()
+
+
+def test_a_connection_closed_mid_body_is_not_called_unreachable():
+    import socket
+    import threading
+
+    sock = socket.create_server(("127.0.0.1", 0))
+    body = _completion("x")
+
+    def serve():
+        conn, _ = sock.accept()
+        conn.recv(65536)
+        conn.sendall(f"HTTP/1.1 200 OK\r\ncontent-length: {len(body) + 50}\r\n\r\n".encode()
+                     + body[:20])
+        conn.shutdown(socket.SHUT_RDWR)
+        conn.close()
+
+    threading.Thread(target=serve, daemon=True).start()
+    llm = OpenAIChat("m", f"http://127.0.0.1:{sock.getsockname()[1]}/v1", api_key="d",
+                     max_retries=0, timeout=5)
+    with pytest.raises(LLMError, match="the connection broke during the exchange") as e:
+        llm.complete(REQ)
+    assert "cannot connect" not in str(e.value)
