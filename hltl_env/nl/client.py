@@ -23,11 +23,13 @@ and saves every exchange.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
 import os
 import re
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -297,24 +299,18 @@ class _DeadlineStream:
         self._inner, self._backend = inner, backend
 
     def read(self, max_bytes: int, timeout: float | None = None) -> bytes:
-        import httpcore2
-
-        return self._inner.read(max_bytes, self._backend.left(timeout, httpcore2.ReadTimeout))
+        return self._inner.read(max_bytes, self._backend.left(timeout, _core().ReadTimeout))
 
     def write(self, buffer: bytes, timeout: float | None = None) -> None:
-        import httpcore2
-
-        return self._inner.write(buffer, self._backend.left(timeout, httpcore2.WriteTimeout))
+        return self._inner.write(buffer, self._backend.left(timeout, _core().WriteTimeout))
 
     def close(self) -> None:
         self._inner.close()
 
     def start_tls(self, ssl_context: Any, server_hostname: str | None = None,
                   timeout: float | None = None) -> _DeadlineStream:
-        import httpcore2
-
         return _DeadlineStream(self._inner.start_tls(
-            ssl_context, server_hostname, self._backend.left(timeout, httpcore2.ConnectTimeout)),
+            ssl_context, server_hostname, self._backend.left(timeout, _core().ConnectTimeout)),
             self._backend)
 
     def get_extra_info(self, info: str) -> Any:
@@ -326,9 +322,7 @@ class _DeadlineBackend:
     (the SDK's ``timeout`` is per operation: a byte a second never trips it)."""
 
     def __init__(self) -> None:
-        import httpcore2
-
-        self._inner = httpcore2.SyncBackend()
+        self._inner = _core().SyncBackend()
         self.deadline = _Deadline()
 
     def left(self, timeout: float | None, error: type[Exception]) -> float | None:
@@ -342,18 +336,14 @@ class _DeadlineBackend:
 
     def connect_tcp(self, host: str, port: int, timeout: float | None = None,
                     local_address: str | None = None, socket_options: Any = None) -> Any:
-        import httpcore2
-
         return _DeadlineStream(self._inner.connect_tcp(
-            host, port, self.left(timeout, httpcore2.ConnectTimeout), local_address,
+            host, port, self.left(timeout, _core().ConnectTimeout), local_address,
             socket_options), self)
 
     def connect_unix_socket(self, path: str, timeout: float | None = None,
                             socket_options: Any = None) -> Any:
-        import httpcore2
-
         return _DeadlineStream(self._inner.connect_unix_socket(
-            path, self.left(timeout, httpcore2.ConnectTimeout), socket_options), self)
+            path, self.left(timeout, _core().ConnectTimeout), socket_options), self)
 
     def sleep(self, seconds: float) -> None:
         time.sleep(seconds)
@@ -365,21 +355,36 @@ def _http_client(backend: _DeadlineBackend, timeout: float) -> Any:
     SDK's proxy transports."""
     import urllib.request
 
-    import httpcore2
-    import httpx2
-
     if any(k in ("http", "https", "all") for k in urllib.request.getproxies()):
         return None
+    httpx, httpcore = _transport_modules()
 
-    class DeadlineTransport(httpx2.HTTPTransport):
+    class DeadlineTransport(httpx.HTTPTransport):
         def __init__(self) -> None:
             super().__init__()
             # HTTPTransport has no network_backend argument; its pool is the one to replace.
-            self._pool = httpcore2.ConnectionPool(ssl_context=httpx2.create_ssl_context(),
-                                                  network_backend=backend)
+            self._pool = httpcore.ConnectionPool(ssl_context=httpx.create_ssl_context(),
+                                                 network_backend=backend)
 
-    return httpx2.Client(transport=DeadlineTransport(), timeout=timeout,
-                         follow_redirects=True)
+    return httpx.Client(transport=DeadlineTransport(), timeout=timeout, follow_redirects=True)
+
+
+@functools.cache
+def _transport_modules() -> tuple[Any, Any]:
+    """The HTTP client and core the installed ``openai`` SDK uses: ``httpx2``/``httpcore2``
+    (recent SDKs) or ``httpx``/``httpcore`` (the 1.x SDKs); the same API in both."""
+    import importlib
+
+    import openai  # noqa: F401 -- imports its transport
+
+    for client, core in (("httpx2", "httpcore2"), ("httpx", "httpcore")):
+        if client in sys.modules:
+            return importlib.import_module(client), importlib.import_module(core)
+    return importlib.import_module("httpx"), importlib.import_module("httpcore")
+
+
+def _core() -> Any:
+    return _transport_modules()[1]
 
 
 def _short(text: str, n: int = 300) -> str:
