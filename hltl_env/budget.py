@@ -3,15 +3,20 @@
 ``plan(spec, budget=2)`` spends its time in layers that know nothing of planning: validating
 the spec, translating every node to a DFA, compiling the monitor. Passing a deadline down every
 signature would thread one argument through all of them; instead the caller opens a budget
-and the loops below call :func:`check`, which costs one clock read when a budget is open and
+and the loops below call :func:`check`, which costs two clock reads when a budget is open and
 almost nothing otherwise::
 
-    with budget.until(time.perf_counter() + 2.0, "plan() budget of 2 s"):
+    with budget.until(2.0, "plan() budget of 2 s"):
         ...                     # anything below may raise OutOfTime
     budget.check("translating node t7")
 
+A budget runs out when both its wall-clock seconds and this process's own CPU seconds have
+passed it: on a quiet machine that is the wall clock; on one shared with other jobs the work is
+not cut short by their load (a plan that needs 1 s of work still gets it within a 2 s budget
+while the machine runs ten other jobs), and its own work still ends at the budget.
+
 The budget is per thread and per asyncio task (a ``contextvars.ContextVar``); budgets nest, the
-earliest deadline wins. A bottom-layer module (it imports only ``hltl_env.errors``).
+earliest one wins. A bottom-layer module (it imports only ``hltl_env.errors``).
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from collections.abc import Iterator
 
 from hltl_env.errors import HLTLError
 
-_current: contextvars.ContextVar[tuple[float, str] | None] = contextvars.ContextVar(
+_current: contextvars.ContextVar[tuple[float, float, str] | None] = contextvars.ContextVar(
     "hltl_budget", default=None)
 
 
@@ -32,13 +37,14 @@ class OutOfTime(HLTLError):
 
 
 @contextlib.contextmanager
-def until(deadline: float, what: str) -> Iterator[None]:
-    """Open a budget ending at ``deadline`` (``time.perf_counter()`` seconds)."""
+def until(seconds: float, what: str) -> Iterator[None]:
+    """Open a budget of ``seconds`` from now (wall clock and this process's CPU time)."""
+    wall, cpu = time.perf_counter() + seconds, time.process_time() + seconds
     outer = _current.get()
-    if outer is not None and outer[0] <= deadline:
+    if outer is not None and outer[0] <= wall:
         yield
         return
-    token = _current.set((deadline, what))
+    token = _current.set((wall, cpu, what))
     try:
         yield
     finally:
@@ -48,11 +54,11 @@ def until(deadline: float, what: str) -> Iterator[None]:
 def check(doing: str | None = None) -> None:
     """Raise ``OutOfTime`` if the open budget (if any) has run out."""
     cur = _current.get()
-    if cur is not None and time.perf_counter() > cur[0]:
-        raise OutOfTime(f"the {cur[1]} ran out" + (f" while {doing}" if doing else ""))
+    if cur is not None and time.perf_counter() > cur[0] and time.process_time() > cur[1]:
+        raise OutOfTime(f"the {cur[2]} ran out" + (f" while {doing}" if doing else ""))
 
 
 def left() -> float | None:
-    """Seconds left in the open budget (None: no budget)."""
+    """Wall-clock seconds left in the open budget (None: no budget)."""
     cur = _current.get()
     return None if cur is None else cur[0] - time.perf_counter()

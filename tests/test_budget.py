@@ -11,20 +11,20 @@ from hltl_env.errors import PlanError
 
 
 def past() -> float:
-    return time.perf_counter() - 1.0
+    return -1.0  # a budget that ended a second ago
 
 
 def test_check_raises_only_inside_an_expired_budget():
     budget.check("nothing")  # no budget open
     assert budget.left() is None
-    with budget.until(time.perf_counter() + 60, "outer"):
+    with budget.until(60, "outer"):
         budget.check()
         assert 0 < budget.left() <= 60
         with budget.until(past(), "inner"), pytest.raises(budget.OutOfTime,
                                                           match="the inner ran out while x"):
             budget.check("x")
         budget.check()  # the inner one is closed again
-    with budget.until(past(), "early"), budget.until(time.perf_counter() + 60, "late"), \
+    with budget.until(past(), "early"), budget.until(60, "late"), \
             pytest.raises(budget.OutOfTime, match="early"):
         budget.check()  # the earliest deadline wins
 

@@ -164,7 +164,7 @@ def _within_budget(fn):
     def run(*args: Any, **kwargs: Any) -> Plan:
         seconds = argtypes.seconds(kwargs.get("budget", default), "plan() budget")
         try:
-            with work_budget.until(time.perf_counter() + seconds, f"budget of {seconds:g} s"):
+            with work_budget.until(seconds, f"budget of {seconds:g} s"):
                 return fn(*args, **kwargs)
         except work_budget.OutOfTime as e:
             raise PlanError(f"no plan found within the budget of {seconds:g} s ({e})") from None
