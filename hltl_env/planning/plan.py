@@ -206,7 +206,7 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
 
     t0 = time.perf_counter()
     budget = argtypes.seconds(budget, "plan() budget")
-    improve = argtypes.seconds(improve, "plan() improve")
+    improve = argtypes.number(improve, "plan() improve (seconds)", 0.0, argtypes.MAX_BUDGET)
     max_expansions = argtypes.integer(max_expansions, "plan() max_expansions", 1)
     seed = argtypes.seed(seed, "plan() seed")
     if starts is not None:
