@@ -87,7 +87,7 @@ def test_indices_refuse_negative_wraparound():
 
 BAD_PLAN_ARGS = [("budget", v) for v in ("5", None, [], float("nan"), float("inf"), 0, -1,
                                           True, 10**6, 2**70)] + \
-    [("improve", v) for v in ("2", float("nan"), -0.5, 1e9)] + \
+    [("improve", v) for v in ("2", float("nan"), -0.5, 7)] + \
     [("seed", v) for v in (-1, 2**64, 1.5, "3", True, [1])] + \
     [("starts", v) for v in ([0], "r1", 5, ("dock",))] + \
     [("max_expansions", v) for v in (0, -3, 2.5, "10")]

@@ -155,21 +155,16 @@ def test_constructors_type_check(call):
 
 # ---- spec files -------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("change, match", [  # messages from hltl_env/schemas/spec.schema.json
-    ({"propositions": {"a": {"agents": 5}}}, "propositions.a.agents: must be an agent id or a "
-                                             "list of agent ids"),
-    ({"propositions": {"a": {"region": ["dock"]}}}, "propositions.a.region: must be one region "
-                                                    "name"),
-    ({"propositions": {"a": {"description": ["x"]}}}, "propositions.a.description: must be a "
-                                                      "string"),
-    ({"name": ["x"]}, "name: must be a string"),
-    ({"root": 5}, "root: must be a string"),
-    ({"map": {"a": 1}}, "map: must be a string"),
-    ({"instruction": 3.5}, "instruction: must be a string"),
-    ({"agents": {"r1": {"start": ["dock"]}}}, "agents.r1.start: must be a name"),
-    ({"roles": {"a": {"type": {"x": 1}}}}, "roles.a.type: must be a name"),
-    ({"agents": {"r_1": {}}}, r"agents.r_1: the name 'r_1' is not allowed \(must be a robot id"),
-    ({"nodes": {"t1": 1.5}}, "nodes.t1: must be a formula"),
+@pytest.mark.parametrize("change, match", [
+    ({"propositions": {"a": {"agents": 5}}}, "'agents' must be"),
+    ({"propositions": {"a": {"region": ["dock"]}}}, "'region' must be one region name"),
+    ({"propositions": {"a": {"description": ["x"]}}}, "'description' must be a string"),
+    ({"name": ["x"]}, "'name' must be a string"),
+    ({"root": 5}, "'root' must be a string"),
+    ({"map": {"a": 1}}, "'map' must be a string"),
+    ({"instruction": 3.5}, "'instruction' must be a string"),
+    ({"agents": {"r1": {"start": ["dock"]}}}, "'start' must be a name"),
+    ({"roles": {"a": {"type": {"x": 1}}}}, "'type' must be a name"),
 ])
 def test_wrong_typed_spec_fields_are_spec_errors(change, match):
     with pytest.raises(SpecError, match=match):

@@ -206,7 +206,8 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
 
     t0 = time.perf_counter()
     budget = argtypes.seconds(budget, "plan() budget")
-    improve = argtypes.number(improve, "plan() improve (seconds)", 0.0, argtypes.MAX_BUDGET)
+    if not isinstance(improve, bool | int) or isinstance(improve, int) and improve not in (0, 1):
+        raise argtypes.ArgumentError(f"plan() improve must be True or False, got {improve!r:.40}")
     max_expansions = argtypes.integer(max_expansions, "plan() max_expansions", 1)
     seed = argtypes.seed(seed, "plan() seed")
     if starts is not None:

@@ -157,8 +157,7 @@ def test_composite_with_negated_literals_does_not_warn():
 
 
 def test_bad_node_id_is_rejected():
-    with pytest.raises(SpecError, match=r"nodes.T1: the name 'T1' is not allowed \(must be a node "
-                                        r"id matching \[a-z\]\[a-z0-9_\]\*\)"):
+    with pytest.raises(SpecError, match=r"node id 'T1' must match"):
         load_spec(mapless({"T1": "F a"}, root="T1"))
 
 
