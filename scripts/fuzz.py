@@ -215,7 +215,7 @@ def probes() -> list[Probe]:
         add(Probe("api", label, code=code, timeout=180))
     add(Probe("api", "vector env: first reset with a partial reset_mask", expect="ok", timeout=240, code='''
             import gymnasium as gym, hltl_env, numpy as np
-            mk = lambda: gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
+            mk = lambda: gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point", spec="opp_task1")
             a, b = mk(), mk()
             a.reset(seed=3, options={"reset_mask": np.array([True, False])}); b.reset(seed=3)
             CHECK(a.unwrapped.positions.tolist() == b.unwrapped.positions.tolist(), "sub-env 1 not reset")'''))

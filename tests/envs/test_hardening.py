@@ -527,8 +527,10 @@ def test_arguments_a_given_core_already_fixes_are_refused_not_ignored(cls):
 def test_the_first_reset_resets_every_sub_env_whatever_the_mask():
     import gymnasium as gym
 
-    masked = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
-    full = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    masked = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                          spec="opp_task1")
+    full = gym.make_vec("HLTLMarket-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        spec="opp_task1")
     o1, _ = masked.reset(seed=4, options={"reset_mask": np.array([True, False])})
     o2, _ = full.reset(seed=4)
     assert masked.unwrapped.positions.tolist() == full.unwrapped.positions.tolist()
@@ -541,5 +543,5 @@ def test_a_vector_env_too_big_for_memory_is_refused_with_the_estimate(monkeypatc
     monkeypatch.setattr(market, "_memory_available", lambda: 100 << 20)
     with pytest.raises(HLTLError, match=r"num_envs=100000 with observation_mode='flat' needs "
                                         r"about \d+\.\d+ GiB .* more than the 0\.10 GiB"):
-        market.HLTLMarketVectorEnv(num_envs=100_000)
-    market.HLTLMarketVectorEnv(num_envs=8)
+        market.HLTLMarketVectorEnv(num_envs=100_000, spec="opp_task1")
+    market.HLTLMarketVectorEnv(num_envs=8, spec="opp_task1")
