@@ -48,8 +48,7 @@ def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int
     from hltl_env.rl import multitask as mt
     from hltl_env.spec.model import load_spec
 
-    model = mt.load_graph_ppo(model_path)
-    meta = json.loads(Path(model_path).with_suffix(".json").read_text())
+    policy, meta = mt.load_graph_model(model_path, map)
     K = int(meta["env"]["max_nodes"])
     team = ("r1", "r2", "r3")
     kw = {"map": map, "reward": meta["env"].get("reward", "progress"), "action_mode": "option",
@@ -84,8 +83,8 @@ def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int
     for which, spec, name in sets:
         n = episodes if which == "opp" or other_episodes is None else other_episodes
         try:
-            g = mt.evaluate_specs(model.policy, [spec], kw, K, n, eval_seed, True)[0]
-            s = mt.evaluate_specs(model.policy, [spec], kw, K, n, eval_seed, False)[0]
+            g = mt.evaluate_specs(policy, [spec], kw, K, n, eval_seed, True)[0]
+            s = mt.evaluate_specs(policy, [spec], kw, K, n, eval_seed, False)[0]
         except HLTLError as e:
             skipped.append(f"{name}: the env refuses it ({str(e)[:120]})")
             continue
@@ -226,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("model")
+    p.add_argument("model", help="MODEL.zip (with its .json), a .safetensors weights file, "
+                                  "or pretrained:multitask")
     p.add_argument("--map", default="supermarket_regions")
     p.add_argument("--episodes", type=int, default=10, help="seeded starts per opp task")
     p.add_argument("--other-episodes", type=int, default=None,

@@ -17,8 +17,9 @@ The per-spec experts (``sb3.train_vec_ppo``) learn one spec each. Here one
   primitive steps at level ``k`` (the schedule), and saves a checkpoint.
 - ``train_multitask``: the loop, ``MaskablePPO`` on ``vec.MarketVecEnv`` (option actions,
   graph observation, the env's spec pool), SMDP rollout buffer with minibatches of similar
-  spec size (``SizeSortedRolloutBuffer``, so padding rows cost little); it saves ``MODEL.zip`` and
-  ``MODEL.json`` (learner ``graph_ppo``, the env kwargs, the curve, the throughput).
+  spec size (``SizeSortedRolloutBuffer``, so padding rows cost little); it saves ``MODEL.zip``,
+  ``MODEL.json`` (learner ``graph_ppo``, the env kwargs, the curve, the throughput) and
+  ``MODEL.safetensors`` (the weights and those settings, no pickle: ``rl.pretrained``).
 - ``graph_batch_policy`` / ``evaluate_specs``: greedy or sampled batched evaluation of a
   graph policy on a list of specs, each spec on its own seeded starts (``evaluate_vec``).
 """
@@ -41,6 +42,7 @@ from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable, open_atomic, write_text_atomic
 from hltl_env.rl.evaluate import BatchPolicy, EvalResult, evaluate_vec
 from hltl_env.rl.graph_policy import GRAPH_KEYS, GraphActorCriticPolicy
+from hltl_env.rl.pretrained import export_weights
 from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
 from hltl_env.spec.model import Spec
 from hltl_env.spec.source import SpecList, SpecSource
@@ -432,8 +434,7 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
                         else SMDPDictRolloutBuffer, policy_kwargs=pol,
                         verbose=0, **params)
     if init is not None:
-        old = MaskablePPO.load(Path(init).with_suffix(".zip"), device="cpu")
-        model.policy.load_state_dict(old.policy.state_dict())
+        model.policy.load_state_dict(load_graph_policy(init).state_dict())
 
     def save(cb: CurriculumCallback) -> None:
         with open_atomic(path) as f:  # a checkpoint is whole or the previous one
@@ -452,6 +453,7 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
         write_text_atomic(path.with_suffix(".json"),
                           json.dumps(meta, indent=1, default=float) + "\n")
         write_curve(cb.rows, path.with_suffix(".csv"))
+        export_weights(model.policy, meta, path.with_suffix(".safetensors"))
 
     cb = CurriculumCallback(steps, source, curriculum, kw, eval_sets, eval_every, path, save,
                             progress, verbose, redraw_every, seed)
@@ -464,25 +466,63 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     return MultitaskResult(path, venv.primitive_steps, seconds, wall, cpu, cb.rows)
 
 
-def load_graph_ppo(path: str | Path):
-    """The ``MaskablePPO`` of a graph-policy checkpoint; one written by an older graph policy
-    (other weight shapes) is an ``HLTLError`` that says so."""
-    from sb3_contrib import MaskablePPO
+def load_graph_policy(ckpt: Any, trust: bool = False) -> GraphActorCriticPolicy:
+    """The graph policy of a checkpoint (a path, or a ``checkpoint.Checkpoint``), rebuilt from
+    its spaces and settings and its ``policy.pth`` (weights only); no unpickling of code
+    (``rl.checkpoint``) and no rollout buffer. One written by an older graph policy (other
+    weight shapes) is an ``HLTLError`` that says so."""
+    from hltl_env.rl.checkpoint import CheckpointError, read_checkpoint
 
-    path = Path(path).with_suffix(".zip")
+    if not hasattr(ckpt, "objects"):
+        ckpt = read_checkpoint(Path(ckpt).with_suffix(".zip"), trust)
+    path = ckpt.path
+    obs, act = ckpt.data.get("observation_space"), ckpt.data.get("action_space")
+    kwargs = ckpt.data.get("policy_kwargs") or {}
+    if not hasattr(obs, "spaces") or not hasattr(act, "nvec") or not isinstance(kwargs, dict):
+        raise CheckpointError(f"{path}: not a graph-policy checkpoint (its data has no graph "
+                              "observation space, MultiDiscrete action space or policy_kwargs)")
+    kwargs = {k: v for k, v in kwargs.items() if k in ("d", "layers", "layout")}
     try:
-        return MaskablePPO.load(path, device="cpu")
-    except RuntimeError as e:
-        if "size mismatch" not in str(e) and "Missing key" not in str(e):
-            raise
+        policy = GraphActorCriticPolicy(obs, act, lambda _: 0.0, **kwargs)
+    except (TypeError, ValueError) as e:
+        raise CheckpointError(f"{path}: its policy settings {kwargs} do not make a graph "
+                              f"policy ({e})") from None
+    state, want = ckpt.weights("policy"), policy.state_dict()
+    if set(state) != set(want) or any(state[k].shape != want[k].shape for k in want):
         raise HLTLError(f"{path} was saved by an older graph policy or observation layout "
-                        "(its weights do not fit the current net): retrain it") from None
+                        "(its weights do not fit the current net): retrain it")
+    policy.load_state_dict(state)
+    policy.set_training_mode(False)
+    return policy
 
 
-def graph_model_policy(model: Any, env: Any, deterministic: bool = True):
-    """A loaded graph model acting in one ``HLTLMarket-v0`` with ``observation_mode="graph"``
-    (``policy(obs, env)``, as ``rl.policies`` drives saved models)."""
-    act = graph_batch_policy(model.policy, deterministic)
+def load_graph_model(model: str | Path, map: str | None = None,
+                     trust: bool = False) -> tuple[Any, dict[str, Any]]:
+    """A graph policy (anything with ``.net``) and its settings from ``pretrained:NAME`` (the
+    package's weights for ``map``), a ``.safetensors`` weights file, or a training run's
+    ``MODEL.zip`` with its ``MODEL.json``."""
+    from hltl_env.rl import pretrained
+    from hltl_env.rl.policies import model_meta
+
+    if str(model).startswith(pretrained.PREFIX):
+        w = pretrained.load_pretrained(str(model)[len(pretrained.PREFIX):],
+                                       map or "supermarket_regions")
+        return w, w.meta
+    if pretrained.is_weights_file(model):
+        w = pretrained.read_weights(model)
+        return w, w.meta
+    meta = model_meta(model)
+    if meta is None or meta["learner"] != LEARNER:
+        raise HLTLError(f"{model}: not a graph model (no MODEL.json of learner {LEARNER!r})")
+    return load_graph_policy(model, trust), meta
+
+
+def graph_model_policy(policy: Any, env: Any, deterministic: bool = True, seed: int = 0):
+    """A loaded graph policy (anything with its ``.net``: ``load_graph_policy``,
+    ``pretrained.read_weights``) acting in one ``HLTLMarket-v0`` with
+    ``observation_mode="graph"`` (``policy(obs, env)``, as ``rl.policies`` drives saved
+    models); greedy, or sampled with a generator seeded by ``seed``."""
+    act = graph_batch_policy(policy, deterministic, seed)
 
     def policy(obs: dict[str, np.ndarray], env: Any = env) -> np.ndarray:
         batch = {k: np.asarray(obs[k])[None] for k in GRAPH_KEYS}

@@ -201,20 +201,25 @@ def test_training_on_two_tiny_specs_raises_success(tmp_path):
     assert after >= 0.9 and after >= before + 0.3, (before, after)
     assert success(True) == 1.0
     # the checkpoint round trip: same logits after save / load
-    from hltl_env.rl.multitask import load_graph_ppo
+    from hltl_env.rl.multitask import load_graph_policy
+    from hltl_env.rl.pretrained import export_weights, read_weights
 
     model.save(tmp_path / "m.zip")
-    again = load_graph_ppo(tmp_path / "m.zip")
+    again = load_graph_policy(tmp_path / "m.zip")
+    meta = {"learner": "graph_ppo", "env": {**kw, "max_nodes": 4, "observation_mode": "graph"}}
+    weights = read_weights(export_weights(model.policy, meta, tmp_path / "m.safetensors"))
     obs = venv.reset()
     t = {k: th.as_tensor(v) for k, v in obs.items()}
     with th.no_grad():
-        np.testing.assert_allclose(model.policy.net(t)[0], again.policy.net(t)[0], atol=1e-6)
-    assert again.policy.graph_layout == model.policy.graph_layout
+        want = model.policy.net(t)[0]
+        np.testing.assert_allclose(want, again.net(t)[0], atol=1e-6)
+        np.testing.assert_allclose(want, weights.net(t)[0], atol=1e-6)  # weights only
+    assert again.graph_layout == model.policy.graph_layout == weights.net.layout
     # a checkpoint of an older net (a head of another shape) is refused in one line
     model.policy.net.h_scalars = th.nn.Linear(2, 16, bias=False)
     model.save(tmp_path / "old.zip")
     with pytest.raises(HLTLError, match="older graph policy or observation layout"):
-        load_graph_ppo(tmp_path / "old.zip")
+        load_graph_policy(tmp_path / "old.zip")
 
 
 def test_size_sorted_batches_cover_every_sample_once_in_size_bands():

@@ -45,8 +45,9 @@ def test_a_model_refuses_an_env_of_another_action_mode(tmp_path, spec_file):
         run_env_kwargs(r.path, {"action_mode": "neighbor"})
 
 
-def test_a_checkpoint_without_json_is_left_to_the_plain_sb3_loader(tmp_path):
-    assert load_policy(tmp_path / "none.zip", env=None) is None
+def test_a_missing_checkpoint_or_a_bad_settings_file_is_a_project_error(tmp_path):
+    with pytest.raises(HLTLError, match="no such checkpoint file"):
+        load_policy(tmp_path / "none.zip", env=None)
     bad = tmp_path / "x.json"
     bad.write_text(json.dumps({"eval": {}}))
     with pytest.raises(HLTLError, match="not a model settings file"):
