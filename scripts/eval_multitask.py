@@ -43,7 +43,8 @@ FIELDS = ("map", "set", "spec", "nodes", "robots", "episodes", "greedy_success",
 
 def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int,
                eval_seed: int, names: list[str] | None = None,
-               other_episodes: int | None = None) -> tuple[list[dict], list[str]]:
+               other_episodes: int | None = None,
+               extra: str | None = None) -> tuple[list[dict], list[str]]:
     from hltl_env.errors import HLTLError
     from hltl_env.rl import multitask as mt
     from hltl_env.spec.model import load_spec
@@ -72,6 +73,8 @@ def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int
             skipped.append(f"{name}: {len(s.node_ids)} nodes > the policy's bound {K}")
         else:
             sets.append(("nl_eval", f, name))
+    for f in sorted(glob.glob(extra)) if extra else []:
+        sets.append(("handwritten", f, Path(f).stem))
     if heldout:
         from hltl_env.planning.sample import LEVELS
 
@@ -88,7 +91,7 @@ def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int
         except HLTLError as e:
             skipped.append(f"{name}: the env refuses it ({str(e)[:120]})")
             continue
-        loaded = load_spec(spec) if not hasattr(spec, "node_ids") else spec
+        loaded = load_spec(spec, world=map) if not hasattr(spec, "node_ids") else spec
         agents = loaded.agent_ids
         starts = [{a: p for a, p in st.items() if a in agents} for st in g.starts]
         ms = planner_makespans(spec if isinstance(spec, str) else loaded, map, starts)
@@ -235,6 +238,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, help="(unused: the model's seed is reported)")
     p.add_argument("--eval-seed", type=int, default=10_000)
     p.add_argument("--only", nargs="*", default=None, help="spec names or sets to run")
+    p.add_argument("--specs", default=None, metavar="GLOB",
+                   help="also these spec files, as the set 'handwritten' (e.g. "
+                        "'specs/handwritten/*.yaml'; --only handwritten runs them alone)")
     p.add_argument("--docs", default="docs", help="where docs/rl_results.csv (the experts) is")
     p.add_argument("--out", default=None,
                    help="directory for multitask_results.{csv,md} (default: --docs), e.g. "
@@ -242,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     rows, skipped = eval_specs(args.model, args.map, args.episodes, args.heldout, args.seed,
-                               args.eval_seed, args.only, args.other_episodes)
+                               args.eval_seed, args.only, args.other_episodes, args.specs)
     attach_experts(rows, Path(args.docs) / "rl_results.csv")
     docs = Path(args.out or args.docs)
     old, old_skipped = [], {}

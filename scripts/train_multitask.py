@@ -34,6 +34,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--pools", default="64,400,800,800",
                    help="train specs pre-drawn per curriculum level (comma list; its length "
                         "is the number of levels)")
+    p.add_argument("--flatten", type=float, default=0.0,
+                   help="sampler Knobs.flatten: probability that a node over single visits is "
+                        "written as one node with the visits inline (train and held-out specs)")
     p.add_argument("--heldout", type=int, default=24, help="held-out test specs per level")
     p.add_argument("--heldout-episodes", type=int, default=1)
     p.add_argument("--opp-episodes", type=int, default=2)
@@ -110,9 +113,9 @@ def main(argv: list[str] | None = None) -> dict:
     K = mt.max_nodes_of(args.map, levels, OPP)
     t0 = time.process_time()
     pools, sampler = mt.sampled_pools(args.map, sizes, "train", seed=args.seed,
-                                     cache="runs/multitask/pools")
+                                     cache="runs/multitask/pools", flatten=args.flatten)
     held, _ = mt.sampled_pools(args.map, [args.heldout] * len(sizes), "test", seed=10_000,
-                               cache="runs/multitask/pools")
+                               cache="runs/multitask/pools", flatten=args.flatten)
     print(f"drew {sum(sizes)} train + {args.heldout * len(sizes)} held-out specs in "
           f"{time.process_time() - t0:.0f} s CPU; max_nodes {K}", flush=True)
     source = mt.CurriculumSource(pools, sampler.agents, args.map, K, args.start_level,

@@ -118,6 +118,11 @@ class Knobs:
       first visit of each alternative ("both must actually attempt it", opp_task3's root).
     - ``redundant``: probability that an either node's last two alternatives are one
       subtree for two robots ("Robot_2 or Robot_3 does it", opp_task3's ``t1_2``/``t1_3``).
+    - ``flatten``: probability that a composite node whose children are all single visits
+      (``F grocery_r1``, ``F(pet_r1 & pet_r3)``) is written as one node with the visits inline,
+      as people write it (``F(grocery_r1 & F(health_r1 & F packing_r1))``, ``!pet_r1 U
+      grocery_r1``, ``F health_r1 | F health_r2``); applied bottom up, so a depth-1 spec may
+      become one flat node and deeper trees get flat leaves (``flatten_nodes``).
     """
 
     depth: tuple[int, int] = (1, 3)
@@ -134,6 +139,7 @@ class Knobs:
     nested_returns: float = 0.3
     attempt: float = 0.5
     redundant: float = 0.4
+    flatten: float = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -144,7 +150,8 @@ class Knobs:
         set_(self, "robots_per_leaf", _span(self.robots_per_leaf, "robots_per_leaf", 1, 2))
         set_(self, "relations", _weights(self.relations, "relations", RELATIONS))
         set_(self, "leaf_kinds", _weights(self.leaf_kinds, "leaf_kinds", LEAF_KINDS))
-        for name in ("coherence", "returns", "nested_returns", "attempt", "redundant"):
+        for name in ("coherence", "returns", "nested_returns", "attempt", "redundant",
+                     "flatten"):
             set_(self, name, _prob(getattr(self, name), name))
         if self.depth[1] == 0 and self.leaves[0] > 1:
             raise HLTLError(f"Knobs.depth = {self.depth} allows only one leaf, but leaves = "
@@ -438,6 +445,8 @@ def build(seed: int, knobs: Knobs, team: Mapping[str, Agent], map: str,
     nodes = b.spec()
     if nodes is None:
         return None
+    if knobs.flatten > 0:
+        nodes = flatten_nodes(nodes, "t1", rng, knobs.flatten)
     used = [a for a in team if a in b.used]
     return {
         "name": f"sample_{seed}",
@@ -447,6 +456,57 @@ def build(seed: int, knobs: Knobs, team: Mapping[str, Agent], map: str,
         "root": "t1",
         "nodes": nodes,
     }
+
+
+def _visit_atoms(formula: Any) -> Any:
+    """``phi`` of a single-visit leaf ``F phi`` (phi an atom or a conjunction of atoms), else
+    None."""
+    if formula.op != "F":
+        return None
+    phi = formula.args[0]
+    parts = [phi]
+    while parts:
+        f = parts.pop()
+        if f.op == "&":
+            parts.extend(f.args)
+        elif f.op != "ap":
+            return None
+    return phi
+
+
+def flatten_nodes(nodes: Mapping[str, str], root: str, rng: np.random.Generator,
+                  p: float) -> dict[str, str]:
+    """``nodes`` with, bottom up and each with probability ``p``, every composite node whose
+    children are all single visits rewritten as one leaf: each child id replaced by the atoms
+    its visit needs (``F(t1 & F t2)`` over ``F grocery_r1``, ``F health_r1`` becomes
+    ``F(grocery_r1 & F health_r1)``). The children are dropped. The result is a new spec
+    (validated and planner-checked like any draw), not a rewrite that keeps the meaning: a
+    composite proposition holds at one letter, the inline atoms at every letter they are true."""
+    from hltl_env.logic import parse
+
+    out = dict(nodes)
+    parsed = {n: parse(f) for n, f in out.items()}
+    children = {n: [c for c in sorted(parsed[n].aps) if c in out] for n in out}
+    order: list[str] = []
+    stack = [root]
+    while stack:  # top-down order; reversed below for bottom up
+        n = stack.pop()
+        order.append(n)
+        stack.extend(children[n])
+    for n in reversed(order):
+        kids = children[n]
+        if not kids or n not in out:
+            continue
+        inline = {c: _visit_atoms(parsed[c]) for c in kids}
+        if any(v is None for v in inline.values()) or rng.random() >= p:
+            continue
+        flat = parsed[n].substitute(inline)
+        for c in kids:
+            del out[c]
+        out[n] = str(flat)
+        parsed[n] = flat
+        children[n] = []
+    return out
 
 
 class _Builder:

@@ -97,23 +97,27 @@ class CurriculumSource(SpecSource):
 
 
 def sampled_pools(map: str, sizes: Sequence[int], split: str = "train", seed: int = 0,
-                  levels: Sequence[int] | None = None, cache: str | Path | None = None
-                  ) -> tuple[list[list[Spec]], Any]:
+                  levels: Sequence[int] | None = None, cache: str | Path | None = None,
+                  flatten: float = 0.0) -> tuple[list[list[Spec]], Any]:
     """``sizes[i]`` distinct planner-checked specs of sampler level ``levels[i]`` (default
     ``i``) on ``map``, and the last sampler (its team and bound); ``split`` as the sampler's.
 
     A level with fewer distinct specs than asked gives as many as it has (halving the ask).
     ``cache``: a directory where each pool is kept as JSON (``Spec.to_dict``) and read back on
-    the next call with the same arguments, so runs do not re-plan the same specs."""
+    the next call with the same arguments, so runs do not re-plan the same specs.
+    ``flatten``: the sampler's ``Knobs.flatten`` (visits written inline in one node)."""
+    from dataclasses import replace
+
     from hltl_env.planning.sample import Knobs, SpecSampler
     from hltl_env.spec.model import load_spec
 
     levels = list(range(len(sizes))) if levels is None else list(levels)
     pools, sampler = [], None
     for lv, n in zip(levels, sizes, strict=True):
-        sampler = SpecSampler(map, knobs=Knobs.level(lv), split=split)
+        sampler = SpecSampler(map, knobs=replace(Knobs.level(lv), flatten=flatten), split=split)
         s = seed + 7919 * lv
-        file = None if cache is None else Path(cache) / f"{map}-{split}-L{lv}-n{n}-s{s}.json"
+        tag = f"-f{flatten:g}" if flatten else ""
+        file = None if cache is None else Path(cache) / f"{map}-{split}-L{lv}-n{n}-s{s}{tag}.json"
         if file is not None and file.is_file():
             pools.append([load_spec(d) for d in json.loads(file.read_text())])
             continue

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from hltl_env.errors import HLTLError
+from hltl_env.logic import parse
 from hltl_env.planning import plan
 from hltl_env.planning import sample as sample_mod
 from hltl_env.planning.sample import (
@@ -396,3 +397,44 @@ def test_redundant_either_is_one_subtree_for_two_robots_and_both_attempt():
         both = _run(spec, [_leaf_letter(spec, n) for n in leaves_a] + [firsts])
         assert both.success
     assert seen
+
+
+# -- flatten: visits written inline, as people write them ---------------------------------------
+
+def test_flatten_writes_a_node_over_single_visits_as_one_node():
+    from hltl_env.planning.sample import flatten_nodes
+
+    nodes = {"t1": "F(t1_1 & F(t1_2 & F t1_3))", "t1_1": "F grocery_r1",
+             "t1_2": "F(health_r1 & health_r2)", "t1_3": "F packing_r1"}
+    flat = flatten_nodes(nodes, "t1", np.random.default_rng(0), 1.0)
+    assert list(flat) == ["t1"]
+    assert parse(flat["t1"]) == parse("F(grocery_r1 & F(health_r1 & health_r2 & F packing_r1))")
+    assert flatten_nodes(nodes, "t1", np.random.default_rng(0), 0.0) == nodes
+
+
+def test_flatten_goes_bottom_up_and_keeps_nodes_over_other_children():
+    from hltl_env.planning.sample import flatten_nodes
+
+    nodes = {"t1": "F t1_1 | F t1_2", "t1_1": "!t1_1_2 U t1_1_1", "t1_1_1": "F pet_r1",
+             "t1_1_2": "F dock_r2", "t1_2": "F grocery_r1 & F pet_r1"}
+    flat = flatten_nodes(nodes, "t1", np.random.default_rng(0), 1.0)
+    # the avoid-until over two visits becomes one node; the root keeps its children (one is
+    # that new node, the other a two-visit leaf: neither is a single visit)
+    assert flat == {"t1": "F t1_1 | F t1_2", "t1_1": str(parse("!dock_r2 U pet_r1")),
+                    "t1_2": "F grocery_r1 & F pet_r1"}
+
+
+def test_a_flattening_sampler_draws_valid_specs_with_flat_nodes():
+    from dataclasses import replace
+
+    s = SpecSampler("supermarket_regions", knobs=replace(Knobs.level(1), flatten=1.0))
+    rng = np.random.default_rng(3)
+    specs = [s.sample(rng) for _ in range(6)]
+    # every node over single visits was written inline: no composite has only visit children
+    for spec in specs:
+        for n in spec.node_ids:
+            kids = spec.children[n]
+            assert not kids or not all(
+                str(spec.formulas[c]).startswith("F ") and len(spec.formulas[c].aps) == 1
+                and not spec.children[c] for c in kids), (n, spec.formulas)
+    assert any(len(spec.node_ids) == 1 for spec in specs)
