@@ -16,7 +16,7 @@ from hltl_env.cli import output
 from hltl_env.cli.output import HelpFormatter
 from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable
-from hltl_env.rl.policies import make_policy, run_env_kwargs
+from hltl_env.rl.policies import is_model, make_policy, run_env_kwargs
 from hltl_env.spec import DONE
 from hltl_env.viz.rrd import PatternError, episode_path
 
@@ -31,14 +31,19 @@ def add_command(sub: Any) -> None:
         description="Run a policy in HLTLMarket-v0 and print one row per episode (steps, "
                     "return, nodes done, outcome). POLICY is 'planner' (plan from each "
                     "episode's start cells and follow the plan), 'random' (uniform over valid "
-                    "moves), or the path of a Stable-Baselines3 checkpoint .zip (needs the "
-                    "'rl' extra; with its .json the env is rebuilt as the model was trained, "
-                    "and a multi-task graph model runs on any spec that fits its map, team "
-                    "and node bound). With --rrd every episode is written to its own Rerun "
+                    "moves), 'pretrained:multitask' (the multi-task policy shipped for the "
+                    "spec's or --map's map), or the path of a Stable-Baselines3 checkpoint "
+                    ".zip or a .safetensors weights file (needs the 'rl' extra; with its .json "
+                    "the env is rebuilt as the model was trained, and a multi-task graph model "
+                    "runs on any spec that fits its map, team and node bound). Checkpoints are "
+                    "read without unpickling code (--trust-checkpoint to allow it); models "
+                    "act greedily unless --sample. With --rrd every episode is written to its own Rerun "
                     "recording: with several episodes OUT gets -ep<k> before its suffix "
                     "(or put {episode} in the name).",
         epilog="examples:\n  hltl run opp_task2 --policy planner --rrd out/planner.rrd\n"
                "  hltl run opp_task1 --policy random --episodes 20 --seed 1\n"
+               "  hltl run opp_task1 --policy pretrained:multitask --rrd out/mt.rrd\n"
+               "  hltl run opp_task2 --policy planner -n 10 --seed 10000 --json out/plan.json\n"
                "  hltl run opp_task3 --policy models/ppo_task3.zip --episodes 5 "
                "--rrd 'out/ppo-{episode}.rrd'\n"
                "  hltl run specs/opp_task2.yaml --map supermarket_regions --max-steps 300\n"
@@ -46,7 +51,17 @@ def add_command(sub: Any) -> None:
         formatter_class=HelpFormatter)
     p.add_argument("spec", metavar="SPEC", help="spec name or file")
     p.add_argument("--policy", "-p", default="planner", metavar="POLICY",
-                   help="planner | random | PATH.zip (default: planner)")
+                   help="planner | random | pretrained:multitask (the package's weights for "
+                        "the spec's or --map's map) | PATH.zip | PATH.safetensors "
+                        "(default: planner)")
+    p.add_argument("--json", metavar="OUT",
+                   help="write one row per episode: seed, success, steps (primitive env "
+                        "steps), return, nodes_done, outcome")
+    p.add_argument("--sample", action="store_true",
+                   help="a model samples its actions (default: greedy, the most likely)")
+    p.add_argument("--trust-checkpoint", action="store_true",
+                   help="let Stable-Baselines3 unpickle what a checkpoint holds beyond plain "
+                        "settings (this runs code from the file: only for files you trust)")
     p.add_argument("--episodes", "-n", type=int_in(1, MAX_EPISODES), default=1,
                    help=f"episodes, 1 to {MAX_EPISODES} (default: 1)")
     p.add_argument("--rrd", metavar="OUT", help="write Rerun recordings (.rrd)")
@@ -82,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
         kwargs["max_steps"] = args.max_steps
     if args.action_mode is not None:
         kwargs["action_mode"] = args.action_mode
-    if args.policy not in ("planner", "random") and Path(args.policy).is_file():
+    if args.json:
+        check_writable(args.json)  # before the episodes, not after
+    if args.policy not in ("planner", "random") and is_model(args.policy):
         kwargs = run_env_kwargs(args.policy, kwargs)  # e.g. an option-mode model's action mode
     env = gym.make(envs.ENV_ID, **kwargs)
     if rrd:
@@ -94,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
         return planning.plan(spec, world, planner=args.planner, starts=starts, seed=args.seed,
                              budget=args.budget, semantics=args.semantics)
 
-    policy = make_policy(args.policy, env, plan, args.seed)
+    policy = make_policy(args.policy, env, plan, args.seed, trust=args.trust_checkpoint,
+                         deterministic=not args.sample)
     spec = env.unwrapped.hltl_spec
     K = len(spec.node_ids)
     results = []
@@ -138,8 +156,24 @@ def run(args: argparse.Namespace) -> int:
             rec.close(note=f"interrupted (Ctrl-C) at step {rec.steps}")
     env.close()
     paths = [str(p) for p in getattr(env, "paths", []) if Path(p).is_file()]
+    if args.json:
+        _write_episodes(args, results)
     _run_summary(args, spec.name, K, results, paths, interrupted, saved)
     return 130 if interrupted is not None else 0
+
+
+def _write_episodes(args: argparse.Namespace, results: list) -> None:
+    """``--json OUT``: one row per episode, ``steps`` in primitive env steps (an option counts
+    its duration), ``seed`` the episode's reset seed."""
+    import json
+
+    from hltl_env.files import write_text_atomic
+
+    rows = [{"episode": ep, "seed": None if args.seed is None else args.seed + ep,
+             "success": outcome == "success", "steps": steps, "return": ret,
+             "nodes_done": done, "outcome": outcome}
+            for ep, steps, ret, done, outcome in results]
+    write_text_atomic(args.json, json.dumps(rows, indent=1) + "\n")
 
 
 def _rrd_pattern(rrd: str, episodes: int) -> str:

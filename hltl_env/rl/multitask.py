@@ -105,16 +105,21 @@ def sampled_pools(map: str, sizes: Sequence[int], split: str = "train", seed: in
     A level with fewer distinct specs than asked gives as many as it has (halving the ask).
     ``cache``: a directory where each pool is kept as JSON (``Spec.to_dict``) and read back on
     the next call with the same arguments, so runs do not re-plan the same specs.
-    ``flatten``: the sampler's ``Knobs.flatten`` (visits written inline in one node)."""
+    ``flatten``: the sampler's ``Knobs.flatten`` (visits written inline in one node); then the
+    hand-written holdout specs (``specs/handwritten``) are excluded like ``opp_task1``-``3``."""
     from dataclasses import replace
 
-    from hltl_env.planning.sample import Knobs, SpecSampler
+    from hltl_env.data import data_dir
+    from hltl_env.planning.sample import EXCLUDED, Knobs, SpecSampler
     from hltl_env.spec.model import load_spec
 
     levels = list(range(len(sizes))) if levels is None else list(levels)
     pools, sampler = [], None
     for lv, n in zip(levels, sizes, strict=True):
-        sampler = SpecSampler(map, knobs=replace(Knobs.level(lv), flatten=flatten), split=split)
+        exclude = (*EXCLUDED, *(sorted(data_dir("specs").glob("handwritten/*.yaml"))
+                                 if flatten else ()))
+        sampler = SpecSampler(map, knobs=replace(Knobs.level(lv), flatten=flatten), split=split,
+                              exclude=exclude)
         s = seed + 7919 * lv
         tag = f"-f{flatten:g}" if flatten else ""
         file = None if cache is None else Path(cache) / f"{map}-{split}-L{lv}-n{n}-s{s}{tag}.json"
