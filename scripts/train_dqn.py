@@ -49,7 +49,9 @@ def main(argv: list[str] | None = None) -> dict:
     if meta.exists():
         kw = {**kw, **json.loads(meta.read_text())["env"]}
         learner = json.loads(meta.read_text())["learner"]
-    model = DQN.load(Path(path).with_suffix(".zip"), device="cpu")
+    from hltl_env.rl.checkpoint import load_sb3, read_checkpoint
+
+    model = load_sb3(DQN, read_checkpoint(Path(path).with_suffix(".zip")))  # no unpickling
     from hltl_env.envs.core import MarketCore
 
     core = MarketCore(**kw)

@@ -70,6 +70,8 @@ SAFE_GLOBALS: dict[str, frozenset[str]] = {k: frozenset(v) for k, v in {
     "hltl_env.rl.graph_policy": {"GraphActorCriticPolicy"},
     "hltl_env.rl.smdp": {"SMDPRolloutBuffer", "SMDPDictRolloutBuffer"},
     "hltl_env.rl.multitask": {"SizeSortedRolloutBuffer"},
+    "hltl_env.rl.dqn": {"CRMReplayBuffer"},
+    "stable_baselines3.common.type_aliases": {"TrainFreq", "TrainFrequencyUnit"},
     "torch.nn.modules.activation": {"ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU"},
     "torch.optim.adam": {"Adam"},
 }.items()}
@@ -86,18 +88,45 @@ class _Refused(Exception):
 
 
 class SafeUnpickler(pickle.Unpickler):
-    """An unpickler that resolves only ``SAFE_GLOBALS`` (and numpy's dtype classes)."""
+    """An unpickler that resolves only ``SAFE_GLOBALS`` (and numpy's dtype classes), plus
+    ``extra`` (module -> names) a caller's own format needs."""
+
+    def __init__(self, file: Any, extra: dict[str, set[str]] | None = None):
+        super().__init__(file)
+        self.extra = extra or {}
 
     def find_class(self, module: str, name: str) -> Any:
-        if name in SAFE_GLOBALS.get(module, ()) or (module in _NP_DTYPES
-                                                    and name.endswith("DType")):
+        if (name in SAFE_GLOBALS.get(module, ()) or name in self.extra.get(module, ())
+                or (module in _NP_DTYPES and name.endswith("DType"))):
             return super().find_class(module, name)
         raise _Refused(module, name)
 
 
-def safe_loads(raw: bytes) -> Any:
-    """``pickle.loads`` limited to ``SAFE_GLOBALS``; ``_Refused`` names the first other global."""
-    return SafeUnpickler(io.BytesIO(raw)).load()
+def safe_loads(raw: bytes, extra: dict[str, set[str]] | None = None) -> Any:
+    """``pickle.loads`` limited to ``SAFE_GLOBALS`` (and ``extra``); ``_Refused`` names the
+    first other global."""
+    return SafeUnpickler(io.BytesIO(raw), extra).load()
+
+
+def load_pickle_file(path: str | Path, what: str, extra: dict[str, set[str]] | None = None,
+                     trust: bool = False) -> Any:
+    """A pickle file of the project's own format read with ``SafeUnpickler`` (``extra``: the
+    classes that format holds); ``trust``: plain ``pickle`` (runs whatever the file holds)."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as e:
+        raise CheckpointError(f"{path}: cannot read the {what} ({e})") from None
+    if trust:
+        return pickle.loads(raw)  # noqa: S301 -- the caller trusts the file
+    try:
+        return safe_loads(raw, extra)
+    except _Refused as e:
+        raise CheckpointError(f"{path}: the {what} holds a pickled {e}, which loading would "
+                              f"run; refused ({TRUST_HINT})") from None
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
+            ImportError, IndexError, KeyError, MemoryError) as e:
+        raise CheckpointError(f"{path}: not a readable {what} ({type(e).__name__}: "
+                              f"{str(e)[:120]})") from None
 
 
 @dataclass

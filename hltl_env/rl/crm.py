@@ -316,7 +316,8 @@ class CRMAgent:
     # -- persistence -----------------------------------------------------------------------------
 
     def save(self, path: str | Path) -> Path:
-        """Pickle the Q-table and settings (load only files you wrote: pickle runs code)."""
+        """Pickle the Q-table and settings (plain values: ``load`` reads them without unpickling
+        code)."""
         data = {"format": FORMAT, "kwargs": self.kwargs, "alpha": self.alpha,
                 "epsilon": self.epsilon, "counterfactual": self.counterfactual,
                 "replays": self.replays, "max_configs": self.max_configs, "q_init": self.q_init, "seed": self.seed,
@@ -325,9 +326,13 @@ class CRMAgent:
         return write_bytes_atomic(path, pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
 
     @classmethod
-    def load(cls, path: str | Path) -> CRMAgent:
-        with Path(path).open("rb") as f:
-            data = pickle.load(f)  # noqa: S301 -- our own checkpoint format
+    def load(cls, path: str | Path, trust: bool = False) -> CRMAgent:
+        """A checkpoint of ``save``, read without running code from it (``rl.checkpoint``:
+        only plain values and ``TrainStats``; ``trust=True``: plain pickle)."""
+        from hltl_env.rl.checkpoint import load_pickle_file
+
+        data = load_pickle_file(path, "CRM checkpoint", {"hltl_env.rl.crm": {"TrainStats"}},
+                                trust)
         if not isinstance(data, dict) or data.get("format") != FORMAT:
             raise HLTLError(f"{path}: not a CRM checkpoint (expected format {FORMAT})")
         agent = cls(**data["kwargs"], alpha=data["alpha"], epsilon=data["epsilon"],

@@ -117,10 +117,13 @@ def train_maskable_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, see
     return TrainResult("maskable_ppo", done, seconds, path)
 
 
-def load_maskable_ppo(path: str | Path):
+def load_maskable_ppo(path: str | Path, trust: bool = False):
+    """A ``MaskablePPO`` checkpoint, read without unpickling code (``rl.checkpoint``)."""
     from sb3_contrib import MaskablePPO
 
-    return MaskablePPO.load(Path(path).with_suffix(".zip"), device="cpu")
+    from hltl_env.rl.checkpoint import load_sb3, read_checkpoint
+
+    return load_sb3(MaskablePPO, read_checkpoint(Path(path).with_suffix(".zip"), trust))
 
 
 def maskable_policy(model: Any, deterministic: bool = True) -> Policy:
@@ -288,10 +291,13 @@ def train_vec_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path,
     return train_vec_ppo(kwargs, steps, path, per_agent=True, **kw)
 
 
-def load_shared_ppo(path: str | Path):
+def load_shared_ppo(path: str | Path, trust: bool = False):
+    """A ``PPO`` checkpoint, read without unpickling code (``rl.checkpoint``)."""
     from stable_baselines3 import PPO
 
-    return PPO.load(Path(path).with_suffix(".zip"), device="cpu")
+    from hltl_env.rl.checkpoint import load_sb3, read_checkpoint
+
+    return load_sb3(PPO, read_checkpoint(Path(path).with_suffix(".zip"), trust))
 
 
 def shared_policy(model: Any, deterministic: bool = True) -> Policy:
