@@ -33,6 +33,7 @@ from hltl_env.rl.checkpoint import CheckpointError, read_checkpoint
 RUN_KEYS = ("action_mode", "map", "max_steps", "gamma", "observation_mode")
 GRAPH_LEARNER = "graph_ppo"  # ``rl.multitask.LEARNER`` (not imported: it pulls in torch)
 PRETRAINED = "pretrained:"   # ``rl.pretrained.PREFIX``
+WEIGHTS_SUFFIX = ".safetensors"  # ``rl.pretrained.SUFFIX``
 
 
 LEARNERS = ("maskable_ppo", "shared_ppo", "dqn", "dqn_crm", GRAPH_LEARNER)
@@ -93,12 +94,13 @@ def model_meta(path: str | Path, map: str | None = None) -> dict[str, Any] | Non
     """The settings of a saved model: the ``.json`` saved beside a checkpoint (None for a plain
     SB3 zip without one), the header of a ``.safetensors`` weights file, or for
     ``pretrained:NAME`` the header of the package's weights for ``map``."""
-    from hltl_env.rl import pretrained
+    if is_pretrained(path) or str(path).endswith(WEIGHTS_SUFFIX):
+        _need_sb3(path)
+        from hltl_env.rl import pretrained  # torch and the graph net: only for these
 
-    if is_pretrained(path):
-        return pretrained.read_meta(pretrained.pretrained_file(str(path)[len(PRETRAINED):],
-                                                               str(map)))
-    if pretrained.is_weights_file(path):
+        if is_pretrained(path):
+            return pretrained.read_meta(
+                pretrained.pretrained_file(str(path)[len(PRETRAINED):], str(map)))
         return pretrained.read_meta(path)
     meta = Path(path).with_suffix(".json")
     if not meta.is_file():
@@ -374,7 +376,7 @@ class ModelPolicy:
 
     def __init__(self, env: Any, path: str | Path, meta: dict[str, Any], trust: bool = False,
                  deterministic: bool = True):
-        from hltl_env.rl import pretrained
+        from hltl_env.rl import pretrained  # torch and the graph net
 
         self.env, self.learner = env, meta["learner"]
         try:
@@ -503,10 +505,20 @@ def _check_graph_env(path: str | Path, model: Any, env: Any) -> None:
                                   "observation layout: retrain it)")
 
 
+def _need_sb3(path: Any) -> None:
+    """A one-line install hint when the ``rl`` extra is missing (before any loading)."""
+    try:
+        import sb3_contrib  # noqa: F401
+        import stable_baselines3  # noqa: F401
+    except ImportError:
+        raise HLTLError(f"cannot load {path}: {SB3_HINT}") from None
+
+
 def load_policy(path: str | Path, env: Any, trust: bool = False,
                 deterministic: bool = True) -> ModelPolicy | PlainSB3Policy:
     """The policy of a saved model (``pretrained:NAME``, a weights file, a checkpoint with its
     ``.json``, or a plain SB3 zip), read safely and checked against ``env`` (``ModelPolicy``)."""
+    _need_sb3(path)
     meta = model_meta(path, env.unwrapped.world.name if is_pretrained(path) else None)
     if meta is None:
         return PlainSB3Policy(env, path, trust, deterministic)
