@@ -18,6 +18,7 @@ by argparse.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -27,6 +28,7 @@ import yaml
 
 from hltl_env.argtypes import int_in, seconds_up_to
 from hltl_env.errors import HLTLError, TranslationError
+from hltl_env.world import yamlsafe
 
 VerifyPlan = Callable[[Any], Any]
 
@@ -100,7 +102,7 @@ def parse_agents(text: str | None, world: Any = None) -> dict[str, str | None]:
     if not text:
         return {}
     default = "dock" if world is not None and "dock" in world.region_names else None
-    if text.strip().isdigit():
+    if text.strip().isascii() and text.strip().isdigit():      # '²'.isdigit() is True
         n = int(text.strip()) if len(text.strip()) < 8 else MAX_AGENTS + 1
         if not 1 <= n <= MAX_AGENTS:
             raise TranslationError(f"--agents {text.strip()}: a count of robots must be 1 to "
@@ -109,6 +111,9 @@ def parse_agents(text: str | None, world: Any = None) -> dict[str, str | None]:
     out: dict[str, str | None] = {}
     for item in text.split(","):
         name, _, start = item.strip().partition("@")
+        if name and not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+            raise TranslationError(f"--agents: {name[:20]!r} is not a robot name (names like "
+                                   "r1, r2; or a count such as 3)")
         if name in out:
             raise TranslationError(f"--agents: robot {name!r} is named twice")
         if name:
@@ -136,32 +141,11 @@ def _read(path: str, what: str) -> str:
         raise TranslationError(f"the {what} {path} is not UTF-8 text (byte {e.start})") from None
 
 
-class _NoAliasLoader(yaml.SafeLoader):
-    """YAML without anchors/aliases (no "billion laughs") and without duplicate keys."""
-
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        if self.check_event(yaml.AliasEvent):
-            mark = self.peek_event().start_mark
-            raise yaml.MarkedYAMLError(problem="YAML aliases (*name) are not allowed here",
-                                       problem_mark=mark)
-        return super().compose_node(parent, index)
-
-    def construct_mapping(self, node: Any, deep: bool = False) -> Any:
-        seen = set()
-        for key, _ in node.value:
-            k = getattr(key, "value", None)
-            if k in seen:
-                raise yaml.MarkedYAMLError(problem=f"duplicate key {k!r}",
-                                           problem_mark=key.start_mark)
-            seen.add(k)
-        return super().construct_mapping(node, deep)
-
-
 def _propositions(path: str) -> dict[str, Any]:
     """The ``--propositions`` file: a mapping of names to descriptions."""
     text = _read(path, "propositions file")
     try:
-        data = yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506 -- a SafeLoader subclass
+        _, data = yamlsafe.load(text)        # no aliases, duplicate keys or huge integers
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
@@ -190,7 +174,12 @@ def run_translate(args: argparse.Namespace) -> int:
         from rich.markup import escape
 
         err.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
-        err.print("nothing written.", style="dim")
+        kept = getattr(args, "record", None)
+        if kept and Path(kept).is_file():
+            err.print(f"no spec written; the exchanges so far are in the cassette {kept}",
+                      style="dim", highlight=False)
+        else:
+            err.print("nothing written.", style="dim")
         return 1
 
 

@@ -214,6 +214,10 @@ def parse_outline(text: str) -> TaskTree:
             continue                      # commentary around the outline ("This HTN provides ...")
         head, cond = _split_condition(m.group(2))
         rows.append((lineno, m.group(1), head, cond))
+    for lineno, num, _, _ in rows:
+        if any(len(part) > 6 for part in num.split(".")):
+            raise OutlineError(f"task number {num[:20]}{'...' if len(num) > 20 else ''} has a "
+                               "part of more than 6 digits", line=lineno)
     if len(rows) > MAX_TASKS:
         raise OutlineError(f"{len(rows)} tasks (at most {MAX_TASKS}); split the instruction")
     if not rows:

@@ -183,3 +183,19 @@ def test_another_map_brings_its_own_words(text: str, expected: str) -> None:
     aerial = Vocabulary({"floor_2": ("floor 2", "second floor"), "tower": ("tower",),
                          "lake": ("lake",)}, ("r1",))
     reads(text, expected, aerial)
+
+
+def test_translate_command_inputs_end_in_one_error_line(tmp_path, capsys) -> None:
+    from hltl_env.nl.command import main
+
+    props = tmp_path / "props.yaml"
+    props.write_text("a: " + "9" * 5000 + "\n")
+    outline = tmp_path / "o.txt"
+    outline.write_text("1. Do all\n  - 1.1234567. Robot_1 goes to the pharmacy\n")
+    for argv, says in ((["translate", "go to the dock", "--agents", "\u00b2"], "not a robot name"),
+                       (["translate", "do a", "--propositions", str(props), "--no-plan"],
+                        "an integer of 5000 digits"),
+                       (["translate", "--outline", str(outline), "--agents", "r1", "--no-plan"],
+                        "more than 6 digits")):
+        assert main(argv) == 1
+        assert says in capsys.readouterr().err
