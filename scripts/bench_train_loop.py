@@ -43,11 +43,12 @@ CONFIGS = {
 
 def source_of(map_: str, specs: int):
     """A one-level ``CurriculumSource`` of ``specs`` level-3 training samples."""
+    from hltl_env.planning.sample import planner_check
     from hltl_env.rl import multitask as mt
 
     K = mt.max_nodes_of(map_, [0, 1, 2, 3], ("opp_task1", "opp_task2", "opp_task3"))
     pools, sampler = mt.sampled_pools(map_, [1, 1, 1, specs], "train", seed=0,
-                                     cache="runs/multitask/pools")
+                                     cache="runs/multitask/pools", feasible=planner_check())
     return mt.CurriculumSource([pools[3]], sampler.agents, map_, K)
 
 

@@ -76,9 +76,10 @@ def eval_specs(model_path: str, map: str, episodes: int, heldout: int, seed: int
     for f in sorted(glob.glob(extra)) if extra else []:
         sets.append(("handwritten", f, Path(f).stem))
     if heldout:
-        from hltl_env.planning.sample import LEVELS
+        from hltl_env.planning.sample import LEVELS, planner_check
 
-        pools, _ = mt.sampled_pools(map, [heldout], "test", seed=20_000, levels=[LEVELS - 1])
+        pools, _ = mt.sampled_pools(map, [heldout], "test", seed=20_000, levels=[LEVELS - 1],
+                                    feasible=planner_check())
         sets += [("heldout", s, s.name) for s in pools[0]]
     if names:
         sets = [x for x in sets if x[2] in names or x[0] in names]

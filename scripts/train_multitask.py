@@ -100,6 +100,7 @@ def plot(csvs: list[Path], out: Path) -> Path:
 
 def main(argv: list[str] | None = None) -> dict:
     from hltl_env.files import check_writable
+    from hltl_env.planning.sample import planner_check
     from hltl_env.rl import multitask as mt
 
     args = parser().parse_args(argv)
@@ -113,9 +114,11 @@ def main(argv: list[str] | None = None) -> dict:
     K = mt.max_nodes_of(args.map, levels, OPP)
     t0 = time.process_time()
     pools, sampler = mt.sampled_pools(args.map, sizes, "train", seed=args.seed,
-                                     cache="runs/multitask/pools", flatten=args.flatten)
+                                     cache="runs/multitask/pools", flatten=args.flatten,
+                                     feasible=planner_check())
     held, _ = mt.sampled_pools(args.map, [args.heldout] * len(sizes), "test", seed=10_000,
-                               cache="runs/multitask/pools", flatten=args.flatten)
+                               cache="runs/multitask/pools", flatten=args.flatten,
+                               feasible=planner_check())
     print(f"drew {sum(sizes)} train + {args.heldout * len(sizes)} held-out specs in "
           f"{time.process_time() - t0:.0f} s CPU; max_nodes {K}", flush=True)
     source = mt.CurriculumSource(pools, sampler.agents, args.map, K, args.start_level,

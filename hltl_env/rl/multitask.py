@@ -2,7 +2,7 @@
 
 The per-spec experts (``sb3.train_vec_ppo``) learn one spec each. Here one
 ``graph_policy.GraphActorCriticPolicy`` trains on specs drawn from
-``planning.sample.SpecSampler`` (``split="train"``) and is tested on specs it never saw:
+``spec.sample.SpecSampler`` (``split="train"``, planner-checked) and is tested on specs it never saw:
 
 - ``CurriculumSource``: a ``SpecSource`` over pre-drawn, planner-checked pools, one per sampler
   level (planning a spec at every reset would cost more than the episode). It draws from the
@@ -31,20 +31,22 @@ import json
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch as th
 
+from hltl_env.data import data_dir
 from hltl_env.errors import HLTLError
 from hltl_env.files import check_writable, open_atomic, write_text_atomic
 from hltl_env.rl.evaluate import BatchPolicy, EvalResult, evaluate_vec
 from hltl_env.rl.graph_policy import GRAPH_KEYS, GraphActorCriticPolicy
 from hltl_env.rl.pretrained import export_weights
 from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
-from hltl_env.spec.model import Spec
+from hltl_env.spec.model import Spec, load_spec
+from hltl_env.spec.sample import DEFAULT_TEAM, EXCLUDED, Feasible, Knobs, SpecSampler
 from hltl_env.spec.source import SpecList, SpecSource
 
 LEARNER = "graph_ppo"
@@ -98,7 +100,8 @@ class CurriculumSource(SpecSource):
 
 def sampled_pools(map: str, sizes: Sequence[int], split: str = "train", seed: int = 0,
                   levels: Sequence[int] | None = None, cache: str | Path | None = None,
-                  flatten: float = 0.0) -> tuple[list[list[Spec]], Any]:
+                  flatten: float = 0.0, *, feasible: Feasible | None
+                  ) -> tuple[list[list[Spec]], Any]:
     """``sizes[i]`` distinct planner-checked specs of sampler level ``levels[i]`` (default
     ``i``) on ``map``, and the last sampler (its team and bound); ``split`` as the sampler's.
 
@@ -106,20 +109,16 @@ def sampled_pools(map: str, sizes: Sequence[int], split: str = "train", seed: in
     ``cache``: a directory where each pool is kept as JSON (``Spec.to_dict``) and read back on
     the next call with the same arguments, so runs do not re-plan the same specs.
     ``flatten``: the sampler's ``Knobs.flatten`` (visits written inline in one node); then the
-    hand-written holdout specs (``specs/handwritten``) are excluded like ``opp_task1``-``3``."""
-    from dataclasses import replace
-
-    from hltl_env.data import data_dir
-    from hltl_env.planning.sample import EXCLUDED, Knobs, SpecSampler
-    from hltl_env.spec.model import load_spec
-
+    hand-written holdout specs (``specs/handwritten``) are excluded like ``opp_task1``-``3``.
+    ``feasible``: the sampler's check, ``hltl_env.planning.sample.planner_check()`` for
+    planner-checked pools (rl does not import the planners; the scripts pass it)."""
     levels = list(range(len(sizes))) if levels is None else list(levels)
     pools, sampler = [], None
     for lv, n in zip(levels, sizes, strict=True):
         exclude = (*EXCLUDED, *(sorted(data_dir("specs").glob("handwritten/*.yaml"))
                                  if flatten else ()))
         sampler = SpecSampler(map, knobs=replace(Knobs.level(lv), flatten=flatten), split=split,
-                              exclude=exclude)
+                              exclude=exclude, feasible=feasible)
         s = seed + 7919 * lv
         tag = f"-f{flatten:g}" if flatten else ""
         file = None if cache is None else Path(cache) / f"{map}-{split}-L{lv}-n{n}-s{s}{tag}.json"
@@ -143,9 +142,6 @@ def sampled_pools(map: str, sizes: Sequence[int], split: str = "train", seed: in
 
 def max_nodes_of(map: str, levels: Sequence[int], extra: Sequence[Any] = ()) -> int:
     """The node bound that fits every sampler level in ``levels`` and the ``extra`` specs."""
-    from hltl_env.planning.sample import Knobs
-    from hltl_env.spec.model import load_spec
-
     most = max(Knobs.level(lv).max_nodes() for lv in levels)
     for s in extra:
         most = max(most, len(load_spec(s).node_ids))
@@ -156,8 +152,6 @@ def padded(specs: Sequence[Any], map: str, max_nodes: int, agents: Any = None) -
     """A ``SpecList`` of ``specs`` padded to ``max_nodes`` (the policy's observation shape),
     over the team ``agents`` (default r1-r3 at the dock: a spec that names fewer robots, such
     as opp_task2, still has the whole team in the world and in the observation)."""
-    from hltl_env.planning.sample import DEFAULT_TEAM
-
     out = SpecList(list(specs), map=map, max_nodes=max_nodes)
     team = dict(DEFAULT_TEAM if agents is None else agents)
     for a, agent in out.agents.items():

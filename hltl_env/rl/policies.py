@@ -28,6 +28,8 @@ import numpy as np
 
 from hltl_env.errors import HLTLError
 from hltl_env.rl.checkpoint import CheckpointError, read_checkpoint
+from hltl_env.spec.model import Agent, load_spec
+from hltl_env.spec.sample import DEFAULT_TEAM
 
 # what a model fixes about its env
 RUN_KEYS = ("action_mode", "map", "max_steps", "gamma", "observation_mode")
@@ -176,9 +178,7 @@ def _graph_env_kwargs(path: str | Path, meta: dict[str, Any], saved: dict[str, A
                       given: dict[str, Any]) -> dict[str, Any]:
     """The env of a graph model: the spec padded to the model's ``max_nodes`` over its team,
     on its map (the net's region features are the map's), or a one-line error on a misfit."""
-    from hltl_env.planning.sample import DEFAULT_TEAM
-    from hltl_env.rl.multitask import padded
-    from hltl_env.spec.model import Agent, load_spec
+    from hltl_env.rl.multitask import padded  # torch: only for a graph model
 
     map_, bound = saved.get("map"), meta["env"].get("max_nodes")
     if map_ is None or not isinstance(bound, int):

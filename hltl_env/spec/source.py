@@ -7,7 +7,8 @@ number of spec nodes (the envs pad their per-node observations to it), and ``sam
 
 - ``SpecList``: a fixed list of specs (shipped names, paths, dicts or ``Spec`` objects), drawn
   uniformly -- e.g. evaluation on ``opp_task1``-``3`` through one env;
-- ``hltl_env.planning.sample.SpecSampler``: random hierarchical specs, each planner-checked.
+- ``hltl_env.spec.sample.SpecSampler``: random hierarchical specs, each checked (by the fast
+  planner in ``hltl_env.planning.sample.SpecSampler``).
 
 A spec may use fewer robots than the team (``opp_task2`` has one robot): the envs then place
 the others at their team start, where they stay part of the world.

@@ -10,7 +10,6 @@ import pytest
 from hltl_env.errors import HLTLError
 from hltl_env.logic import parse
 from hltl_env.planning import plan
-from hltl_env.planning import sample as sample_mod
 from hltl_env.planning.sample import (
     DEFAULT_TEAM,
     EXCLUDED,
@@ -23,6 +22,7 @@ from hltl_env.planning.sample import (
     structure_key,
 )
 from hltl_env.spec import Monitor, load_spec
+from hltl_env.spec import sample as sample_mod  # where build and draw live
 
 REGIONS = ("grocery", "health", "outdoor", "pet", "furniture", "electronics")
 ATOM = re.compile(r"\b([a-z]+)_(r\d+)\b")

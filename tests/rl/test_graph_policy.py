@@ -259,10 +259,10 @@ def test_a_checkpoint_path_that_cannot_be_written_fails_before_training(tmp_path
     """``train_multitask`` to a path that is a directory: an ``OutputError`` naming it, before
     any env is built or step trained (not at the first save, minutes later)."""
     from hltl_env.files import OutputError
-    from hltl_env.planning.sample import DEFAULT_TEAM
     from hltl_env.rl import multitask as mt
     from hltl_env.rl import vec
     from hltl_env.spec.model import load_spec
+    from hltl_env.spec.sample import DEFAULT_TEAM
 
     def no_env(*args, **kwargs):
         raise AssertionError("the env was built before the output path was checked")

@@ -69,9 +69,9 @@ def graph_model(tmp_path_factory):
     trained and saved by ``train_multitask``, so its MODEL.json is the real one."""
     import torch as th
 
-    from hltl_env.planning.sample import DEFAULT_TEAM
     from hltl_env.rl import multitask as mt
     from hltl_env.spec.model import load_spec
+    from hltl_env.spec.sample import DEFAULT_TEAM
     from tests.rl.test_graph_policy import TINY as TINY_SPECS
 
     th.manual_seed(0)
