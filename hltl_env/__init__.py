@@ -4,16 +4,15 @@ Importing the package registers ``HLTLMarket-v0`` with Gymnasium and the ``rgb_a
 ``rerun`` render modes (drawn by ``hltl_env.viz``; Rerun and matplotlib load on first use).
 """
 
+from hltl_env.envs import register_envs
 from hltl_env.errors import HLTLError, MapError, ParseError, PlanError, SpecError, TranslationError
+from hltl_env.viz import register_render_modes
 
 __version__ = "0.1.0"
 __all__ = ["HLTLError", "MapError", "ParseError", "PlanError", "SpecError", "TranslationError"]
 
 
 def _register() -> None:
-    from hltl_env.envs import register_envs
-    from hltl_env.viz import register_render_modes
-
     register_envs()
     register_render_modes()
 

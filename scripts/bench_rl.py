@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p.add_argument("--no-subproc", action="store_true", help="skip the SubprocVecEnv row")
     p.add_argument("--options", action="store_true", help="add the option-action rows")
     args = p.parse_args(argv)
-    sb3._torch_threads(1)
+    sb3.torch_threads(1)
     kw = sb3.env_kwargs(args.spec, args.map)
     old = dict(sb3.PPO_DEFAULTS)
     fast = {**sb3.VEC_PPO_DEFAULTS, "batch_size": 2048, "n_epochs": 4}

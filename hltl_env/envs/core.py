@@ -32,10 +32,20 @@ from typing import Any
 
 import numpy as np
 
-from hltl_env.envs.graph import robot_rows
+from hltl_env.envs.graph import GraphTables, robot_rows, robot_table
 from hltl_env.envs.kernel import detour_row, detour_tables, detour_work, sample_rows
 from hltl_env.errors import HLTLError, MapError, did_you_mean
-from hltl_env.spec import DONE, FAILED, PENDING, REWARDS, SEMANTICS, CompiledSpec, Spec, load_spec
+from hltl_env.spec import (
+    DONE,
+    FAILED,
+    PENDING,
+    REWARDS,
+    SEMANTICS,
+    CompiledSpec,
+    Monitor,
+    Spec,
+    load_spec,
+)
 from hltl_env.spec.source import SpecSource
 from hltl_env.world import WorldMap, load_map
 from hltl_env.world.occupancy import resolve_moves
@@ -218,8 +228,6 @@ class MarketCore:
         self.num_tree_nodes = len(self.node_ids)
         self.named = np.array([a in named for a in self.agent_ids], dtype=bool)
         if self.graph_mode:
-            from hltl_env.envs.graph import GraphTables
-
             self.graph = GraphTables(self.compiled, named, self.max_nodes)
 
     def only_spec(self) -> Spec | None:
@@ -398,8 +406,6 @@ class MarketCore:
             self.agent_index.append(np.concatenate([xyi, rest]).astype(np.intp))
         self.mask_size = A * self.num_actions
         if self.graph_mode:
-            from hltl_env.envs.graph import robot_table
-
             self.robot_table = robot_table(self.world, self.xy)
             self.robot_table.setflags(write=False)
 
@@ -676,8 +682,6 @@ class Episode:
     """
 
     def __init__(self, core: MarketCore):
-        from hltl_env.spec import Monitor
-
         self.core = core
         self.spec_name = core.spec.name
         self.monitor = Monitor(core.spec, core.world, reward=core.reward, gamma=core.gamma,

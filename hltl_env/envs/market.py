@@ -61,9 +61,11 @@ POOL_SIZE = 64  # compiled specs a vector env with a spec source keeps at once
 POOL_REFRESH = 1024  # resets between two replacements of a pool slot by a fresh sample
 
 
-def _core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
+def market_core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
           max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None,
           semantics: str = "activation", observation_mode: str = "flat") -> MarketCore:
+    """The env's ``MarketCore``: ``core`` when given (then no other kwarg may differ from its
+    default), else one built from the kwargs. Shared by the joint, vector and parallel envs."""
     if core is not None:
         if not isinstance(core, MarketCore):
             raise HLTLError(f"core must be a MarketCore (or None), got {type(core).__name__}")
@@ -383,7 +385,7 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
         self._renderer_given = renderer is not None
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+        self.core = c = market_core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
         self.hltl_spec, self.world = c.only_spec(), c.world
         self.spec_source = c.source
@@ -609,7 +611,7 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
         self._renderer_given = renderer is not None
         self._renderer = make_renderer(self, render_mode, renderer)  # (checks both)
         self.render_mode = render_mode
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+        self.core = c = market_core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
         self.hltl_spec, self.world = c.only_spec(), c.world
         self.spec_source = c.source

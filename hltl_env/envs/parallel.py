@@ -30,7 +30,7 @@ from hltl_env.envs.core import (
     reject_unknown,
 )
 from hltl_env.envs.graph import graph_spaces
-from hltl_env.envs.market import ENV_ARGUMENTS, EpisodeViews, _core
+from hltl_env.envs.market import ENV_ARGUMENTS, EpisodeViews, market_core
 from hltl_env.envs.render import (
     RENDER_MODES,
     close_renderer,
@@ -153,7 +153,7 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
         self.render_mode = render_mode
         if spec is _DEFAULT_SPEC:  # opp_task1, unless a core fixes the spec
             spec = None if core is not None else "opp_task1"
-        self.core = c = _core(core, spec, map, reward, gamma, max_steps, action_mode, start,
+        self.core = c = market_core(core, spec, map, reward, gamma, max_steps, action_mode, start,
                               semantics, observation_mode)
         if core is not None and max_cycles is not None and c.max_steps != max_cycles:
             c = copy.copy(c)

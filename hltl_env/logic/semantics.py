@@ -13,13 +13,12 @@ from typing import Any
 
 from hltl_env.argtypes import ArgumentError
 from hltl_env.logic.formula import Formula
+from hltl_env.logic.parser import parse
 
 
 def evaluate(f: Formula | str, trace: Sequence[AbstractSet[str]]) -> bool:
     """Whether the finite ``trace`` satisfies ``f`` at position 0 (False for the empty trace)."""
     if isinstance(f, str):
-        from hltl_env.logic.parser import parse
-
         f = parse(f)
     if not isinstance(f, Formula):
         raise ArgumentError(f"evaluate() needs a Formula or a formula string, got "

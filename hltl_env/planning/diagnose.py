@@ -17,6 +17,7 @@ import numpy as np
 from hltl_env import budget as work_budget
 from hltl_env.errors import PlanError
 from hltl_env.logic import Formula
+from hltl_env.spec import CompiledSpec
 
 
 def diagnose_static(spec, world, starts: dict[str, int], semantics: str = "activation"
@@ -83,8 +84,6 @@ def ordering_cycle(f: Formula, children: set[str]) -> list[str]:
 
 
 def _two_places(spec, world, semantics: str) -> PlanError | None:
-    from hltl_env.spec import CompiledSpec
-
     c = CompiledSpec(spec, world, semantics)
     nl = c.node_letters  # (A, N, K): robot i's share of node k's local letter on map node v
     for k, n in enumerate(c.node_ids):

@@ -24,6 +24,8 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from hltl_env.envs import parallel_env
+
 
 def flat_obs(obs: dict[str, np.ndarray]) -> np.ndarray:
     """``[observation, action_mask]`` as one float32 vector (the ``FlatObsParallelEnv`` form)."""
@@ -35,8 +37,6 @@ class _Wrapper(ParallelEnv):
 
     def __init__(self, env: Any = None, **kwargs: Any):
         if env is None:
-            from hltl_env.envs import parallel_env
-
             env = parallel_env(**kwargs)
         self.env = env
         self.metadata = dict(env.metadata)

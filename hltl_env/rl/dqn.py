@@ -32,6 +32,8 @@ from stable_baselines3.common.buffers import ReplayBuffer
 
 from hltl_env.errors import HLTLError
 from hltl_env.rl.automata import AutomataStepper, Config
+from hltl_env.rl.evaluate import evaluate
+from hltl_env.rl.sb3 import TrainResult, make_env, save_meta, torch_threads
 from hltl_env.spec import DONE, FAILED, PENDING
 
 INF = math.inf
@@ -234,10 +236,7 @@ def train_dqn_crm(kwargs: dict[str, Any], steps: int, path: Any, seed: int = 0,
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from hltl_env.rl.evaluate import evaluate
-    from hltl_env.rl.sb3 import TrainResult, _save_meta, _torch_threads, make_env
-
-    _torch_threads(threads)
+    torch_threads(threads)
     params = {**DQN_DEFAULTS, **(dqn or {})}
     kwargs = {**kwargs, "gamma": params["gamma"]}
     venv = DummyVecEnv([lambda: CRMEnv(make_env(**kwargs), replays=replays, seed=seed)])
@@ -273,7 +272,7 @@ def train_dqn_crm(kwargs: dict[str, Any], steps: int, path: Any, seed: int = 0,
     model.save(path, exclude=["replay_buffer"])
     venv.close()
     learner = "dqn_crm" if replays else "dqn"
-    _save_meta(path, {"learner": learner, "env": kwargs, "steps": int(model.num_timesteps),
+    save_meta(path, {"learner": learner, "env": kwargs, "steps": int(model.num_timesteps),
                       "seconds": seconds, "seed": seed, "replays": replays, "dqn": params,
                       "curve": curve})
     return TrainResult(learner, int(model.num_timesteps), seconds, path)

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.envs.market import HLTLMarketVectorEnv
+
 Policy = Callable[[dict[str, np.ndarray], Any], Any]
 BatchPolicy = Callable[[dict[str, np.ndarray], np.ndarray], np.ndarray]
 
@@ -108,8 +110,6 @@ def evaluate_vec(act: BatchPolicy, kwargs: dict[str, Any], episodes: int = 20,
     observation and the ``(episodes, sum(nvec))`` bool masks to ``(episodes, num_agents)``
     actions. Used for the learning curves, where the single env would dominate training time.
     """
-    from hltl_env.envs.market import HLTLMarketVectorEnv
-
     venv = HLTLMarketVectorEnv(episodes, **kwargs)
     obs, _ = venv.reset(seed=seed)
     ids = venv.agent_ids

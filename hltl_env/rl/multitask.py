@@ -45,6 +45,7 @@ from hltl_env.rl.evaluate import BatchPolicy, EvalResult, evaluate_vec
 from hltl_env.rl.graph_policy import GRAPH_KEYS, GraphActorCriticPolicy
 from hltl_env.rl.pretrained import export_weights
 from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
+from hltl_env.rl.vec import MarketVecEnv
 from hltl_env.spec.model import Spec, load_spec
 from hltl_env.spec.sample import DEFAULT_TEAM, EXCLUDED, Feasible, Knobs, SpecSampler
 from hltl_env.spec.source import SpecList, SpecSource
@@ -421,8 +422,6 @@ def train_multitask(source: CurriculumSource, env_kwargs: dict[str, Any], steps:
     (``SizeSortedRolloutBuffer``; False: SB3's random ones). Saves ``path`` (.zip) and ``path``.json at every curve point and at
     the end; the ``.json`` holds the env kwargs, the curve rows and the throughput."""
     from sb3_contrib import MaskablePPO
-
-    from hltl_env.rl.vec import MarketVecEnv
 
     path = check_writable(Path(path).with_suffix(".zip"))  # before training, not after
     th.set_num_threads(threads)

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.rl.adapters import RLlibObsParallelEnv
 from hltl_env.rl.evaluate import Policy, agent_views
 
 ENV_NAME = "hltl_market"
@@ -25,8 +26,6 @@ def register() -> None:
     """Register ``hltl_market`` with RLlib (env_config = the market's kwargs)."""
     from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
     from ray.tune.registry import register_env
-
-    from hltl_env.rl.adapters import RLlibObsParallelEnv
 
     register_env(ENV_NAME, lambda cfg: ParallelPettingZooEnv(RLlibObsParallelEnv(**dict(cfg))))
 

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.envs import ENV_ID, register_envs
 from hltl_env.files import write_text_atomic
 from hltl_env.rl.adapters import FlatObsParallelEnv, flat_obs
 from hltl_env.rl.evaluate import (
@@ -40,6 +41,8 @@ from hltl_env.rl.evaluate import (
     evaluate,
     evaluate_vec,
 )
+from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
+from hltl_env.rl.vec import MarketVecEnv
 
 PPO_DEFAULTS: dict[str, Any] = {"n_steps": 256, "batch_size": 256, "n_epochs": 4,
                                 "gamma": 0.99, "gae_lambda": 0.95, "learning_rate": 3e-4,
@@ -73,19 +76,19 @@ def make_env(**kwargs: Any):
     """``gym.make("HLTLMarket-v0", **kwargs)`` (registers the id if needed)."""
     import gymnasium as gym
 
-    from hltl_env.envs import ENV_ID, register_envs
-
     register_envs()
     return gym.make(ENV_ID, **kwargs)
 
 
-def _torch_threads(threads: int) -> None:
+def torch_threads(threads: int) -> None:
+    """Torch's intra-op threads for training (the learners' ``threads``)."""
     import torch
 
     torch.set_num_threads(threads)
 
 
-def _save_meta(path: Path, meta: dict[str, Any]) -> None:
+def save_meta(path: Path, meta: dict[str, Any]) -> None:
+    """``MODEL.json`` beside the checkpoint (``rl.policies`` reads it back), atomically."""
     write_text_atomic(path.with_suffix(".json"), json.dumps(meta, indent=1, default=str) + "\n")
 
 
@@ -98,7 +101,7 @@ def train_maskable_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, see
     from sb3_contrib import MaskablePPO
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    _torch_threads(threads)
+    torch_threads(threads)
     venv = DummyVecEnv([lambda: make_env(**kwargs) for _ in range(n_envs)])
     venv.seed(seed)
     model = MaskablePPO("MultiInputPolicy", venv, seed=seed, verbose=verbose, device="cpu",
@@ -111,7 +114,7 @@ def train_maskable_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, see
     model.save(path)
     venv.close()
     done = int(model.num_timesteps)
-    _save_meta(path, {"learner": "maskable_ppo", "env": kwargs, "steps": done,
+    save_meta(path, {"learner": "maskable_ppo", "env": kwargs, "steps": done,
                       "seconds": seconds, "seed": seed, "n_envs": n_envs,
                       "ppo": {**PPO_DEFAULTS, **(ppo or {})}})
     return TrainResult("maskable_ppo", done, seconds, path)
@@ -186,10 +189,7 @@ def train_vec_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: in
     """
     from sb3_contrib import MaskablePPO
 
-    from hltl_env.rl.smdp import SMDPCallback, SMDPDictRolloutBuffer
-    from hltl_env.rl.vec import MarketVecEnv
-
-    _torch_threads(threads)
+    torch_threads(threads)
     params = {**VEC_PPO_DEFAULTS, **(ppo or {})}
     kwargs = {**kwargs, "gamma": params["gamma"]}
     venv = MarketVecEnv(n_envs, per_agent=per_agent, **kwargs)
@@ -211,7 +211,7 @@ def train_vec_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed: in
     model.save(path)
     venv.close()
     learner = "shared_ppo" if per_agent else "maskable_ppo"
-    _save_meta(path, {"learner": learner, "per_agent": per_agent, "env": kwargs,
+    save_meta(path, {"learner": learner, "per_agent": per_agent, "env": kwargs,
                       "steps": venv.primitive_steps, "decisions": int(model.num_timesteps),
                       "episodes": venv.episodes, "seconds": seconds, "seed": seed,
                       "n_envs": n_envs, "ppo": params, "patience": patience,
@@ -266,7 +266,7 @@ def train_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed:
     env step, so SB3's agent-step counter runs ``num_agents`` times faster)."""
     from stable_baselines3 import PPO
 
-    _torch_threads(threads)
+    torch_threads(threads)
     venv = shared_vec_env(kwargs, n_envs, seed)
     agents = venv.num_envs // n_envs
     model = PPO("MlpPolicy", venv, seed=seed, verbose=verbose, device="cpu",
@@ -279,7 +279,7 @@ def train_shared_ppo(kwargs: dict[str, Any], steps: int, path: str | Path, seed:
     model.save(path)
     venv.close()
     done = int(model.num_timesteps) // agents
-    _save_meta(path, {"learner": "shared_ppo", "env": kwargs, "steps": done,
+    save_meta(path, {"learner": "shared_ppo", "env": kwargs, "steps": done,
                       "agent_steps": int(model.num_timesteps), "seconds": seconds,
                       "seed": seed, "n_envs": n_envs, "ppo": {**PPO_DEFAULTS, **(ppo or {})}})
     return TrainResult("shared_ppo", done, seconds, path)

@@ -42,6 +42,7 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+from hltl_env.envs.market import HLTLMarketVectorEnv
 from hltl_env.errors import HLTLError
 
 
@@ -49,8 +50,6 @@ class MarketVecEnv(VecEnv):
     """SB3 ``VecEnv`` over ``HLTLMarketVectorEnv(num_envs, **kwargs)`` (module docstring)."""
 
     def __init__(self, num_envs: int, per_agent: bool = False, **kwargs: Any):
-        from hltl_env.envs.market import HLTLMarketVectorEnv
-
         if per_agent and kwargs.get("observation_mode", "flat") != "flat":
             raise HLTLError("MarketVecEnv(per_agent=True) gives each robot its flat PettingZoo "
                             f"view; observation_mode={kwargs['observation_mode']!r} is joint "

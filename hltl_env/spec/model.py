@@ -36,7 +36,7 @@ from hltl_env import budget, data
 from hltl_env.errors import HLTLError, ParseError, SpecError, SpecWarning, did_you_mean
 from hltl_env.logic import Formula, atom_positions, parse
 from hltl_env.logic.dfa import MAX_TABLE_APS
-from hltl_env.world import yamlsafe
+from hltl_env.world import WorldMap, load_map, yamlsafe
 
 ID = re.compile(r"[a-z][a-z0-9_]*\Z")
 #: Most nodes a spec may have, and most agents + roles (clear errors above; see README).
@@ -259,7 +259,6 @@ def _world_arg(world: Any) -> Any:
     """``world`` as a WorldMap (a map name or path is loaded), or None."""
     if world is None:
         return None
-    from hltl_env.world import WorldMap, load_map  # the layer below
 
     if isinstance(world, WorldMap):
         return world
@@ -510,8 +509,6 @@ def validate(spec: Spec, world: Any = None) -> Spec:
 
     # the map, when the spec has one and the caller gave none
     if world is None and spec.map:
-        from hltl_env.world import load_map  # the layer below
-
         try:
             world = load_map(spec.map)
         except HLTLError as e:

@@ -52,6 +52,7 @@ from hltl_env.logic import translate
 from hltl_env.logic.relevance import relevant_events
 from hltl_env.spec.model import Spec, load_spec
 from hltl_env.spec.travel import travel_tables
+from hltl_env.world import load_map
 
 PENDING, DONE, FAILED, INACTIVE = 0, 1, 2, 3
 STATUS_NAMES = ("pending", "done", "failed", "inactive")
@@ -517,8 +518,6 @@ class Monitor:
         if compiled is None:
             spec = load_spec(spec, world)
             if world is None and spec.map:
-                from hltl_env.world import load_map
-
                 world = load_map(spec.map)
             compiled = CompiledSpec(spec, world, semantics)
         self.compiled = c = compiled

@@ -16,6 +16,7 @@ import contextlib
 import weakref
 from typing import Any
 
+from hltl_env.envs.render import register_renderer
 from hltl_env.viz.render import FrameRenderer, MapRenderer, RgbRenderer
 
 __all__ = ["FrameRenderer", "MapRenderer", "RgbRenderer", "register_render_modes"]
@@ -55,8 +56,6 @@ def _rerun_factory(env: Any) -> Any:
 
 def register_render_modes() -> None:
     """Register ``rgb_array`` and ``rerun`` with the envs (done on import; idempotent)."""
-    from hltl_env.envs.render import register_renderer
-
     register_renderer("rgb_array", _rgb_factory)
     register_renderer("rerun", _rerun_factory)
 

@@ -14,6 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.files import write_bytes_atomic
+from hltl_env.viz.render import MapRenderer
+from hltl_env.viz.style import STATUS_COLORS, hex_color
+
 PENDING_LOW = np.array([226, 233, 245], dtype=np.uint8)  # pending, no progress yet
 HATCH = "////"  # over inactive cells
 
@@ -21,8 +25,6 @@ HATCH = "////"  # over inactive cells
 def _cells(ro: Any) -> np.ndarray:
     """(K, T+1, 3) colours: pending progress from pale to full blue, done green, failed red,
     inactive grey (``STATUS_COLORS["inactive"]``)."""
-    from hltl_env.viz.style import STATUS_COLORS
-
     prog = ro.progress.T  # (K, T+1)
     status = np.array(ro.status).reshape(len(ro.status), -1).T
     lo = PENDING_LOW.astype(np.float64)
@@ -54,8 +56,6 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
     """
     import io
 
-    from hltl_env.files import write_bytes_atomic
-
     fig = progress_figure(rollouts, title=title, dpi=dpi)
     buf = io.BytesIO()  # rendered first, then written whole: no half-written image
     fig.savefig(buf, format=Path(path).suffix.lstrip(".").lower() or "png")
@@ -70,8 +70,6 @@ def progress_figure(rollouts: Sequence[Any], *, title: str | None = None, dpi: i
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch, Rectangle
-
-    from hltl_env.viz.style import STATUS_COLORS, hex_color
 
     rows = [len(ro.spec.node_ids) for ro in rollouts]
     height = sum(0.17 * k + 0.75 for k in rows) + 0.5
@@ -121,9 +119,6 @@ def snapshot(rollout: Any, path: str | Path, t: int | None = None, trail: int = 
     import io
 
     from matplotlib.image import imsave
-
-    from hltl_env.files import write_bytes_atomic
-    from hltl_env.viz.render import MapRenderer
 
     t = rollout.steps // 2 if t is None else max(0, min(t, rollout.steps))
     r = MapRenderer(rollout.world, rollout.spec)

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.spec import STATUS_NAMES
 from hltl_env.viz.style import (
     AGENT_COLORS,
     BACKGROUND,
@@ -277,8 +278,6 @@ class MapRenderer:
         if self.strip_nodes and node_status is not None and self.spec is not None:
             index = {n: k for k, n in enumerate(self.spec.node_ids)}
             if any(not isinstance(x, str) for x in node_status):
-                from hltl_env.spec import STATUS_NAMES
-
                 node_status = [x if isinstance(x, str) else STATUS_NAMES[int(x)]
                                for x in node_status]
             for (r, c0, c1), n in zip(self._bars, self.strip_nodes, strict=True):
@@ -330,8 +329,6 @@ class FrameRenderer:
         trails = [t[:-1] for t in self._trails] if self._trails else None
         status = progress = None
         if info is not None and "node_status" in info:
-            from hltl_env.spec import STATUS_NAMES
-
             status = [STATUS_NAMES[int(s)] for s in info["node_status"]]
             progress = info.get("node_progress")
         return self.map.frame(positions, trails, status, progress)
@@ -363,7 +360,6 @@ class RgbRenderer:
         elif frame.t > self._last_t:
             fr.observe(frame.positions)
         self._last_t = frame.t
-        from hltl_env.spec import STATUS_NAMES
 
         status = [STATUS_NAMES[int(s)] for s in frame.node_status]
         trails = [t[:-1] for t in fr._trails]

@@ -88,6 +88,7 @@ from rerun.chunk import Chunk
 from hltl_env.files import check_writable, write_bytes_atomic
 from hltl_env.spec import INACTIVE, PENDING, STATUS_NAMES, Spec, load_spec
 from hltl_env.viz.labels import node_labels
+from hltl_env.viz.rollout import replay
 from hltl_env.viz.rrd import check_pattern, episode_path
 from hltl_env.viz.style import (
     FREE,
@@ -636,8 +637,6 @@ def record_paths(spec: Any, world: Any, paths: Any, path: str | Path, *,
                  reward: str = "progress", trail: int = 8, semantics: str = "activation") -> Any:
     """Planner paths -> monitor replay (under ``semantics``) -> ``.rrd`` file; returns the
     ``Rollout``."""
-    from hltl_env.viz.rollout import replay
-
     rollout = replay(spec, world, paths, reward=reward, semantics=semantics)
     record_rollout(rollout, path, trail=trail)
     return rollout
