@@ -84,6 +84,37 @@ class OutputError(HLTLError):
     """An output file or directory that cannot be written (names the path and the reason)."""
 
 
+class MissingExtraError(HLTLError, ImportError):
+    """An optional dependency that is not installed; names the extra that brings it in.
+
+    Also an ``ImportError``, so code that falls back when a library is missing still does."""
+
+    def __init__(self, package: str, extra: str):
+        super().__init__(f"{package} is not installed; it comes with the {extra!r} extra: "
+                         f"pip install 'hltl_env[{extra}]'", name=package)
+        self.package, self.extra = package, extra
+
+
+#: the optional libraries, by top-level module: (the PyPI package, the extra that brings it)
+EXTRAS = {
+    "rerun": ("rerun-sdk", "viz"), "matplotlib": ("matplotlib", "viz"),
+    "openai": ("openai", "nl"),
+    "stable_baselines3": ("stable-baselines3", "rl"), "sb3_contrib": ("sb3-contrib", "rl"),
+    "supersuit": ("supersuit", "rl"), "torch": ("torch", "rl"), "ray": ("ray[rllib]", "rllib"),
+}
+
+
+def missing_extra(error: ImportError) -> MissingExtraError | None:
+    """The ``MissingExtraError`` for an ``ImportError`` of an optional library, else None."""
+    if isinstance(error, MissingExtraError):
+        return error
+    top = (error.name or "").split(".")[0]
+    if top not in EXTRAS:
+        return None
+    package, extra = EXTRAS[top]
+    return MissingExtraError(package, extra)
+
+
 def did_you_mean(name: str, known: Iterable[str], limit: int = 12) -> str:
     """``"(did you mean 'x'? known: a, b, ...)"`` -- the hint every unknown-name error carries."""
     known = sorted(set(known))

@@ -13,7 +13,7 @@ from typing import Any
 from hltl_env import __version__, data, planning
 from hltl_env.cli import check_spec, demo, listing, output, run, show_spec, view, warmup
 from hltl_env.cli.output import HelpFormatter
-from hltl_env.errors import HLTLError
+from hltl_env.errors import HLTLError, missing_extra
 from hltl_env.nl.command import add_translate_command
 from hltl_env.planning.command import add_plan_command
 
@@ -85,6 +85,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError as e:  # a file the user named, outside the layers' own checks
             where = f"{e.filename}: " if e.filename else ""
             output.error_line(f"{where}{e.strerror or e}")
+            return 1
+        except ImportError as e:  # an optional library: say which extra brings it
+            extra = missing_extra(e)
+            if extra is None:
+                raise
+            output.error_line(str(extra))
             return 1
         except RecursionError:
             output.error_line("the input is nested too deeply to process")

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.errors import missing_extra
 from hltl_env.files import write_bytes_atomic
 from hltl_env.viz.render import MapRenderer
 from hltl_env.viz.style import STATUS_COLORS, hex_color
@@ -64,8 +65,10 @@ def plot_progress(rollouts: Sequence[Any], path: str | Path, *, title: str | Non
 
 def progress_figure(rollouts: Sequence[Any], *, title: str | None = None, dpi: int = 110) -> Any:
     """The matplotlib ``Figure`` that ``plot_progress`` saves (Agg canvas, no display)."""
-    import matplotlib
-
+    try:
+        import matplotlib
+    except ImportError as e:  # matplotlib comes with the viz extra
+        raise (missing_extra(e) or e) from None
     matplotlib.use("Agg", force=False)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -118,7 +121,10 @@ def snapshot(rollout: Any, path: str | Path, t: int | None = None, trail: int = 
     with each robot's last ``trail`` positions."""
     import io
 
-    from matplotlib.image import imsave
+    try:
+        from matplotlib.image import imsave
+    except ImportError as e:  # matplotlib comes with the viz extra
+        raise (missing_extra(e) or e) from None
 
     t = rollout.steps // 2 if t is None else max(0, min(t, rollout.steps))
     r = MapRenderer(rollout.world, rollout.spec)

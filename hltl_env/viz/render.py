@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from hltl_env.errors import missing_extra
 from hltl_env.spec import STATUS_NAMES
 from hltl_env.viz.style import (
     AGENT_COLORS,
@@ -84,9 +85,12 @@ def _line(img: np.ndarray, p: Sequence[float], q: Sequence[float], color: np.nda
 def _text_layer(width: int, height: int, items: list[tuple[float, float, str, float, str, str]]
                 ) -> np.ndarray:
     """RGBA text drawn by matplotlib's Agg canvas: items are (col, row, text, size, colour, ha)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patheffects import withStroke
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+        from matplotlib.patheffects import withStroke
+    except ImportError as e:  # matplotlib comes with the viz extra
+        raise (missing_extra(e) or e) from None
 
     fig = Figure(figsize=(width / 100, height / 100), dpi=100)
     canvas = FigureCanvasAgg(fig)

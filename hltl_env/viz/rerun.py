@@ -79,12 +79,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import rerun as rr
-import rerun.blueprint as rrb
-import rerun.blueprint.archetypes as rrba
 from pettingzoo.utils.wrappers import BaseParallelWrapper
-from rerun.chunk import Chunk
 
+from hltl_env.errors import missing_extra
 from hltl_env.files import check_writable, write_bytes_atomic
 from hltl_env.spec import INACTIVE, PENDING, STATUS_NAMES, Spec, load_spec
 from hltl_env.viz.labels import node_labels
@@ -99,6 +96,14 @@ from hltl_env.viz.style import (
     node_colors,
     region_color,
 )
+
+try:
+    import rerun as rr
+    import rerun.blueprint as rrb
+    import rerun.blueprint.archetypes as rrba
+    from rerun.chunk import Chunk
+except ImportError as e:  # rerun-sdk comes with the viz extra
+    raise (missing_extra(e) or e) from None
 
 APPLICATION_ID = "hltl_env"
 TREE_VIEW = "spec tree (blue pending, green done, red failed, grey inactive)"
