@@ -44,10 +44,11 @@ from hltl_env.spec import (
     CompiledSpec,
     Monitor,
     Spec,
+    SpecLike,
     load_spec,
 )
 from hltl_env.spec.source import SpecSource
-from hltl_env.world import WorldMap, load_map
+from hltl_env.world import MapLike, WorldMap, load_map
 from hltl_env.world.occupancy import resolve_moves
 
 ACTION_MODES = ("neighbor", "region", "option")
@@ -130,7 +131,8 @@ def check_options(options: Any, allowed: tuple[str, ...] = RESET_OPTIONS) -> Map
     return options
 
 
-def resolve_spec_and_world(spec: Any, map: Any = None) -> tuple[Spec, WorldMap]:
+def resolve_spec_and_world(spec: SpecLike | None, map: MapLike | None = None
+                           ) -> tuple[Spec, WorldMap]:
     """The validated spec and the world it is grounded in (``map`` overrides the spec's map)."""
     if spec is None:
         raise HLTLError("the market env needs spec= (a shipped name such as 'opp_task1', a path, "
@@ -164,7 +166,8 @@ class MarketCore:
     ``core=`` to create many envs cheaply (the vector env and the tests do).
     """
 
-    def __init__(self, spec: Any, map: Any = None, reward: str = "progress", gamma: float = 0.99,
+    def __init__(self, spec: SpecLike | SpecSource | None, map: MapLike | None = None,
+                 reward: str = "progress", gamma: float = 0.99,
                  max_steps: int = DEFAULT_MAX_STEPS, action_mode: str = "neighbor",
                  start: Mapping[str, Any] | None = None, semantics: str = "activation",
                  observation_mode: str = "flat"):
@@ -238,7 +241,7 @@ class MarketCore:
         specs = getattr(self.source, "specs", ())
         return self.for_spec(specs[0]).spec if len(specs) == 1 else None
 
-    def for_spec(self, spec: Any) -> MarketCore:
+    def for_spec(self, spec: SpecLike) -> MarketCore:
         """The core of one spec of this core's source (the same world, team, actions and
         observation layout), compiled once per distinct spec content and kept in a bounded
         least-recently-used cache (``SPEC_CACHE_SIZE``), so drawing a spec seen before costs

@@ -52,7 +52,9 @@ from hltl_env.envs.render import (
     render_frame,
 )
 from hltl_env.errors import HLTLError
-from hltl_env.spec import REWARDS, BatchMonitor
+from hltl_env.spec import REWARDS, BatchMonitor, SpecLike
+from hltl_env.spec.source import SpecSource
+from hltl_env.world import MapLike
 
 MAX_NUM_ENVS = 1 << 20  # sub-envs of one vector env (about 1 GB of state for opp_task1)
 ENV_ARGUMENTS = ("spec", "map", "reward", "gamma", "max_steps", "action_mode", "start",
@@ -61,7 +63,9 @@ POOL_SIZE = 64  # compiled specs a vector env with a spec source keeps at once
 POOL_REFRESH = 1024  # resets between two replacements of a pool slot by a fresh sample
 
 
-def market_core(core: MarketCore | None, spec: Any, map: Any, reward: str, gamma: float,
+def market_core(core: MarketCore | None, spec: SpecLike | SpecSource | None,
+                map: MapLike | None,
+                reward: str, gamma: float,
           max_steps: int | None, action_mode: str, start: Mapping[str, Any] | None,
           semantics: str = "activation", observation_mode: str = "flat") -> MarketCore:
     """The env's ``MarketCore``: ``core`` when given (then no other kwarg may differ from its
@@ -375,7 +379,8 @@ class HLTLMarketEnv(EpisodeViews, gym.Env):
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
 
-    def __init__(self, spec: Any = None, map: Any = None, reward: str = "progress",
+    def __init__(self, spec: SpecLike | SpecSource | None = None, map: MapLike | None = None,
+                 reward: str = "progress",
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,
@@ -589,7 +594,8 @@ class HLTLMarketVectorEnv(RendererState, VectorEnv):
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, spec: Any = None, map: Any = None,
+    def __init__(self, num_envs: int = 1, spec: SpecLike | SpecSource | None = None,
+                 map: MapLike | None = None,
                  reward: str = "progress", gamma: float = 0.99, max_steps: int | None = None,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,

@@ -38,6 +38,9 @@ from hltl_env.envs.render import (
     render_frame,
 )
 from hltl_env.errors import HLTLError
+from hltl_env.spec import SpecLike
+from hltl_env.spec.source import SpecSource
+from hltl_env.world import MapLike
 
 # PettingZoo's test suites build ``parallel_env()`` with no arguments: its spec defaults to
 # opp_task1 (HLTLMarket-v0 has no default); ``spec=None`` is the error that lists the choices
@@ -132,7 +135,8 @@ class MarketParallelEnv(EpisodeViews, ParallelEnv):
     metadata = {"name": "hltl_market_v0", "render_modes": RENDER_MODES, "render_fps": 4,
                 "is_parallelizable": True}
 
-    def __init__(self, spec: Any = _DEFAULT_SPEC, map: Any = None, reward: str = "progress",
+    def __init__(self, spec: SpecLike | SpecSource | None = _DEFAULT_SPEC,
+                 map: MapLike | None = None, reward: str = "progress",
                  gamma: float = 0.99, max_steps: int = DEFAULT_MAX_STEPS,
                  action_mode: str = "neighbor", start: Mapping[str, Any] | None = None,
                  render_mode: str | None = None, renderer: Any = None,

@@ -2,7 +2,16 @@
 
 from hltl_env.errors import SpecError, SpecWarning
 from hltl_env.spec.batch import BatchMonitor
-from hltl_env.spec.model import Agent, Proposition, Role, Spec, load_spec, save_spec, validate
+from hltl_env.spec.model import (
+    Agent,
+    Proposition,
+    Role,
+    Spec,
+    SpecLike,
+    load_spec,
+    save_spec,
+    validate,
+)
 from hltl_env.spec.monitor import (
     DONE,
     FAILED,
@@ -20,6 +29,6 @@ from hltl_env.spec.source import SpecList, SpecSource
 __all__ = [
     "DONE", "FAILED", "INACTIVE", "PENDING", "REWARDS", "SEMANTICS", "STATUS_NAMES", "Agent",
     "BatchMonitor",
-    "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecList", "SpecSource", "SpecWarning",
+    "CompiledSpec", "Monitor", "advance_nodes", "Proposition", "Role", "Spec", "SpecError", "SpecLike", "SpecList", "SpecSource", "SpecWarning",
     "load_spec", "save_spec", "validate",
 ]

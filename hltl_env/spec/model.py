@@ -28,7 +28,7 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import yaml
 
@@ -36,7 +36,7 @@ from hltl_env import budget, data
 from hltl_env.errors import HLTLError, ParseError, SpecError, SpecWarning, did_you_mean
 from hltl_env.logic import Formula, atom_positions, parse
 from hltl_env.logic.dfa import MAX_TABLE_APS
-from hltl_env.world import WorldMap, load_map, yamlsafe
+from hltl_env.world import MapLike, WorldMap, load_map, yamlsafe
 
 ID = re.compile(r"[a-z][a-z0-9_]*\Z")
 #: Most nodes a spec may have, and most agents + roles (clear errors above; see README).
@@ -224,11 +224,15 @@ class Spec:
         return d
 
 
+#: what every ``spec=`` argument takes: a Spec, a shipped name, a path, or the spec as a dict
+SpecLike: TypeAlias = Spec | str | Path | Mapping[str, Any]
+
+
 # ---------------------------------------------------------------------------------------------
 # loading
 
 
-def load_spec(spec: str | Path | Mapping[str, Any] | Spec, world: Any = None) -> Spec:
+def load_spec(spec: SpecLike, world: MapLike | None = None) -> Spec:
     """Load and validate a spec: a shipped name (``"opp_task1"``), a path, a dict, or a Spec.
 
     Propositions ``<region>_<agent>`` are checked against ``world`` (a ``WorldMap``), or against
@@ -255,7 +259,7 @@ def load_spec(spec: str | Path | Mapping[str, Any] | Spec, world: Any = None) ->
     return _from_data(raw, source=str(path), lines=lines, world=world)
 
 
-def _world_arg(world: Any) -> Any:
+def _world_arg(world: MapLike | None) -> WorldMap | None:
     """``world`` as a WorldMap (a map name or path is loaded), or None."""
     if world is None:
         return None
@@ -481,7 +485,7 @@ def _natural(s: str) -> list:
     return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", s)]
 
 
-def validate(spec: Spec, world: Any = None) -> Spec:
+def validate(spec: Spec, world: MapLike | None = None) -> Spec:
     """Check every rule of docs/semantics.md; return the spec with its tree filled in."""
     file, lines = spec.source, spec.lines
 

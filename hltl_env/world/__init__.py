@@ -5,8 +5,8 @@ propositions.
 """
 
 from hltl_env.errors import MapError
-from hltl_env.world.loader import load_map
+from hltl_env.world.loader import MapLike, load_map
 from hltl_env.world.mapfile import MapData, parse_map, read_map
 from hltl_env.world.worldmap import WorldMap, build_world
 
-__all__ = ["MapData", "MapError", "WorldMap", "build_world", "load_map", "parse_map", "read_map"]
+__all__ = ["MapData", "MapError", "MapLike", "WorldMap", "build_world", "load_map", "parse_map", "read_map"]

@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TypeAlias
 
 from hltl_env import data
 from hltl_env.errors import MapError, did_you_mean
 from hltl_env.world.mapfile import read_map
 from hltl_env.world.worldmap import WorldMap, build_world
 
+#: what every ``map=`` / ``world=`` argument takes: a loaded map, a shipped name or a path
+MapLike: TypeAlias = WorldMap | str | Path
+
 _CACHE: dict[tuple[str, int, int], WorldMap] = {}
 
 
-def load_map(name_or_path: str | Path) -> WorldMap:
+def load_map(name_or_path: MapLike) -> WorldMap:
     """Load a map by shipped name (``"supermarket"``, ``"supermarket_regions"``) or file path.
 
     Loads are cached by resolved path (and file mtime/size), so every caller shares one
