@@ -36,7 +36,8 @@ def _submasks(free: int) -> np.ndarray:
 
 def cube_letters(care: int, value: int, k: int) -> np.ndarray:
     """All letters over ``k`` bits matching the cube, as an int64 array."""
-    return _submasks(((1 << k) - 1) & ~care) | value
+    letters: np.ndarray = _submasks(((1 << k) - 1) & ~care) | value
+    return letters
 
 
 def merge_cubes(cubes: Iterable[Cube], limit: int = 64) -> list[Cube]:

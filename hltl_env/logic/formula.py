@@ -21,9 +21,12 @@ import functools
 import re
 import weakref
 from collections.abc import Callable, Hashable, Iterable, Mapping
-from typing import Any
+from typing import Any, TypeVar
 
 from hltl_env.errors import FormulaError
+
+_K = TypeVar("_K", bound=Hashable)
+_V = TypeVar("_V")
 
 # Operator tags. Leaves: "ap", "true", "false".
 _UNARY = ("!", "X", "WX", "F", "G")
@@ -64,6 +67,9 @@ class Formula:
     args: tuple[Formula, ...]
     name: str | None
     aps: frozenset[str]
+    _key: tuple[Any, ...]  # the sort key of commutative operands (set once by ``_make``)
+    _str: str | None  # the printed form, cached on first use
+    _neg: Formula | None  # the negation, once built (``Not``)
 
     def __new__(cls, *a: Any, **k: Any) -> Formula:  # pragma: no cover - guard
         raise TypeError("build formulas with parse() or the constructors in hltl_env.logic.formula")
@@ -199,15 +205,15 @@ def _postorder(f: Formula) -> list[Formula]:
     return out
 
 
-def memo_postorder(root: Hashable, children: Callable[[Any], Iterable[Hashable]],
-                   combine: Callable[[Any], Any], memo: dict) -> Any:
+def memo_postorder(root: _K, children: Callable[[_K], Iterable[_K]],
+                   combine: Callable[[_K], _V], memo: dict[_K, _V]) -> _V:
     """``memo[root]`` for a recursive definition, evaluated without recursion.
 
     ``children(key)`` lists the keys ``combine(key)`` reads from ``memo``; they are computed
     first, in the given order (so side effects happen in the order a recursive version would
     have them), each once.
     """
-    stack: list[tuple[Hashable, bool]] = [(root, False)]
+    stack: list[tuple[_K, bool]] = [(root, False)]
     while stack:
         key, ready = stack.pop()
         if key in memo:
@@ -319,11 +325,11 @@ def Not(f: Formula) -> Formula:  # noqa: N802 - operator constructors read like 
     return r
 
 
-def _sort_key(g: Formula) -> Any:
+def _sort_key(g: Formula) -> tuple[Any, ...]:
     return g._key
 
 
-def _cmp_keys(x: tuple, y: tuple) -> int:
+def _cmp_keys(x: tuple[Any, ...], y: tuple[Any, ...]) -> int:
     """Compare two nested ``_key`` tuples like ``<`` does, without recursion."""
     stack = [(x, y, 0)]
     while stack:
@@ -348,8 +354,11 @@ def _sorted_args(items: Iterable[Formula]) -> tuple[Formula, ...]:
     try:
         return tuple(sorted(items, key=_sort_key))
     except RecursionError:  # keys of formulas deeper than the C recursion limit
-        return tuple(sorted(items, key=functools.cmp_to_key(
-            lambda f, g: _cmp_keys(f._key, g._key))))
+        return tuple(sorted(items, key=functools.cmp_to_key(_cmp_formulas)))
+
+
+def _cmp_formulas(f: Formula, g: Formula) -> int:
+    return _cmp_keys(f._key, g._key)
 
 
 def _nary(op: str, fs: Iterable[Formula]) -> Formula:
@@ -510,7 +519,7 @@ def M(a: Formula, b: Formula) -> Formula:  # noqa: N802
     return _make("M", (a, b))
 
 
-_BUILDERS = {
+_BUILDERS: dict[str, Callable[..., Formula]] = {
     "!": Not, "&": And, "|": Or, "->": Implies, "<->": Equiv, "xor": Xor,
     "X": X, "WX": WX, "F": F, "G": G, "U": U, "R": R, "W": W, "M": M,
 }

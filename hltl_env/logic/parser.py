@@ -131,7 +131,7 @@ def _unquote(tok: str) -> str:
     return "".join(out)
 
 
-class _ToFormula(Transformer):
+class _ToFormula(Transformer[Token, Formula]):
     """Builds formulas bottom-up during the LALR parse (no parse tree is kept)."""
 
     def atom(self, c: list[Token]) -> Formula:
@@ -275,7 +275,7 @@ def _accepts(e: UnexpectedInput) -> set[str]:
 def _convert(text: str, e: UnexpectedInput) -> ParseError:
     if isinstance(e, UnexpectedToken) and e.token.type != "$END":
         tok = e.token
-        return _error(text, tok.line, tok.column, f"unexpected {_show(str(tok))}",
+        return _error(text, tok.line or 1, tok.column or 1, f"unexpected {_show(str(tok))}",
                       _expected(_accepts(e)))
     if isinstance(e, (UnexpectedToken, UnexpectedEOF)):
         end = len(text.rstrip())
@@ -288,7 +288,7 @@ def _convert(text: str, e: UnexpectedInput) -> ParseError:
             what += f" (the '(' at line {ol}, column {oc} is never closed)"
         return _error(text, line, col, what, _expected(exp))
     assert isinstance(e, UnexpectedCharacters)
-    pos = e.pos_in_stream
+    pos = e.pos_in_stream if e.pos_in_stream is not None else len(text)
     line, col = _line_col(text, pos)
     ch = text[pos] if pos < len(text) else ""
     if ch == '"':
@@ -307,7 +307,7 @@ def _convert(text: str, e: UnexpectedInput) -> ParseError:
     return _error(text, line, col, f"unexpected character {_show(ch)}", _expected(allowed))
 
 
-def _tokens(tree: lark.Tree, types: tuple[str, ...]) -> list[Token]:
+def _tokens(tree: lark.Tree[Token], types: tuple[str, ...]) -> list[Token]:
     """The tokens of ``types`` in ``tree``, left to right (iterative: trees can be deep)."""
     out: list[Token] = []
     stack: list[Any] = [tree]
@@ -345,9 +345,9 @@ def _run(text: str, tree: bool) -> Any:
     except _BadAtom as b:
         tok = b.token
         if tok.type == "QUOTED":
-            raise _error(text, tok.line, tok.column, "empty atomic proposition '\"\"'",
+            raise _error(text, tok.line or 1, tok.column or 1, "empty atomic proposition '\"\"'",
                          None) from None
-        raise _error(text, tok.line, tok.column,
+        raise _error(text, tok.line or 1, tok.column or 1,
                      f"ambiguous {_show(str(tok))}: Spot reads it as one atomic proposition, the "
                      f"operator {tok[0]} applied to {str(tok)[1:]!r} is also possible",
                      f"'{tok[0]} {str(tok)[1:]}' or '\"{tok}\"'") from None
@@ -360,7 +360,8 @@ def _run(text: str, tree: bool) -> Any:
 
 @functools.lru_cache(maxsize=4096)
 def _parse_cached(text: str) -> Formula:
-    return _run(text, False)
+    f: Formula = _run(text, False)
+    return f
 
 
 def parse(text: str) -> Formula:
@@ -386,5 +387,5 @@ def atom_positions(text: str) -> dict[str, list[tuple[int, int]]]:
     out: dict[str, list[tuple[int, int]]] = {}
     for tok in _tokens(tree, ("NAME", "QUOTED")):
         name = str(tok) if tok.type == "NAME" else _unquote(str(tok))
-        out.setdefault(name, []).append((tok.line, tok.column))
+        out.setdefault(name, []).append((tok.line or 1, tok.column or 1))
     return out

@@ -128,7 +128,7 @@ class _Builder:
         e = self.exp
         op = g.op
         if op == "ap":
-            r = self.apvar[g.name]
+            r = self.apvar[g.name]  # type: ignore[index]  # an atom always has a name
         elif op == "true":
             r = b.true
         elif op == "false":
@@ -191,9 +191,9 @@ class _Builder:
     def accepting(self, s: Any) -> bool:
         b = self.bdd
         if s == b.true or s == b.false:
-            return s == b.true
+            return bool(s == b.true)
         val = {v: not self.obl_def[v][0] for v in b.support(s)}
-        return b.let(val, s) == b.true
+        return bool(b.let(val, s) == b.true)
 
     def split(self, u: Any) -> dict[Any, list[Cube]]:
         """Successor BDD -> disjoint cubes, for the paths through the proposition levels.
@@ -439,7 +439,7 @@ def translate(f: Formula | str, *, minimize: bool = True) -> DFA:
 
 def _cache_clear() -> None:
     _translate_cached.cache_clear()
-    parse.cache_clear()
+    parse.cache_clear()  # type: ignore[attr-defined]
 
 
 translate.cache_clear = _cache_clear  # type: ignore[attr-defined]

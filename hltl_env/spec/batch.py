@@ -142,11 +142,11 @@ class BatchMonitor:
         for j, k in enumerate(c.order):
             for _, g in c.atom_bits[k]:
                 readers[g, j // 64] |= np.int64(1) << np.int64(j % 64)
-        kids = c.child_bits
+        all_kids = c.child_bits
         walk_position = np.argsort(c.order).astype(np.int64)
         has_children = np.zeros(W, dtype=np.int64)  # walk positions of the nodes with children
         for k in range(K):
-            if kids[k]:
+            if all_kids[k]:
                 j = int(walk_position[k])
                 has_children[j // 64] |= np.int64(1) << np.int64(j % 64)
         # per node: itself, then its descendants in CompiledSpec.subtree order (a reset's order)
@@ -170,7 +170,7 @@ class BatchMonitor:
         foff = np.cumsum([0] + [len(b) for b in blocks])[:-1]
         # the legs a row can have: per leaf with a table, one per agent (at least one)
         P = sum(max(len(involved[k]), 1) for k in range(K) if travel[k] is not None)
-        tables = dict(
+        tables: dict[str, Any] = dict(
             rho=np.concatenate(blocks).ravel(),
             foff=np.where([f is None for f in travel], -1, foff).astype(np.int64),
             norm_ptr=np.cumsum([0] + [len(n) for n in norms]).astype(np.int64),
@@ -182,9 +182,9 @@ class BatchMonitor:
             agent_bits=_letter_words(c.agent_bits, len(c.atoms), V),
             readers=readers, walk_position=walk_position,
             order=np.array(c.order, dtype=np.int64),
-            child_ptr=np.cumsum([0] + [len(cb) for cb in kids]).astype(np.int64),
-            child_idx=np.array([ch for cb in kids for _, ch in cb], dtype=np.int64),
-            child_bit=np.array([b for cb in kids for b, _ in cb], dtype=np.int32),
+            child_ptr=np.cumsum([0] + [len(cb) for cb in all_kids]).astype(np.int64),
+            child_idx=np.array([ch for cb in all_kids for _, ch in cb], dtype=np.int64),
+            child_bit=np.array([b for cb in all_kids for b, _ in cb], dtype=np.int32),
             parent=np.array(c.parent, dtype=np.int64),
             bit_in_parent=np.array(c.bit_in_parent, dtype=np.int32),
             table=np.concatenate([t.ravel() for t in c.tables]).astype(np.int32),
@@ -215,8 +215,8 @@ class BatchMonitor:
         # per row: its travelling leaves, one leg per agent (``kernel.ROW_ARRAYS``); the sum
         # of the remaining fractions now, of the nodes that do not travel, and after letter 0;
         # the potential now
-        blocks = len(tables["rho"]) // max(M, 1)
-        self.leg = np.zeros((num_envs, P), dtype=np.int32 if blocks < LEG_INT32_BLOCKS
+        rho_blocks = len(tables["rho"]) // max(M, 1)
+        self.leg = np.zeros((num_envs, P), dtype=np.int32 if rho_blocks < LEG_INT32_BLOCKS
                             else np.int64)  # packed: ``kernel.LEG_SHIFT``
         self.legs = np.zeros(num_envs, dtype=np.int64)
         self.remaining = np.zeros(num_envs)
@@ -244,7 +244,8 @@ class BatchMonitor:
     def active(self) -> np.ndarray:
         """(N, K) int8: 1 where the node's automaton runs (``status == PENDING``), else 0; a
         fresh array (``info["node_active"]`` of the envs)."""
-        return (self.status == PENDING).view(np.int8)
+        active: np.ndarray = (self.status == PENDING).view(np.int8)
+        return active
 
     def reset(self, positions: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Restart ``rows`` (a boolean mask or index array; all when None).
@@ -274,6 +275,7 @@ class BatchMonitor:
     def _checked(self, positions: Any) -> np.ndarray:
         """``positions`` as int64, or an error: one map node index per env and agent."""
         p = np.asarray(positions)
+        assert self.compiled.agent_bits is not None  # a batch monitor is always grounded
         A, n = self.compiled.agent_bits.shape
         got = f"{p.dtype} {p.shape}"
         ok = p.shape == (self.num_envs, A) and p.dtype.kind in "iu"

@@ -42,6 +42,8 @@ arrays cost several times the work of a quiet row.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
@@ -100,7 +102,8 @@ ACTIVITY_FIELDS = ("on", "relevant", "has_children", "start_pending", "start_sta
 WORK_ARRAYS = ("g", "todo", "parents", "settled", "tail", "sums")
 
 
-def work_arrays(num_rows: int, num_nodes: int, words: int, letter_words: int) -> tuple:
+def work_arrays(num_rows: int, num_nodes: int, words: int, letter_words: int
+                ) -> tuple[np.ndarray, ...]:
     """The ``work`` tuple of ``advance_rows`` for ``num_rows`` rows (see ``WORK_ARRAYS``)."""
     return (np.zeros(letter_words, np.int64), np.zeros(words, np.int64),
             np.zeros(words, np.int64), np.zeros(num_nodes, np.int8),
@@ -108,8 +111,8 @@ def work_arrays(num_rows: int, num_nodes: int, words: int, letter_words: int) ->
 
 
 @njit(cache=True, nogil=True)
-def advance_rows(what, positions, mode, gamma, rows, tables, starts,
-                 work):  # pragma: no cover
+def advance_rows(what: Any, positions: Any, mode: Any, gamma: Any, rows: Any, tables: Any,
+                 starts: Any, work: Any) -> Any:  # pragma: no cover  # numba's types
     """Per row ``i``: ``what[i]`` is ``SKIP``, ``STEP`` (read the letter of ``positions[i]``; a
     terminated row only clears its events and gets 0) or ``RESET`` (fresh automata, then letter 0
     at ``positions[i]``). Sets ``reward``, ``event`` and the rest of the row in place.

@@ -25,7 +25,7 @@ import os
 import re
 import tempfile
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TypeAlias
@@ -133,9 +133,10 @@ class Spec:
         _optional_str(self.map, "Spec map")
         if self.source is not None and not isinstance(self.source, str):
             raise SpecError(f"Spec source must be a path string, got {_short(self.source)}")
-        for what, value, cls in (("nodes", self.nodes, str), ("agents", self.agents, Agent),
-                                 ("roles", self.roles, Role),
-                                 ("propositions", self.propositions, Proposition)):
+        tables: tuple[tuple[str, Any, type], ...] = (
+            ("nodes", self.nodes, str), ("agents", self.agents, Agent), ("roles", self.roles, Role),
+            ("propositions", self.propositions, Proposition))
+        for what, value, cls in tables:
             if not isinstance(value, Mapping):
                 raise SpecError(f"Spec {what} must be a mapping, got {type(value).__name__} "
                                 f"{_short(value)}", file=_file_of(self.source))
@@ -329,6 +330,7 @@ def _read_yaml(text: str, file: str) -> tuple[dict[str, Any], dict[str, int]]:
     if not isinstance(raw, dict):
         raise SpecError("a spec file must be a YAML mapping with 'root' and 'nodes'", file=file)
     lines: dict[str, int] = {}
+    assert tree is not None  # a mapping was read, so the document has a node
     for key, value in tree.value:
         lines[f"@{key.value}"] = key.start_mark.line + 1
         if key.value == "nodes" and isinstance(value, yaml.MappingNode):
@@ -389,7 +391,8 @@ def _formula_text(t: Any) -> str:
     return " ".join(str(t).split())
 
 
-def _table(raw: dict, key: str, cls: type, fields: tuple[str, ...], err) -> dict:
+def _table(raw: dict[str, Any], key: str, cls: type, fields: tuple[str, ...],
+           err: Callable[..., SpecError]) -> dict[str, Any]:
     table = raw.get(key) or {}
     if isinstance(table, list) and all(isinstance(x, str) for x in table):
         if len(set(table)) < len(table):
@@ -419,7 +422,7 @@ def _table(raw: dict, key: str, cls: type, fields: tuple[str, ...], err) -> dict
     return out
 
 
-def _propositions(raw: dict, err) -> dict[str, Proposition]:
+def _propositions(raw: dict[str, Any], err: Callable[..., SpecError]) -> dict[str, Proposition]:
     table = raw.get("propositions") or {}
     if not isinstance(table, dict):
         raise err("'propositions' must map names to {region, agents, description}",
@@ -481,11 +484,11 @@ class _Found:
             raise SpecError.combine(self.errors, self.total)
 
 
-def _natural(s: str) -> list:
+def _natural(s: str) -> list[int | str]:
     return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", s)]
 
 
-def validate(spec: Spec, world: MapLike | None = None) -> Spec:
+def validate(spec: Spec, world: WorldMap | None = None) -> Spec:
     """Check every rule of docs/semantics.md; return the spec with its tree filled in."""
     file, lines = spec.source, spec.lines
 
@@ -561,13 +564,13 @@ def validate(spec: Spec, world: MapLike | None = None) -> Spec:
         for ap in sorted(f.aps, key=lambda ap: (first_column(n, ap) or 0, ap)):
             if ap in spec.nodes or ap in known_atoms:
                 continue
-            region, _, agent = ap.partition("_")
+            region, _, robot = ap.partition("_")
             if world is None and not spec.map:
                 hint = ("declare it under 'propositions', or name a map" +
                         f" {did_you_mean(ap, set(spec.nodes) | known_atoms)}")
-            elif region in regions and agent:
-                hint = f"no robot {agent!r} {did_you_mean(agent, who)}"
-            elif agent in who:
+            elif region in regions and robot:
+                hint = f"no robot {robot!r} {did_you_mean(robot, who)}"
+            elif robot in who:
                 hint = f"no region {region!r} {did_you_mean(region, regions)}"
             else:
                 hint = did_you_mean(ap, set(spec.nodes) | known_atoms)
@@ -610,7 +613,7 @@ def validate(spec: Spec, world: MapLike | None = None) -> Spec:
         cyclic: set[str] = set()
         for n in unreached:
             seen: dict[str, int] = {}
-            m = n
+            m: str | None = n
             while m is not None and m not in seen and m not in done and m in parent:
                 seen[m] = len(seen)
                 m = parent[m]
@@ -656,7 +659,7 @@ def _composites_at_same_instant(f: Formula, composites: set[str]) -> tuple[str, 
     whenever ``t1`` is done elsewhere, and ``!t2`` is true at almost every instant."""
     for sub in f.subformulas():
         if sub.op == "&":
-            lits = [a.name for a in sub.args if a.op == "ap"]
+            lits = [a.name for a in sub.args if a.op == "ap" and a.name is not None]
             comps = [x for x in lits if x in composites]
             if comps and len(lits) > 1:
                 other = next(x for x in lits if x != comps[0])

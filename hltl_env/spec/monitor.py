@@ -61,7 +61,7 @@ SEMANTICS = ("activation", "event")
 INF = math.inf
 
 
-class _Distances(dict):
+class _Distances(dict[int, np.ndarray]):
     """Distance tables of one DFA by frozen-children mask, computed when first needed.
 
     A node with c children has 2^c masks, but an episode meets at most c + 1 of them.
@@ -73,11 +73,12 @@ class _Distances(dict):
 
     def __missing__(self, mask: int) -> np.ndarray:
         letters = np.arange(self.dfa.table.shape[1])
-        table = self[mask] = self.dfa.distances((letters & mask) == 0)
+        table: np.ndarray = self.dfa.distances((letters & mask) == 0)
+        self[mask] = table
         return table
 
 
-class _DistanceLists(dict):
+class _DistanceLists(dict[int, list[float]]):
     """``_Distances`` as Python lists, for the plain-Python monitor."""
 
     def __init__(self, tables: _Distances):
@@ -85,7 +86,8 @@ class _DistanceLists(dict):
         self.tables = tables
 
     def __missing__(self, mask: int) -> list[float]:
-        value = self[mask] = self.tables[mask].tolist()
+        value: list[float] = self.tables[mask].tolist()
+        self[mask] = value
         return value
 
 
@@ -117,7 +119,7 @@ class CompiledSpec:
         self.index = index
         self.num_nodes = K = len(self.node_ids)
         self.root = index[spec.root]
-        self.parent = [index[spec.parent[n]] if spec.parent[n] else -1 for n in self.node_ids]
+        self.parent = [index[p] if (p := spec.parent[n]) else -1 for n in self.node_ids]
         self.order = [index[n] for n in spec.bottom_up]
         self.atoms = spec.atomic_propositions
         atom_index = {a: i for i, a in enumerate(self.atoms)}
@@ -163,7 +165,7 @@ class CompiledSpec:
                                                 semantics))
         self._ground(world)
         self._travel: list[np.ndarray | None] | None = None
-        self._travel_lists: list[list | None] | None = None
+        self._travel_lists: list[list[Any] | None] | None = None
 
     def _check_one_event_per_letter(self) -> None:
         """Under activation a parent must be satisfiable with one child event per letter: a
@@ -186,7 +188,7 @@ class CompiledSpec:
                     "condition into one child node (or use semantics='event')",
                     file=self.spec.source, node=n, line=self.spec.lines.get(n))
 
-    def activity_plan(self) -> list[tuple]:
+    def activity_plan(self) -> list[tuple[Any, ...]]:
         """Per node with children, top-down: (index, children as (bit, index), relevant bits
         per state, descendants) -- what ``advance_nodes`` reads to recompute activity (rule 6).
         Empty under ``semantics="event"``, where nothing is ever inactive."""
@@ -211,7 +213,7 @@ class CompiledSpec:
         status[self.root] = PENDING
         return status
 
-    def step_plan(self) -> list[tuple]:
+    def step_plan(self) -> list[tuple[Any, ...]]:
         """Per node, bottom-up: (index, table, accepting, child bits, distance lists, parent,
         bit in parent), as plain Python lists -- what ``advance_nodes`` walks."""
         tables = [t.tolist() for t in self.tables]
@@ -233,7 +235,7 @@ class CompiledSpec:
             self._travel = travel_tables(self) if self.world is not None else [None] * self.num_nodes
         return self._travel
 
-    def travel_lists(self) -> list[list | None]:
+    def travel_lists(self) -> list[list[Any] | None]:
         """``travel()`` for the Python monitor: per leaf and DFA state, ``(agent, f per map node
         as a list)`` for the agents with atoms in the leaf (the others never raise ``f``)."""
         if self._travel_lists is None:
@@ -289,10 +291,10 @@ class CompiledSpec:
         return sum(1 << i for i, a in enumerate(self.atoms) if a in true_atoms)
 
 
-def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
+def advance_nodes(plan: list[tuple[Any, ...]], letters: Sequence[int], state: list[int],
                   status: list[int], frozen: list[int], distance: list[float],
                   reset_distance: Sequence[float], norm: Sequence[float],
-                  activity: list[tuple] = (), initial_distance: Sequence[float] = (),
+                  activity: Sequence[tuple[Any, ...]] = (), initial_distance: Sequence[float] = (),
                   start: bool = False) -> tuple[float, list[tuple[int, int]], list[int]]:
     """Read one letter through the nodes bottom-up (rules 1-4 and 7 of docs/semantics.md), then
     recompute activity top-down (rule 6, from ``activity``: ``CompiledSpec.activity_plan()``),
@@ -349,7 +351,7 @@ def advance_nodes(plan: list[tuple], letters: Sequence[int], state: list[int],
     return progress, events, resets
 
 
-def _activate(activity: list[tuple], state: list[int], status: list[int], frozen: list[int],
+def _activate(activity: Sequence[tuple[Any, ...]], state: list[int], status: list[int], frozen: list[int],
               distance: list[float], reset_distance: Sequence[float], norm: Sequence[float],
               initial_distance: Sequence[float], resets: list[int]) -> float:
     """Rule 6, top-down, in place: start the inactive children that became relevant, reset the
@@ -452,10 +454,11 @@ class HierarchyState:
                               for s, d, rd in zip(status, distance, reset_distance, strict=True))
         # the remaining fractions, set by the monitor that interns it (``remaining``)
         self.rho: tuple[float, ...] = ()
-        self.base, self.travel = 0.0, ()
+        self.base = 0.0
+        self.travel: tuple[tuple[Any, ...], ...] = ()
         self.terminated = status[root] != PENDING
         self.success, self.failed = status[root] == DONE, status[root] == FAILED
-        self.next: dict[int, tuple] = {}  # atoms -> (next, reward, events, resets)
+        self.next: dict[int, tuple[Any, ...]] = {}  # atoms -> (next, reward, events, resets)
         self.cache: Any = None
 
 
@@ -537,7 +540,7 @@ class Monitor:
         self._s = self._s0 = self._phi = 0.0  # remaining sum now, after letter 0; potential
         self._K = float(c.num_nodes)
         self._clear()
-        self.hstate: HierarchyState | None = None
+        self.hstate: HierarchyState = None  # type: ignore[assignment]  # set by reset()
         self.event_tuple: tuple[tuple[str, str], ...] = ()
         self.t = -1
 
@@ -579,7 +582,7 @@ class Monitor:
         return g
 
     def _positions_error(self, positions: Any) -> HLTLError:
-        agents, n = self.spec.agent_ids, len(self._agent_bits[0])
+        agents, n = self.spec.agent_ids, len(self._agent_bits[0]) if self._agent_bits else 0
         return ArgumentError(f"positions must be one map node index in 0..{n - 1} per agent "
                          f"({', '.join(agents)}), got {positions!r}")
 
@@ -623,7 +626,7 @@ class Monitor:
                 self._phi = phi
             self._s = s
         self.episode_reward += r
-        return r
+        return float(r)
 
     def _remaining_sum(self, hs: HierarchyState, positions: Sequence[int] | None) -> float:
         """Sum of ``rho`` over the nodes: the configuration's base plus the travelling leaves
@@ -655,8 +658,8 @@ class Monitor:
         """Drop every table; the configurations stay valid objects but are no longer shared."""
         for hs in getattr(self, "_states", {}).values():
             hs.next.clear()  # break the cycles between configurations, so memory is freed now
-        self._states: dict[tuple, HierarchyState] = {}  # (reset distances, states, statuses)
-        self._starts: dict[int, tuple] = {}  # letter 0 -> (configuration, done, failed, events)
+        self._states: dict[tuple[Any, ...], HierarchyState] = {}  # (reset distances, states, statuses)
+        self._starts: dict[int, tuple[Any, ...]] = {}  # letter 0 -> (configuration, done, failed, events)
         self._size = 0
 
     def _count(self, keep: HierarchyState) -> None:
@@ -684,20 +687,24 @@ class Monitor:
         return letters
 
     def _walk(self, hs: HierarchyState, atoms_mask: int, reset_distance: Sequence[float],
-              norm: Sequence[float], start: bool = False) -> tuple[list, tuple, tuple]:
+              norm: Sequence[float], start: bool = False
+              ) -> tuple[list[list[Any]], tuple[Any, ...], tuple[Any, ...]]:
         """``advance_nodes`` on copies of ``hs``: (lists, events, the nodes reset to inactive
         with their subtrees)."""
-        lists = [list(hs.state), list(hs.status), list(hs.frozen), list(hs.distance)]
+        lists: list[list[Any]] = [list(hs.state), list(hs.status), list(hs.frozen),
+                                  list(hs.distance)]
         c = self.compiled
         _, events, resets = advance_nodes(
-            self._plan, self._letters_of(atoms_mask), *lists, reset_distance, norm,
+            self._plan, self._letters_of(atoms_mask), lists[0], lists[1], lists[2], lists[3],
+            reset_distance, norm,
             self._activity, c.initial_distance, start)
         ids = self.node_ids
         subtree = c.subtree
         return (lists, tuple((ids[k], STATUS_NAMES[what]) for k, what in events),
                 tuple(ids[x] for k in resets for x in (k, *subtree[k])))
 
-    def _make(self, lists: list, reset_distance: tuple, norm: tuple) -> HierarchyState:
+    def _make(self, lists: list[list[Any]], reset_distance: tuple[float, ...],
+              norm: tuple[float, ...]) -> HierarchyState:
         state, status, frozen, distance = (tuple(x) for x in lists)
         hs = self._intern(HierarchyState(state, status, frozen, distance, reset_distance, norm,
                                          self.compiled.root))
@@ -706,7 +713,7 @@ class Monitor:
                                                    distance, norm)
         return hs
 
-    def _compute_start(self, atoms_mask: int) -> tuple:
+    def _compute_start(self, atoms_mask: int) -> tuple[Any, ...]:
         c = self.compiled
         K = c.num_nodes
         d0 = tuple(c.initial_distance)
@@ -722,7 +729,7 @@ class Monitor:
         self._count(hs)
         return start
 
-    def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple:
+    def _transition(self, hs: HierarchyState, atoms_mask: int) -> tuple[Any, ...]:
         lists, events, resets = self._walk(hs, atoms_mask, hs.reset_distance, hs.norm)
         nxt = self._make(lists, hs.reset_distance, hs.norm)
         failure = 0.0 if self.reward_mode == "potential" else -1.0

@@ -257,13 +257,14 @@ def structure_key(spec: Spec) -> str:
         atoms = sorted(spec.atoms(n))
         regions = sorted({a.rsplit("_", 1)[0] for a in atoms})
         robots = sorted({a.rsplit("_", 1)[1] for a in atoms})
-        best = None
+        best: str | None = None
         for pr in permutations(range(len(regions))):
             for pa in permutations(range(len(robots))):
                 ren = {a: f"p{pr[regions.index(a.rsplit('_', 1)[0])]}_"
                           f"a{pa[robots.index(a.rsplit('_', 1)[1])]}" for a in atoms}
                 text = str(f.substitute(ren)) if ren else str(f)
                 best = text if best is None or text < best else best
+        assert best is not None  # there is at least one permutation
         keys[n] = best
     return keys[spec.root]
 
@@ -393,7 +394,8 @@ class SpecSampler(SpecSource):
         self.draws += 1
         data = build(seed, self.knobs, self.agents, self.map, self.visit_regions, self._returns)
         if data is None:
-            return self._reject("shape")
+            self._reject("shape")
+            return None
         t0 = time.process_time()
         try:
             with warnings.catch_warnings():
@@ -401,25 +403,28 @@ class SpecSampler(SpecSource):
                 spec = load_spec(data, self.world)
         except (SpecError, Warning):
             self.check_seconds += time.process_time() - t0
-            return self._reject("invalid")
+            self._reject("invalid")
+            return None
         key = canonical_key(spec)
         if key in self.excluded:
-            return self._reject("excluded")
+            self._reject("excluded")
+            return None
         if self.split != "all" and split_of(spec, self.test_mod) != self.split:
-            return self._reject("split")
+            self._reject("split")
+            return None
         ok = self._checked.get(key)
         if ok is None:
             ok = self._feasible(spec)
             self._checked[key] = ok
         self.check_seconds += time.process_time() - t0
         if not ok:
-            return self._reject("planner")
+            self._reject("planner")
+            return None
         return self.check(spec)
 
     def _reject(self, reason: str) -> None:
         self.redraws += 1
         self.redraw_reasons[reason] += 1
-        return None
 
     def _feasible(self, spec: Spec) -> bool:
         if self.feasible is None:
@@ -514,7 +519,7 @@ class _Builder:
         lo, hi = knobs.robots
         n = int(rng.integers(min(lo, len(team)), min(hi, len(team)) + 1))
         pick = sorted(rng.choice(len(team), size=n, replace=False).tolist())
-        self.robots = [team[i] for i in pick]
+        self.robots: list[str] = [team[i] for i in pick]
         self.pair = knobs.robots_per_leaf[1] >= 2 and len(self.robots) >= 2
         self.returns = returns
         self.nodes: dict[str, str] = {}
@@ -618,6 +623,7 @@ class _Builder:
         if not options:
             return False
         kind = self._choose(options)
+        assert kind is not None  # options is not empty
         self.kinds[kind] += 1
         self.kind_of[nid] = kind
         if kind == "wait":

@@ -73,7 +73,7 @@ class SpecList(SpecSource):
         if len(maps) != 1 or None in maps:
             raise SpecError(f"SpecList specs must share one map (or pass map=); they name "
                             f"{sorted(str(m) for m in maps)}")
-        self.map = maps.pop()
+        self.map: str = maps.pop()  # type: ignore[assignment]  # None was refused above
         team: dict[str, Agent] = {}
         for s in loaded:
             for a, agent in s.agents.items():

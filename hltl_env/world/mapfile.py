@@ -192,7 +192,7 @@ class _Checker:
     def fail(self, path: Path_, msg: str) -> MapError:
         return _err(self.source, path, self.marks, msg)
 
-    def mapping(self, value: Any, path: Path_, allowed: tuple[str, ...]) -> dict:
+    def mapping(self, value: Any, path: Path_, allowed: tuple[str, ...]) -> dict[Any, Any]:
         if not isinstance(value, dict):
             raise self.fail(path, f"expected a mapping with keys {', '.join(allowed)}, "
                                   f"got {_kind(value)}")
@@ -201,7 +201,7 @@ class _Checker:
                 raise self.fail((*path, key), f"unknown key '{key}' (allowed: {', '.join(allowed)})")
         return value
 
-    def seq(self, value: Any, path: Path_, what: str) -> list:
+    def seq(self, value: Any, path: Path_, what: str) -> list[Any]:
         if not isinstance(value, list):
             raise self.fail(path, f"expected a list of {what}, got {_kind(value)}")
         return value
@@ -248,7 +248,8 @@ def _short(value: Any, limit: int = 60) -> str:
     return r if len(r) <= limit else r[:limit - 3] + "..."
 
 
-def parse_map(data: Any, source: str = "<map>", marks: dict | None = None) -> MapData:
+def parse_map(data: Any, source: str = "<map>", marks: dict[Path_, tuple[int, int]] | None = None
+              ) -> MapData:
     """Validate a parsed map document (a dict as in the module docstring) into :class:`MapData`."""
     if not isinstance(source, str):
         raise MapError(f"parse_map(): source must be a string, got {_short(source)}")
@@ -348,7 +349,7 @@ def _parse_graph(c: _Checker, nodes: Any, edges: Any) -> MapData:
     index = {n: i for i, n in enumerate(names)}
     corridor = [False] * len(names)
     out_edges: list[tuple[int, int]] = []
-    seen: dict[frozenset, int] = {}
+    seen: dict[frozenset[int], int] = {}
     for i, e in enumerate(c.seq(edges, ("edges",), "edges [a, b] or [a, b, {length: k}]")):
         path = ("edges", i)
         if not isinstance(e, list) or len(e) not in (2, 3):

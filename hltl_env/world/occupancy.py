@@ -33,7 +33,8 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def resolve_moves(current, wanted, capacity, out, blocked):  # pragma: no cover - compiled
+def resolve_moves(current: np.ndarray, wanted: np.ndarray, capacity: np.ndarray, out: np.ndarray,
+                  blocked: np.ndarray) -> None:  # pragma: no cover - compiled
     """Resolve one step: ``out[i]`` is where robot ``i`` ends, ``blocked[i]`` whether it was stopped.
 
     ``current``, ``wanted`` and ``out`` are int64 arrays (robots,), ``capacity`` int32 (nodes,),
@@ -46,8 +47,9 @@ def resolve_moves(current, wanted, capacity, out, blocked):  # pragma: no cover 
 
 
 @njit(cache=True, nogil=True, inline="always")
-def resolve_into(current, wanted, capacity, out, blocked, head, hold, link,
-                 stack):  # pragma: no cover - compiled
+def resolve_into(current: np.ndarray, wanted: np.ndarray, capacity: np.ndarray, out: np.ndarray,
+                 blocked: np.ndarray, head: np.ndarray, hold: np.ndarray, link: np.ndarray,
+                 stack: np.ndarray) -> None:  # pragma: no cover - compiled
     """:func:`resolve_moves` in O(robots), its scratch passed in (a hot loop allocates nothing):
     ``head``, ``hold`` int64 (nodes,), ``link``, ``stack`` int64 (robots,), of any content
     (only the entries of nodes the robots stand on or want are read, each written first).
@@ -149,7 +151,7 @@ def plan_conflicts(paths: Sequence[Sequence[int]], capacity: np.ndarray,
             if capacity[v] and len(rs) > capacity[v]:
                 found.append(Conflict(t, "vertex", tuple(rs), (v,)))
         if t > 0:
-            moves = {}
+            moves: dict[tuple[int, int], int] = {}
             for r, p in enumerate(paths):
                 u, v = _at(p, t - 1), _at(p, t)
                 if u != v and (capacity[u] or capacity[v]):

@@ -89,7 +89,7 @@ class WorldMap:
                 return int(name)
             raise MapError(f"map {self.name}: node {int(name)} out of range 0..{self.num_nodes - 1}")
         try:
-            return self._name_index[name]
+            return self._name_index[name]  # type: ignore[index]  # not a str: the KeyError below
         except (KeyError, TypeError):
             known = [n for n, c in zip(self.node_names, self.corridor, strict=True) if not c]
             raise MapError(f"map {self.name}: unknown node {name!r} "
@@ -175,12 +175,15 @@ def _all_pairs_bfs(nbr: np.ndarray) -> np.ndarray:
     dense_cost = n * nbytes * (dmax + 3)  # bytes a packed level touches
     vs = ss = np.arange(n, dtype=np.int64)  # the frontier as (node, source) pairs
     count = n
-    frontier = reached = new = None
+    frontier: np.ndarray | None = None
+    reached: np.ndarray | None = None
+    new: np.ndarray | None = None
     level = 0
     while True:
         level += 1
         if count * dmax * 30 < dense_cost:  # few pairs
             if frontier is not None:
+                assert new is not None
                 vs, ss = np.nonzero(new)
                 frontier = None
             u = sink[vs].reshape(-1).astype(np.int64)
@@ -202,6 +205,7 @@ def _all_pairs_bfs(nbr: np.ndarray) -> np.ndarray:
             nxt = frontier[sink[:, 0]]
             for j in range(1, dmax):
                 nxt |= frontier[sink[:, j]]
+            assert reached is not None
             nxt &= ~reached
             if not nxt.any():
                 break

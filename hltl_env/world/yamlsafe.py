@@ -34,14 +34,14 @@ class StrictLoader(yaml.SafeLoader):
 
     def compose_node(self, parent: Any, index: Any) -> Any:
         if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
+            event = self.peek_event()  # type: ignore[no-untyped-call]
             raise ComposerError(None, None, f"YAML aliases (*{event.anchor}) are not allowed: "
                                 "write the value out", event.start_mark)
         self._depth += 1
         try:
             if self._depth > MAX_YAML_DEPTH:
                 raise ComposerError(None, None, f"nested more than {MAX_YAML_DEPTH} levels deep "
-                                    "(the limit)", self.peek_event().start_mark)
+                                    "(the limit)", self.peek_event().start_mark)  # type: ignore[no-untyped-call]
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
