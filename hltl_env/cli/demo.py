@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from rich.console import JustifyMethod
 from rich.table import Table
 
 from hltl_env import planning
@@ -93,8 +94,10 @@ def run(args: argparse.Namespace) -> int:
     output.console.print(f"hltl demo: {args.planner} planner on {world.name}, seed {args.seed}, "
                          f"{args.semantics} semantics", soft_wrap=True)
     t = Table()
-    for col, just in (("task", "left"), ("robots", "right"), ("makespan", "right"),
-                      ("travel", "right"), ("nodes done", "right"), ("success", "center")):
+    columns: tuple[tuple[str, JustifyMethod], ...] = (
+        ("task", "left"), ("robots", "right"), ("makespan", "right"), ("travel", "right"),
+        ("nodes done", "right"), ("success", "center"))
+    for col, just in columns:
         t.add_column(col, justify=just)
     ok = True
     for task, n_agents, ro, p, _rrd in rows:

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+from rich.console import JustifyMethod
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -113,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
 
     policy = make_policy(args.policy, env, plan, args.seed, trust=args.trust_checkpoint,
                          deterministic=not args.sample)
-    spec = env.unwrapped.hltl_spec
+    base: Any = env.unwrapped  # the market env (gym.make types it as a plain Env)
+    spec = base.hltl_spec
     K = len(spec.node_ids)
     results = []
     interrupted = None  # (episode, steps) when Ctrl-C stopped the run
@@ -201,8 +203,10 @@ def _run_summary(args: argparse.Namespace, name: str, K: int, results: list, pat
     n = args.episodes
     t = Table(title=f"hltl run {name}: policy {args.policy}, {n} episode(s), "
                     f"{args.semantics} semantics", title_justify="left")
-    for col, just in (("episode", "right"), ("steps", "right"), ("return", "right"),
-                      ("nodes done", "right"), ("outcome", "left")):
+    columns: tuple[tuple[str, JustifyMethod], ...] = (
+        ("episode", "right"), ("steps", "right"), ("return", "right"), ("nodes done", "right"),
+        ("outcome", "left"))
+    for col, just in columns:
         t.add_column(col, justify=just)
     style = {"success": "green", "violation": "red", "truncated": "yellow",
              "interrupted": "magenta"}
