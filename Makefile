@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "$(TORCH)"
-	$(PY) -m pip install -q -e ".[dev,rl]"
+	$(PY) -m pip install -q -e ".[dev,rl,viz,nl]"
 	$(VENV)/bin/hltl warmup  # compile the numba kernels into the cache: the first plan is quick
 	touch $(STAMP)
 
@@ -24,14 +24,21 @@ $(RLLIB_STAMP): pyproject.toml
 	test -x $(RLLIB_PY) || $(PYTHON) -m venv $(RLLIB_VENV)
 	$(RLLIB_PY) -m pip install -q --upgrade pip
 	$(RLLIB_PY) -m pip install -q "$(TORCH)"
-	$(RLLIB_PY) -m pip install -q -e ".[rllib]" "pytest>=8"
+	$(RLLIB_PY) -m pip install -q -e ".[rllib,viz]" "pytest>=8"
 	touch $(RLLIB_STAMP)
 
 demo: $(STAMP)  ## run the offline demo on the shipped specs and map
 	$(VENV)/bin/hltl demo
 
+LINTED := hltl_env tests scripts tests_rllib
+
+lint: $(STAMP)  ## ruff, mypy, the layer contracts (lint-imports) and the import-graph checks
+	$(VENV)/bin/ruff check $(LINTED)
+	$(VENV)/bin/mypy
+	$(VENV)/bin/lint-imports
+	$(PY) -m pytest -p no:cacheprovider tests/test_import_graph.py
+
 test: $(STAMP)  ## run the whole test suite
-	$(VENV)/bin/ruff check hltl_env tests scripts tests_rllib
 	$(PY) -m pytest
 	$(MAKE) test-rllib
 
@@ -42,5 +49,5 @@ bench: $(STAMP)
 	for s in scripts/bench_*.py; do $(PY) $$s || exit 1; done
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .ruff_cache .mypy_cache .import_linter_cache .hypothesis
 	rm -rf $(RLLIB_VENV)

@@ -370,6 +370,7 @@ def _from_data(raw: dict[str, Any], source: str | None, lines: dict[str, int],
                 found.add(SpecError("a node's formula must be a string", file=source, node=n,
                                     line=lines.get(n)))
     found.check()
+    assert isinstance(nodes, dict)  # (found.check raised for missing or malformed nodes)
     spec = Spec(
         name=str(raw.get("name") or (Path(source).stem if source else "spec")),
         root=str(raw["root"]),
