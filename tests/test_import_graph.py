@@ -15,8 +15,8 @@ PACKAGE = ROOT.name
 # a function-level import of the package's own modules is for an optional heavy library
 # (torch, sb3, rerun, ray, openai) behind it, or for the command line's start-up
 MAX_FUNCTION_IMPORTS = 15
-# nl is being rewritten by its owners (its reader and cycles): its own imports are left out
-NOT_YET = (f"{PACKAGE}.nl",)
+# the bound on function-level imports leaves out nl, whose reader is counted by its owners
+NOT_COUNTED = (f"{PACKAGE}.nl",)
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,7 @@ def cycles() -> list[list[str]]:
     """The import graph's strongly connected components with more than one module (Tarjan)."""
     graph: dict[str, set[str]] = {m: set() for m in MODULES}
     for i in IMPORTS:
-        if i.target in MODULES and i.target != i.module and not i.module.startswith(NOT_YET):
+        if i.target in MODULES and i.target != i.module:
             graph[i.module].add(i.target)
     index: dict[str, int] = {}
     low: dict[str, int] = {}
@@ -141,7 +141,7 @@ def test_no_module_imports_one_that_imports_it_back():
 
 
 def test_few_function_level_imports_of_own_modules():
-    inside = [i for i in IMPORTS if i.in_function and not i.module.startswith(NOT_YET)]
+    inside = [i for i in IMPORTS if i.in_function and not i.module.startswith(NOT_COUNTED)]
     assert len(inside) <= MAX_FUNCTION_IMPORTS, (
         f"{len(inside)} function-level imports of {PACKAGE} modules (at most "
         f"{MAX_FUNCTION_IMPORTS}; move them to the top unless a heavy optional library is "
@@ -150,7 +150,7 @@ def test_few_function_level_imports_of_own_modules():
 
 def test_no_private_name_is_imported_from_another_module():
     private = [(i, n) for i in IMPORTS for n in i.names
-               if n.startswith("_") and not n.startswith("__") and not i.module.startswith(NOT_YET)]
+               if n.startswith("_") and not n.startswith("__")]
     assert not private, "private names imported across modules (make them public):\n" + \
         "\n".join(f"  {where(i)} {i.target}.{n}" for i, n in private)
 
