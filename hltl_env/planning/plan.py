@@ -12,7 +12,7 @@ import inspect
 import json
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -22,8 +22,12 @@ from hltl_env import argtypes
 from hltl_env import budget as work_budget
 from hltl_env.errors import HLTLError, PlanError
 from hltl_env.files import write_text_atomic
+from hltl_env.planning import allocate, exact, fast
+from hltl_env.planning.diagnose import diagnose_static
+from hltl_env.planning.effort import Effort
 from hltl_env.planning.scoring import cost
-from hltl_env.spec import Monitor, Spec, load_spec
+from hltl_env.spec import Monitor, Spec, load_spec, validate
+from hltl_env.spec.monitor import check_semantics
 from hltl_env.world import WorldMap, load_map
 from hltl_env.world.occupancy import replay_blocked
 
@@ -199,11 +203,6 @@ def plan(spec: Spec | str | Any, world: WorldMap | str | None = None, planner: s
     ``"activation"`` (default) or ``"event"``; both planners plan under it and the monitor
     replay checks it.
     """
-    from hltl_env.planning import allocate, exact, fast
-    from hltl_env.planning.diagnose import diagnose_static
-    from hltl_env.planning.effort import Effort
-    from hltl_env.spec.monitor import check_semantics
-
     t0 = time.perf_counter()
     budget = argtypes.seconds(budget, "plan() budget")
     if not isinstance(improve, bool | int) or isinstance(improve, int) and improve not in (0, 1):
@@ -319,11 +318,6 @@ def _diagnose(spec: Spec, world: WorldMap, starts: dict[str, int], error: PlanEr
     without a plan is the culprit. If every proper subtree has a plan the root is named (its
     children cannot be combined as it asks).
     """
-    from dataclasses import replace
-
-    from hltl_env.planning import exact
-    from hltl_env.spec import validate
-
     if spec.roles:
         return error
     for n in spec.bottom_up:
