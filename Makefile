@@ -32,11 +32,10 @@ demo: $(STAMP)  ## run the offline demo on the shipped specs and map
 
 LINTED := hltl_env tests scripts tests_rllib
 
-lint: $(STAMP)  ## ruff, mypy, the layer contracts (lint-imports) and the import-graph checks
+lint: $(STAMP)  ## ruff, mypy and the layer contracts (lint-imports)
 	$(VENV)/bin/ruff check $(LINTED)
 	$(VENV)/bin/mypy
 	$(VENV)/bin/lint-imports
-	$(PY) -m pytest -p no:cacheprovider tests/test_import_graph.py
 
 test: $(STAMP)  ## run the whole test suite
 	$(PY) -m pytest
