@@ -24,7 +24,7 @@ $(RLLIB_STAMP): pyproject.toml
 	test -x $(RLLIB_PY) || $(PYTHON) -m venv $(RLLIB_VENV)
 	$(RLLIB_PY) -m pip install -q --upgrade pip
 	$(RLLIB_PY) -m pip install -q "$(TORCH)"
-	$(RLLIB_PY) -m pip install -q -e ".[rllib,viz]" "pytest>=8"
+	$(RLLIB_PY) -m pip install -q -e ".[rllib,viz,rl]" "pytest>=8"
 	touch $(RLLIB_STAMP)
 
 demo: $(STAMP)  ## run the offline demo on the shipped specs and map
