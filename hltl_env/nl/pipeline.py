@@ -119,6 +119,12 @@ def lexicon_for(world: Any = None, agents: Mapping[str, str | None] | None = Non
     return Lexicon.from_world(world, dict(agents or {}))
 
 
+def atom_namer(lex: Lexicon) -> Callable[[str, str], str]:
+    """(place, robot) -> atom: ``place_robot`` on a map, the declared proposition itself
+    without one."""
+    return (lambda p, r: p) if lex.propositions else "{}_{}".format
+
+
 def vocabulary(lex: Lexicon) -> Vocabulary:
     """The reader's vocabulary for a grounding lexicon (map places, or declared propositions
     read as places of their own); one per map and team, built once."""
@@ -138,9 +144,8 @@ def _vocabulary(places: tuple[tuple[str, tuple[str, ...]], ...], robots: tuple[s
 def _discourse(text: str, lex: Lexicon) -> tuple[TaskTree, dict, dict] | None:
     """Free text naming robots, read by the grammar into a tree (``reader.discourse``), or
     ``None`` when the reader refuses it (the splitter and outline reader then try)."""
-    atom_of = (lambda p, r: p) if lex.propositions else "{}_{}".format
     try:
-        d = read_discourse(text, vocabulary(lex), tuple(lex.agents), atom_of)
+        d = read_discourse(text, vocabulary(lex), tuple(lex.agents), atom_namer(lex))
     except ReadError:
         return None
     tasks: dict[str, Task] = {}
@@ -468,9 +473,8 @@ def translate(instruction: str = "", *, outline: str | None = None, world: Any =
             lex = lexicon_for(world, {"r1": None}, propositions)
             agents = dict(lex.agents)
         outline = "1. " + " ".join(instruction.split()).replace("(", "[").replace(")", "]")
-        atom_of = (lambda p, r: p) if lex.propositions else "{}_{}".format
         formula = run.once("grounding", "reader", lambda: str(read_text(
-            instruction, vocabulary(lex), tuple(lex.agents)[:1], atom_of)))
+            instruction, vocabulary(lex), tuple(lex.agents)[:1], atom_namer(lex))))
     elif outline is None and llm is None:
         disc = _discourse(instruction, lex)
         if disc is not None:
